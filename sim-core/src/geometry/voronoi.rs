@@ -1,0 +1,131 @@
+//! The spherical Voronoi diagram dual to the triangulation, and the circumcentric split of each
+//! (flat) triangle among its corners.
+//!
+//! Voronoi vertices are the spherical circumcentres of the triangles; the Voronoi edge of bond ij
+//! joins the circumcentres of the two triangles sharing ij; the Voronoi cell of node i is the
+//! union, over its triangles, of the quadrilaterals (i, midpoint ij, circumcentre, midpoint ik).
+//! Areas are computed on the sphere, exactly up to round-off, so they sum to 4 pi R^2.
+
+pub type V3 = [f64; 3];
+
+#[inline]
+pub fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+pub fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline]
+pub fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+#[inline]
+pub fn norm(a: V3) -> f64 {
+    dot(a, a).sqrt()
+}
+#[inline]
+pub fn unit(a: V3) -> V3 {
+    let l = norm(a);
+    [a[0] / l, a[1] / l, a[2] / l]
+}
+
+/// Signed solid angle of the spherical triangle with unit-vector corners (Van Oosterom and
+/// Strackee): positive when the corners run counter-clockwise seen from outside.
+#[inline]
+pub fn solid_angle(a: V3, b: V3, c: V3) -> f64 {
+    let num = dot(a, cross(b, c));
+    let den = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
+    2.0 * num.atan2(den)
+}
+
+/// Unit spherical circumcentre of the outward-oriented triangle (a, b, c).
+#[inline]
+pub fn circumcentre(a: V3, b: V3, c: V3) -> V3 {
+    unit(cross(sub(b, a), sub(c, a)))
+}
+
+/// Solid angles of the three Voronoi pieces of triangle (a, b, c) (unit vectors, outward
+/// oriented) that belong to its corners a, b, c. They are signed and sum to the triangle's
+/// solid angle.
+pub fn corner_solid_angles(a: V3, b: V3, c: V3) -> [f64; 3] {
+    let cc = circumcentre(a, b, c);
+    let m_ab = unit([a[0] + b[0], a[1] + b[1], a[2] + b[2]]);
+    let m_bc = unit([b[0] + c[0], b[1] + c[1], b[2] + c[2]]);
+    let m_ca = unit([c[0] + a[0], c[1] + a[1], c[2] + a[2]]);
+    [
+        solid_angle(a, m_ab, cc) + solid_angle(a, cc, m_ca),
+        solid_angle(b, m_bc, cc) + solid_angle(b, cc, m_ab),
+        solid_angle(c, m_ca, cc) + solid_angle(c, cc, m_bc),
+    ]
+}
+
+/// Circumcentric (Voronoi) fractions of the flat triangle (a, b, c): the share of its area that
+/// lies closer to each corner, by the cotangent formula. Signed (negative at the far corners of
+/// an obtuse triangle); they sum to 1.
+pub fn circumcentric_fractions(a: V3, b: V3, c: V3) -> [f64; 3] {
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let bc = sub(c, b);
+    let n = cross(ab, ac);
+    let four_a2 = dot(n, n); // (2 area)^2
+                             // (2A) cot(angle at a) = ab . ac, etc.
+    let cot_a = dot(ab, ac);
+    let cot_b = -dot(ab, bc);
+    let cot_c = dot(ac, bc);
+    let (lab, lac, lbc) = (dot(ab, ab), dot(ac, ac), dot(bc, bc));
+    // Area of a's piece = (|ab|^2 cot C + |ac|^2 cot B) / 8; divided by the area A.
+    let s = |l1: f64, c1: f64, l2: f64, c2: f64| (l1 * c1 + l2 * c2) / (4.0 * four_a2);
+    [
+        s(lab, cot_c, lac, cot_b),
+        s(lab, cot_c, lbc, cot_a),
+        s(lac, cot_b, lbc, cot_a),
+    ]
+}
+
+/// Arc length, on the unit sphere, between two unit vectors.
+#[inline]
+pub fn arc(a: V3, b: V3) -> f64 {
+    norm(cross(a, b)).atan2(dot(a, b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fractions_sum_to_one_and_match_the_equilateral_case() {
+        let f = circumcentric_fractions(
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.5, 3f64.sqrt() / 2.0, 0.0],
+        );
+        for x in f {
+            assert!((x - 1.0 / 3.0).abs() < 1e-14);
+        }
+        // Right triangle: the circumcentre is the hypotenuse midpoint; corner b (right angle)
+        // owns half, the others a quarter each.
+        let f = circumcentric_fractions([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]);
+        assert!(
+            (f[0] - 0.25).abs() < 1e-14
+                && (f[1] - 0.5).abs() < 1e-14
+                && (f[2] - 0.25).abs() < 1e-14
+        );
+        let f = circumcentric_fractions([0.1, 0.2, 0.3], [1.7, -0.2, 0.0], [0.2, 0.1, -2.0]);
+        assert!((f.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn octant_solid_angle_is_an_eighth_of_the_sphere() {
+        let w = solid_angle([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+        assert!((w - std::f64::consts::PI / 2.0).abs() < 1e-14);
+        let p = corner_solid_angles([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+        for x in p {
+            assert!((x - std::f64::consts::PI / 6.0).abs() < 1e-14);
+        }
+    }
+}

@@ -1,0 +1,23 @@
+//! sim-core: a discrete element model of closed brittle shells (Wittel, Kun, Herrmann and
+//! Kröplin, "Fragmentation of shells", PRL 93, 035504, 2004).
+//!
+//! Pipeline: [`geometry`] (points, Delaunay triangulation, Voronoi dual) -> [`model`] (masses,
+//! springs, thresholds) -> [`dynamics`] (forces and the velocity Verlet kernel) -> fracture and
+//! [`fragments`] -> [`observables`]. [`simulation::Simulation`] drives it and feeds [`events::Sink`]s.
+//! No I/O here beyond what callers hand in.
+
+pub mod config;
+pub mod dynamics;
+pub mod events;
+pub mod fragments;
+pub mod geometry;
+pub mod model;
+pub mod observables;
+pub mod simulation;
+pub mod summary;
+
+pub use config::{Loading, PressureSplit, RunConfig};
+pub use events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
+pub use geometry::{Mesh, Placement};
+pub use simulation::{RunControl, SeriesRow, Simulation};
+pub use summary::{RunSummary, StopReason};

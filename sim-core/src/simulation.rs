@@ -1,0 +1,642 @@
+//! The simulation pipeline: setup, the time loop, stop rules, sinks and the summary.
+//!
+//! One step = kernel (forces + velocity Verlet) -> breaking (remove broken bonds from the force
+//! loop, book their energy) -> optional diagnostics and labelling -> sinks. Each stage's wall time
+//! is counted in [`StageCounters`].
+
+use crate::config::{Loading, PressureSplit, RunConfig};
+use crate::dynamics::bonds::{BondData, BondTable};
+use crate::dynamics::kernel::{self, ChunkOutput, KernelInputs, KernelParams, CHUNK};
+use crate::dynamics::pressure::TriangleTable;
+use crate::events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
+use crate::fragments::{fragment_masses, label_fragments};
+use crate::geometry::voronoi::V3;
+use crate::geometry::{Mesh, MeshError};
+use crate::model::Model;
+use crate::observables::FragmentStats;
+use crate::summary::{AppliedLoad, EnergyLedger, RunSummary, StageCounters, StopReason};
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// One row of the time series (series.csv).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeriesRow {
+    pub step: u64,
+    pub t: f64,
+    pub kinetic: f64,
+    pub elastic: f64,
+    pub work: f64,
+    pub dissipated: f64,
+    pub released: f64,
+    pub residual: f64,
+    pub broken_bonds: u64,
+    pub n_fragments: u64,
+    pub m_max_over_m_tot: f64,
+    pub mean_radius: f64,
+}
+
+/// Why a simulation could not be set up.
+#[derive(Debug, Clone)]
+pub enum SetupError {
+    Config(crate::config::ConfigError),
+    Mesh(MeshError),
+}
+
+impl std::fmt::Display for SetupError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SetupError::Config(e) => e.fmt(f),
+            SetupError::Mesh(e) => e.fmt(f),
+        }
+    }
+}
+impl std::error::Error for SetupError {}
+
+/// Cancellation and progress reporting for [`Simulation::run`].
+#[derive(Clone, Default)]
+pub struct RunControl {
+    pub cancel: Arc<AtomicBool>,
+}
+
+/// A running shell simulation.
+pub struct Simulation {
+    pub cfg: RunConfig,
+    pub model: Model,
+    bonds: BondTable,
+    triangles: TriangleTable,
+    x: Vec<V3>,
+    v: Vec<V3>,
+    x_prev: Vec<V3>,
+    v_prev: Vec<V3>,
+    outs: Vec<ChunkOutput>,
+    pub dt: f64,
+    pressure: f64,
+    vent: bool,
+    step: u64,
+    primed: bool,
+    intact: Vec<bool>,
+    intact_count: usize,
+    broken_log: Vec<BrokenBond>,
+    labels: Vec<u32>,
+    labels_dirty: bool,
+    fragments_version: u64,
+    stats: FragmentStats,
+    work_acc: f64,
+    dissipated_acc: f64,
+    released: f64,
+    first_work: f64,
+    first_dissipated: f64,
+    initial_energy: f64,
+    last_break_time: f64,
+    last: Scalars,
+    last_residual: f64,
+    non_finite: bool,
+    series: Vec<SeriesRow>,
+    sample_interval: f64,
+    next_sample: f64,
+    pub counters: StageCounters,
+    warnings: Vec<String>,
+}
+
+impl Simulation {
+    /// Builds mesh and model from a validated configuration.
+    pub fn new(cfg: &RunConfig) -> Result<Simulation, SetupError> {
+        cfg.validate().map_err(SetupError::Config)?;
+        let t0 = Instant::now();
+        let mesh = Mesh::generate(
+            cfg.nodes,
+            cfg.radius,
+            cfg.placement,
+            cfg.min_separation,
+            cfg.seed,
+        )
+        .map_err(SetupError::Mesh)?;
+        let mut sim = Simulation::with_mesh(Arc::new(mesh), cfg)?;
+        sim.counters.setup_s = t0.elapsed().as_secs_f64();
+        Ok(sim)
+    }
+
+    /// Builds the model on a given mesh (its positions are the stress-free state).
+    pub fn with_mesh(mesh: Arc<Mesh>, cfg: &RunConfig) -> Result<Simulation, SetupError> {
+        cfg.validate().map_err(SetupError::Config)?;
+        let model = Model::new(mesh.clone(), cfg);
+        let n = mesh.n_nodes();
+        let units = cfg.natural_units();
+        let bonds = BondTable::new(
+            n,
+            &BondData {
+                bonds: &mesh.bonds,
+                stiffness: &model.stiffness,
+                rest_length: &model.rest_length,
+                breaking_strain: &model.breaking_strain,
+                damping: &model.damping,
+            },
+        );
+        let (pressure, split, vent) = match cfg.loading {
+            Loading::Pressure {
+                pressure_split,
+                vent,
+                ..
+            } => (cfg.pressure(), pressure_split, vent),
+            Loading::Impact { .. } => (0.0, PressureSplit::Voronoi, false),
+        };
+        let triangles = TriangleTable::new(&mesh, split);
+        let v0 = cfg.impact_velocity();
+        let x = mesh.positions.clone();
+        let v: Vec<V3> = x
+            .iter()
+            .map(|p| {
+                let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                [v0 * p[0] / r, v0 * p[1] / r, v0 * p[2] / r]
+            })
+            .collect();
+        let dt = cfg.dt_fraction * model.dt_stable;
+        let breathing = units.breathing_period;
+        let sample_interval = cfg
+            .sample_interval
+            .map(|s| s * units.transit_time)
+            .unwrap_or(breathing / 50.0)
+            .max(dt);
+        let mut warnings = Vec::new();
+        let l = &model.rest_length;
+        let mean_l = l.iter().sum::<f64>() / l.len() as f64;
+        let min_l = l.iter().cloned().fold(f64::INFINITY, f64::min);
+        if min_l < 0.1 * mean_l {
+            warnings.push(format!(
+                "shortest bond is {:.2e} of the mean bond length: the stable time step is reduced to {:.3e} s ({:.2e} R/c); placement \"poisson_disk\" avoids this",
+                min_l / mean_l,
+                model.dt_stable,
+                model.dt_stable / units.transit_time
+            ));
+        }
+        if cfg.dt_fraction > 1.0 {
+            warnings.push(format!(
+                "dt_fraction {} exceeds the stability bound 1: the integration may diverge",
+                cfg.dt_fraction
+            ));
+        }
+        let n_bonds = mesh.bonds.len();
+        Ok(Simulation {
+            cfg: cfg.clone(),
+            bonds,
+            triangles,
+            x_prev: x.clone(),
+            v_prev: v.clone(),
+            x,
+            v,
+            outs: vec![ChunkOutput::default(); n.div_ceil(CHUNK)],
+            dt,
+            pressure,
+            vent,
+            step: 0,
+            primed: false,
+            intact: vec![true; n_bonds],
+            intact_count: n_bonds,
+            broken_log: Vec::new(),
+            labels: vec![0; n],
+            labels_dirty: false,
+            fragments_version: 0,
+            stats: FragmentStats {
+                n_fragments: 1,
+                m_max_over_m_tot: 1.0,
+                mbar: 0.0,
+            },
+            work_acc: 0.0,
+            dissipated_acc: 0.0,
+            released: 0.0,
+            first_work: 0.0,
+            first_dissipated: 0.0,
+            initial_energy: 0.0,
+            last_break_time: 0.0,
+            last: Scalars::default(),
+            last_residual: 0.0,
+            non_finite: false,
+            series: Vec::new(),
+            sample_interval,
+            next_sample: 0.0,
+            counters: StageCounters::default(),
+            warnings,
+            model,
+        })
+    }
+
+    pub fn mesh(&self) -> &Mesh {
+        &self.model.mesh
+    }
+    pub fn step_index(&self) -> u64 {
+        self.step
+    }
+    /// Time t_n of the next step to run.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+    /// Positions x_n of the next step to run (the current state).
+    pub fn positions(&self) -> &[V3] {
+        &self.x
+    }
+    pub fn broken_log(&self) -> &[BrokenBond] {
+        &self.broken_log
+    }
+    pub fn intact(&self) -> &[bool] {
+        &self.intact
+    }
+    pub fn intact_bonds(&self) -> usize {
+        self.intact_count
+    }
+    pub fn series(&self) -> &[SeriesRow] {
+        &self.series
+    }
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// Scalars of the last diagnostic step.
+    pub fn last_scalars(&self) -> Scalars {
+        self.last
+    }
+
+    /// Fragment id of every node, relabelling first if bonds broke since the last labelling.
+    pub fn fragment_ids(&mut self) -> &[u32] {
+        self.relabel_if_needed();
+        &self.labels
+    }
+
+    /// Fragment (id, mass) pairs, largest first.
+    pub fn fragments(&mut self) -> Vec<(u32, f64)> {
+        self.relabel_if_needed();
+        fragment_masses(&self.labels, &self.model.mass)
+    }
+
+    /// Synchronised velocities v_n of the current positions would need the next force; this
+    /// returns the stored half-step velocities v_{n-1/2}.
+    pub fn half_step_velocities(&self) -> &[V3] {
+        &self.v
+    }
+
+    fn relabel_if_needed(&mut self) {
+        if !self.labels_dirty && self.fragments_version > 0 {
+            return;
+        }
+        let t0 = Instant::now();
+        let n = self.model.mesh.n_nodes();
+        self.labels = label_fragments(n, &self.model.mesh.bonds, &self.intact);
+        let masses: Vec<f64> = fragment_masses(&self.labels, &self.model.mass)
+            .iter()
+            .map(|f| f.1)
+            .collect();
+        self.stats = FragmentStats::from_masses(&masses);
+        self.labels_dirty = false;
+        self.fragments_version += 1;
+        self.counters.labellings += 1;
+        self.counters.labelling_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Starts the integrator: v_{-1/2} = v_0 - F_0 dt / (2m).
+    fn prime(&mut self) {
+        let p = KernelParams {
+            kick: -0.5 * self.dt,
+            drift: 0.0,
+            dt: 0.0,
+            pressure: self.pressure,
+            damping: self.cfg.damping > 0.0,
+            diagnostics: false,
+        };
+        let inp = KernelInputs {
+            bonds: &self.bonds,
+            triangles: &self.triangles,
+            mass: &self.model.mass,
+            inv_mass: &self.model.inv_mass,
+            x: &self.x,
+            v: &self.v,
+        };
+        kernel::run(&inp, &mut self.x_prev, &mut self.v_prev, &mut self.outs, p);
+        std::mem::swap(&mut self.v, &mut self.v_prev);
+        self.x_prev.copy_from_slice(&self.x);
+        self.primed = true;
+    }
+
+    /// Advances one step. With `diagnostics`, energies at t_n are computed and a series row is
+    /// due if the sample time has come. Returns the number of bonds broken in this step.
+    pub fn advance(&mut self, diagnostics: bool) -> usize {
+        if !self.primed {
+            self.prime();
+        }
+        let t_n = self.time();
+        let sample_due = t_n >= self.next_sample;
+        let diag = diagnostics || sample_due || self.step == 0;
+        let t0 = Instant::now();
+        let p = KernelParams {
+            kick: self.dt,
+            drift: self.dt,
+            dt: self.dt,
+            pressure: self.pressure,
+            damping: self.cfg.damping > 0.0,
+            diagnostics: diag,
+        };
+        {
+            let inp = KernelInputs {
+                bonds: &self.bonds,
+                triangles: &self.triangles,
+                mass: &self.model.mass,
+                inv_mass: &self.model.inv_mass,
+                x: &self.x,
+                v: &self.v,
+            };
+            kernel::run(&inp, &mut self.x_prev, &mut self.v_prev, &mut self.outs, p);
+        }
+        // Now x_prev holds x_{n+1}; swap so that x = x_{n+1} and x_prev = x_n.
+        std::mem::swap(&mut self.x, &mut self.x_prev);
+        std::mem::swap(&mut self.v, &mut self.v_prev);
+        let t1 = Instant::now();
+        self.counters.kernel_s += (t1 - t0).as_secs_f64();
+
+        let mut work = 0.0;
+        let mut dissipated = 0.0;
+        let mut kinetic = 0.0;
+        let mut elastic = 0.0;
+        let mut radius_sum = 0.0;
+        let mut n_broken = 0;
+        for out in &self.outs {
+            work += out.work;
+            dissipated += out.dissipated;
+            kinetic += out.kinetic;
+            elastic += out.elastic;
+            radius_sum += out.radius_sum;
+            self.non_finite |= out.non_finite;
+            n_broken += out.broken.len();
+        }
+        if n_broken > 0 {
+            for c in 0..self.outs.len() {
+                for k in 0..self.outs[c].broken.len() {
+                    let (bond, energy) = self.outs[c].broken[k];
+                    self.break_bond(bond, t_n);
+                    self.released += energy;
+                }
+            }
+            self.labels_dirty = true;
+            self.last_break_time = t_n;
+            self.counters.breaking_s += t1.elapsed().as_secs_f64();
+        }
+        if self.step == 0 {
+            self.first_work = work;
+            self.first_dissipated = dissipated;
+        }
+        if diag {
+            self.counters.diagnostic_steps += 1;
+            self.relabel_if_needed();
+            // Trapezoid rule: W(t_n) = sum_{k<n} w_k + w_n / 2 - w_0 / 2.
+            let w = self.work_acc + 0.5 * (work - self.first_work);
+            let d = self.dissipated_acc + 0.5 * (dissipated - self.first_dissipated);
+            if self.step == 0 {
+                self.initial_energy = kinetic + elastic;
+            }
+            self.last = Scalars {
+                kinetic,
+                elastic,
+                work: w,
+                dissipated: d,
+                released: self.released,
+                broken_bonds: self.broken_log.len() as u64,
+                n_fragments: self.stats.n_fragments as u64,
+                m_max_over_m_tot: self.stats.m_max_over_m_tot,
+                mean_radius: radius_sum / self.x.len() as f64,
+            };
+            self.last_residual = kinetic + elastic + d + self.released - w - self.initial_energy;
+            if sample_due {
+                self.series.push(SeriesRow {
+                    step: self.step,
+                    t: t_n,
+                    kinetic,
+                    elastic,
+                    work: w,
+                    dissipated: d,
+                    released: self.released,
+                    residual: self.last_residual,
+                    broken_bonds: self.broken_log.len() as u64,
+                    n_fragments: self.stats.n_fragments as u64,
+                    m_max_over_m_tot: self.stats.m_max_over_m_tot,
+                    mean_radius: radius_sum / self.x.len() as f64,
+                });
+                while self.next_sample <= t_n {
+                    self.next_sample += self.sample_interval;
+                }
+            }
+        }
+        self.work_acc += work;
+        self.dissipated_acc += dissipated;
+        self.step += 1;
+        n_broken
+    }
+
+    fn break_bond(&mut self, bond: u32, t_n: f64) {
+        let b = bond as usize;
+        if !self.intact[b] {
+            return;
+        }
+        self.intact[b] = false;
+        self.intact_count -= 1;
+        let [i, j] = self.model.mesh.bonds[b];
+        self.bonds.remove(i, bond);
+        self.bonds.remove(j, bond);
+        if self.vent {
+            for &t in &self.model.mesh.bond_triangles[b] {
+                for &c in &self.model.mesh.triangles[t as usize] {
+                    self.triangles.remove(c, t);
+                }
+            }
+        }
+        self.broken_log.push(BrokenBond {
+            bond,
+            step: self.step,
+            time: t_n,
+        });
+    }
+
+    /// The energy put in so far: initial kinetic + elastic energy plus the pressure work.
+    fn imparted(&self) -> f64 {
+        self.initial_energy + self.last.work.max(0.0)
+    }
+
+    /// Why the run should stop now, if it should (checked after a step).
+    fn stop_reason(&self, control: &RunControl) -> Option<StopReason> {
+        let units = self.cfg.natural_units();
+        let t = self.time();
+        if control.cancel.load(Ordering::Relaxed) {
+            return Some(StopReason::Cancelled);
+        }
+        if self.non_finite || !self.last_residual.is_finite() {
+            return Some(StopReason::Diverged);
+        }
+        let scale = self.imparted().max(1e-300);
+        if self.step > 1 && self.last_residual.abs() > 0.05 * scale {
+            return Some(StopReason::Diverged);
+        }
+        if self.intact_count == 0 {
+            return Some(StopReason::AllBondsBroken);
+        }
+        if t - self.last_break_time >= self.cfg.quiet_time * units.transit_time {
+            return Some(StopReason::Relaxed);
+        }
+        if t >= self.cfg.max_time * units.transit_time {
+            return Some(StopReason::TimeLimit);
+        }
+        None
+    }
+
+    /// Runs to a stop with the given sinks; returns the summary.
+    pub fn run(&mut self, sinks: &mut [&mut dyn Sink], control: &RunControl) -> RunSummary {
+        self.run_with_progress(sinks, control, &mut |_| {})
+    }
+
+    /// As [`Simulation::run`], calling `progress` with the fraction of `max_time` done now and then.
+    pub fn run_with_progress(
+        &mut self,
+        sinks: &mut [&mut dyn Sink],
+        control: &RunControl,
+        progress: &mut dyn FnMut(f64),
+    ) -> RunSummary {
+        let wall = Instant::now();
+        let topo_mass = self.model.mass.clone();
+        {
+            let topo = Topology {
+                mesh: &self.model.mesh,
+                mass: &topo_mass,
+                dt: self.dt,
+                max_time: self.cfg.max_time * self.cfg.natural_units().transit_time,
+                transit_time: self.cfg.natural_units().transit_time,
+            };
+            for s in sinks.iter_mut() {
+                s.start(&topo);
+            }
+        }
+        let t_max = self.cfg.max_time * self.cfg.natural_units().transit_time;
+        let mut needs: Vec<FrameNeed> = vec![FrameNeed::NONE; sinks.len()];
+        let reason = loop {
+            let t_n = self.time();
+            let mut need = FrameNeed::NONE;
+            for (k, s) in sinks.iter_mut().enumerate() {
+                needs[k] = s.need(self.step, t_n);
+                need = need.merge(needs[k]);
+            }
+            self.advance(need.frame);
+            if need.frame {
+                let ts = Instant::now();
+                if need.fragment_ids {
+                    self.relabel_if_needed();
+                }
+                let frame = Frame {
+                    step: self.step - 1,
+                    time: t_n,
+                    positions: &self.x_prev,
+                    broken: &self.broken_log,
+                    fragment_ids: if need.fragment_ids {
+                        Some(&self.labels)
+                    } else {
+                        None
+                    },
+                    fragments_version: self.fragments_version,
+                    scalars: self.last,
+                };
+                for (k, s) in sinks.iter_mut().enumerate() {
+                    if needs[k].frame {
+                        s.frame(&frame);
+                    }
+                }
+                self.counters.sinks_s += ts.elapsed().as_secs_f64();
+            }
+            if self.step % 64 == 0 {
+                progress((t_n / t_max).min(1.0));
+            }
+            if let Some(r) = self.stop_reason(control) {
+                break r;
+            }
+        };
+        // A final diagnostic step, so the last frame, the ledger and the labels agree.
+        let t_n = self.time();
+        if reason != StopReason::Diverged {
+            self.advance(true);
+        }
+        self.relabel_if_needed();
+        let summary = self.summary(reason, wall.elapsed().as_secs_f64());
+        let frame = Frame {
+            step: self.step.saturating_sub(1),
+            time: t_n,
+            positions: &self.x_prev,
+            broken: &self.broken_log,
+            fragment_ids: Some(&self.labels),
+            fragments_version: self.fragments_version,
+            scalars: self.last,
+        };
+        for s in sinks.iter_mut() {
+            s.finish(&frame, &summary);
+        }
+        progress(1.0);
+        summary
+    }
+
+    /// The summary of the run so far.
+    pub fn summary(&mut self, reason: StopReason, wall_s: f64) -> RunSummary {
+        self.relabel_if_needed();
+        let units = self.cfg.natural_units();
+        let masses: Vec<f64> = fragment_masses(&self.labels, &self.model.mass)
+            .iter()
+            .map(|f| f.1)
+            .collect();
+        let stats = FragmentStats::from_masses(&masses);
+        let imparted = self.imparted();
+        let s = self.last;
+        let failure = (reason == StopReason::Diverged).then(|| {
+            format!(
+                "diverged at step {} (t = {:.4e} s): {}; the time step dt = {:.3e} s is too large, try dt_fraction <= {:.3}",
+                self.step,
+                self.time(),
+                if self.non_finite { "a position or velocity became non-finite" } else { "the energy residual exceeded 5 % of the imparted energy" },
+                self.dt,
+                (self.cfg.dt_fraction * 0.5).min(0.5)
+            )
+        });
+        let v0 = self.cfg.impact_velocity();
+        let p0 = self.cfg.pressure();
+        RunSummary {
+            config: self.cfg.clone(),
+            n_nodes: self.model.mesh.n_nodes(),
+            n_bonds: self.model.mesh.bonds.len(),
+            n_triangles: self.model.mesh.triangles.len(),
+            steps: self.step,
+            sim_time: self.time(),
+            sim_time_natural: self.time() / units.transit_time,
+            dt: self.dt,
+            dt_stable: self.model.dt_stable,
+            wall_s,
+            threads: rayon::current_num_threads(),
+            stop_reason: reason,
+            failure,
+            broken_bonds: self.broken_log.len() as u64,
+            n_fragments: stats.n_fragments,
+            m_max_over_m_tot: stats.m_max_over_m_tot,
+            mbar: stats.mbar,
+            fragment_masses: masses,
+            energy: EnergyLedger {
+                kinetic: s.kinetic,
+                elastic: s.elastic,
+                work: s.work,
+                dissipated: s.dissipated,
+                released: s.released,
+                initial: self.initial_energy,
+                imparted,
+                residual: self.last_residual,
+                relative_residual: self.last_residual.abs() / imparted.max(1e-300),
+            },
+            load: AppliedLoad {
+                velocity: v0,
+                energy_ratio: (v0 / units.v_star).powi(2),
+                pressure: p0,
+                pressure_ratio: p0 / units.p_star,
+            },
+            natural_units: units,
+            counters: self.counters,
+            warnings: self.warnings.clone(),
+        }
+    }
+}

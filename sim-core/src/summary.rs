@@ -1,0 +1,92 @@
+//! The result of a run, as written to summary.json and served by the API.
+
+use crate::config::{NaturalUnits, RunConfig};
+use serde::{Deserialize, Serialize};
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// No bond broke for `quiet_time`.
+    Relaxed,
+    /// `max_time` reached.
+    TimeLimit,
+    /// Every bond is broken: all fragments are single nodes.
+    AllBondsBroken,
+    /// Cancelled by the caller.
+    Cancelled,
+    /// A non-finite value or an energy blow-up: the time step is too large.
+    Diverged,
+}
+
+/// Energy ledger at the end of the run (J). Balance: kinetic + elastic + dissipated + released
+/// - work - initial = residual (the integration error).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyLedger {
+    pub kinetic: f64,
+    pub elastic: f64,
+    pub work: f64,
+    pub dissipated: f64,
+    pub released: f64,
+    /// Kinetic + elastic energy at t = 0.
+    pub initial: f64,
+    /// The energy put in: initial + work.
+    pub imparted: f64,
+    pub residual: f64,
+    /// |residual| / imparted.
+    pub relative_residual: f64,
+}
+
+/// Wall time spent per stage (s), rapier style.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageCounters {
+    pub setup_s: f64,
+    pub kernel_s: f64,
+    pub breaking_s: f64,
+    pub labelling_s: f64,
+    pub sinks_s: f64,
+    pub labellings: u64,
+    pub diagnostic_steps: u64,
+}
+
+/// The applied load, raw and in natural units.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AppliedLoad {
+    pub velocity: f64,
+    pub energy_ratio: f64,
+    pub pressure: f64,
+    pub pressure_ratio: f64,
+}
+
+/// Everything summary.json holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub config: RunConfig,
+    pub n_nodes: usize,
+    pub n_bonds: usize,
+    pub n_triangles: usize,
+    pub steps: u64,
+    /// Simulated time (s).
+    pub sim_time: f64,
+    /// Simulated time in units of R/c.
+    pub sim_time_natural: f64,
+    pub dt: f64,
+    pub dt_stable: f64,
+    pub wall_s: f64,
+    pub threads: usize,
+    pub stop_reason: StopReason,
+    /// Why the run diverged, with a suggested dt_fraction.
+    pub failure: Option<String>,
+    pub broken_bonds: u64,
+    pub n_fragments: usize,
+    pub m_max_over_m_tot: f64,
+    pub mbar: f64,
+    /// Fragment masses (kg), largest first.
+    pub fragment_masses: Vec<f64>,
+    pub energy: EnergyLedger,
+    pub natural_units: NaturalUnits,
+    pub load: AppliedLoad,
+    pub counters: StageCounters,
+    /// Warnings about the setup (for example a tiny stable time step).
+    pub warnings: Vec<String>,
+}
