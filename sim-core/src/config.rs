@@ -118,7 +118,7 @@ impl Default for RunConfig {
             breaking_strain: 0.02,
             breaking_strain_spread: 0.0,
             damping: 0.0,
-            dt_fraction: 0.3,
+            dt_fraction: 0.2,
             max_time: 40.0,
             quiet_time: 6.0,
             sample_interval: None,

@@ -142,16 +142,30 @@ impl Simulation {
             } => (cfg.pressure(), pressure_split, vent),
             Loading::Impact { .. } => (0.0, PressureSplit::Voronoi, false),
         };
-        let triangles = TriangleTable::new(&mesh, split);
+        let triangles = TriangleTable::new(&mesh, split, &model.breaking_strain);
         let v0 = cfg.impact_velocity();
         let x = mesh.positions.clone();
-        let v: Vec<V3> = x
+        let mut v: Vec<V3> = x
             .iter()
             .map(|p| {
                 let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
                 [v0 * p[0] / r, v0 * p[1] / r, v0 * p[2] / r]
             })
             .collect();
+        // The discrete sum of m_i v0 x_i/|x_i| is not exactly zero: remove the centre-of-mass
+        // velocity (a relative correction of order 1e-5) so that the momentum is zero.
+        let total_mass = model.total_mass();
+        let mut p = [0.0f64; 3];
+        for (vi, m) in v.iter().zip(&model.mass) {
+            for k in 0..3 {
+                p[k] += m * vi[k];
+            }
+        }
+        for vi in v.iter_mut() {
+            for k in 0..3 {
+                vi[k] -= p[k] / total_mass;
+            }
+        }
         let dt = cfg.dt_fraction * model.dt_stable;
         let breathing = units.breathing_period;
         let sample_interval = cfg
@@ -439,10 +453,14 @@ impl Simulation {
         let [i, j] = self.model.mesh.bonds[b];
         self.bonds.remove(i, bond);
         self.bonds.remove(j, bond);
-        if self.vent {
+        if self.pressure != 0.0 {
             for &t in &self.model.mesh.bond_triangles[b] {
                 for &c in &self.model.mesh.triangles[t as usize] {
-                    self.triangles.remove(c, t);
+                    if self.vent {
+                        self.triangles.remove(c, t);
+                    } else {
+                        self.triangles.tear(c, t);
+                    }
                 }
             }
         }
@@ -545,7 +563,7 @@ impl Simulation {
                 }
                 self.counters.sinks_s += ts.elapsed().as_secs_f64();
             }
-            if self.step % 64 == 0 {
+            if self.step.is_multiple_of(64) {
                 progress((t_n / t_max).min(1.0));
             }
             if let Some(r) = self.stop_reason(control) {

@@ -149,7 +149,16 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
             let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             if r2 > b.break_len2[e] {
                 if i < j {
-                    let r = r2.sqrt();
+                    // Book the bond's energy at x_{n-1/2} = x_n - v_{n-1/2} dt / 2: the centred
+                    // work sum of velocity Verlet has accounted for its force up to there.
+                    let vj = v[j];
+                    let h = 0.5 * p.dt;
+                    let dm = [
+                        d[0] - (vj[0] - vi[0]) * h,
+                        d[1] - (vj[1] - vi[1]) * h,
+                        d[2] - (vj[2] - vi[2]) * h,
+                    ];
+                    let r = (dm[0] * dm[0] + dm[1] * dm[1] + dm[2] * dm[2]).sqrt();
                     let dl = b.k[e] * r - b.k_l0[e];
                     out.broken.push((b.bond[e], 0.5 * dl * dl / b.k[e]));
                 }
@@ -181,10 +190,20 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
                 let xb = x[t.prev[e] as usize];
                 let u = [xa[0] - xi[0], xa[1] - xi[1], xa[2] - xi[2]];
                 let w = [xb[0] - xi[0], xb[1] - xi[1], xb[2] - xi[2]];
-                let h = t.half_share[e];
-                fp[0] += h * (u[1] * w[2] - u[2] * w[1]);
-                fp[1] += h * (u[2] * w[0] - u[0] * w[2]);
-                fp[2] += h * (u[0] * w[1] - u[1] * w[0]);
+                let c = [
+                    u[1] * w[2] - u[2] * w[1],
+                    u[2] * w[0] - u[0] * w[2],
+                    u[0] * w[1] - u[1] * w[0],
+                ];
+                let c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+                let mut h = t.half_share[e];
+                if c2 > t.cap2[e] {
+                    // A torn element: carry pressure on its largest intact area only.
+                    h *= (t.cap2[e] / c2).sqrt();
+                }
+                fp[0] += h * c[0];
+                fp[1] += h * c[1];
+                fp[2] += h * c[2];
             }
             fp = [fp[0] * p.pressure, fp[1] * p.pressure, fp[2] * p.pressure];
         }

@@ -5,6 +5,16 @@
 //! triangle (or 1/3 for the barycentric split). The table stores, per node, the other two
 //! corners of each incident triangle in counter-clockwise order, so the node can evaluate a_t
 //! from its own point of view without any scatter.
+//!
+//! Torn elements: a triangle with a broken edge keeps carrying P0, but once its corners are
+//! pulled apart it does so on at most twice the area it could have as intact material,
+//! |a_t| <= 2 (1 + eps_c)^2 |a_t0|, along its current orientation. Without that cap a triangle
+//! stretched across the gap between two separating fragments would grow without bound, and so
+//! would the force on it (d'' ~ d^2: a blow-up in finite time, a few R/c after the break-up).
+//! While no torn triangle reaches its cap the surface is closed and the forces sum to zero; a
+//! capped triangle no longer closes it, which stands for the gas escaping through the gap
+//! (the gas itself, and the momentum it carries, are not modelled). `vent` removes torn
+//! triangles altogether.
 
 use crate::config::PressureSplit;
 use crate::geometry::Mesh;
@@ -20,12 +30,24 @@ pub struct TriangleTable {
     pub prev: Vec<u32>,
     /// Share s_ti of the node in the triangle, times 1/2 (so s * cross = s_ti * a_t).
     pub half_share: Vec<f64>,
+    /// Largest |(x_b - x_a) x (x_c - x_a)|^2 the element may carry: infinite while all its
+    /// edges are intact, (2 (1 + eps_c)^2 A_0)^2 once one broke (see [`TriangleTable::tear`]).
+    pub cap2: Vec<f64>,
+    /// The torn-element cap of each triangle.
+    torn_cap2: Vec<f64>,
     pub triangle: Vec<u32>,
 }
 
 impl TriangleTable {
-    pub fn new(mesh: &Mesh, split: PressureSplit) -> TriangleTable {
+    /// `breaking_strain` is per bond; each triangle's cap uses the largest of its edges.
+    pub fn new(mesh: &Mesh, split: PressureSplit, breaking_strain: &[f64]) -> TriangleTable {
         let n = mesh.n_nodes();
+        let mut tri_eps = vec![0.0f64; mesh.triangles.len()];
+        for (b, ts) in mesh.bond_triangles.iter().enumerate() {
+            for &t in ts {
+                tri_eps[t as usize] = tri_eps[t as usize].max(breaking_strain[b]);
+            }
+        }
         let mut start = vec![0u32; n + 1];
         for t in &mesh.triangles {
             for &a in t {
@@ -42,6 +64,8 @@ impl TriangleTable {
             next: vec![0; m],
             prev: vec![0; m],
             half_share: vec![0.0; m],
+            cap2: vec![f64::INFINITY; m],
+            torn_cap2: vec![0.0; mesh.triangles.len()],
             triangle: vec![0; m],
         };
         let mut fill: Vec<u32> = tt.start[..n].to_vec();
@@ -57,10 +81,30 @@ impl TriangleTable {
                     PressureSplit::Barycentric => 1.0 / 3.0,
                 };
                 tt.half_share[e] = 0.5 * share;
+                let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+                let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+                let cr = [
+                    u[1] * w[2] - u[2] * w[1],
+                    u[2] * w[0] - u[0] * w[2],
+                    u[0] * w[1] - u[1] * w[0],
+                ];
+                let grow = 2.0 * (1.0 + tri_eps[ti]).powi(2);
+                tt.torn_cap2[ti] = (cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) * grow * grow;
                 tt.triangle[e] = ti as u32;
             }
         }
         tt
+    }
+
+    /// Marks triangle `tri` as torn at corner `node`: from now on its area is capped.
+    pub fn tear(&mut self, node: u32, tri: u32) {
+        let n = node as usize;
+        let s = self.start[n] as usize;
+        let live = self.live[n] as usize;
+        if let Some(pos) = (s..s + live).find(|&e| self.triangle[e] == tri) {
+            self.cap2[pos] = self.torn_cap2[tri as usize];
+        }
     }
 
     /// Stops triangle `tri` from carrying pressure at corner `node` (venting).
@@ -73,6 +117,7 @@ impl TriangleTable {
             self.next.swap(pos, last);
             self.prev.swap(pos, last);
             self.half_share.swap(pos, last);
+            self.cap2.swap(pos, last);
             self.triangle.swap(pos, last);
             self.live[n] -= 1;
         }

@@ -116,13 +116,16 @@ impl Mesh {
     }
 }
 
+/// Bonds (low, high) and, per bond, its two triangles.
+type BondsAndTriangles = (Vec<[u32; 2]>, Vec<[u32; 2]>);
+
 /// Unique bonds (low, high) sorted, and the two triangles of each bond. Fails if the
 /// triangulation is not a closed 2-manifold (an edge not in exactly two triangles with opposite
 /// orientation).
 fn bonds_with_triangles(
     n: usize,
     triangles: &[[u32; 3]],
-) -> Result<(Vec<[u32; 2]>, Vec<[u32; 2]>), TriangulationError> {
+) -> Result<BondsAndTriangles, TriangulationError> {
     // Directed edges a -> b bucketed by a (CSR), each with the triangle on its left.
     let mut start = vec![0u32; n + 1];
     for t in triangles {

@@ -1,0 +1,382 @@
+//! Validation of the dynamics against analytic results and invariants.
+
+use sim_core::config::{Loading, RunConfig};
+use sim_core::fragments::label_fragments;
+use sim_core::geometry::Mesh;
+use sim_core::{RunControl, Simulation, StopReason};
+use std::sync::Arc;
+
+fn impact(nodes: usize, energy_ratio: f64) -> RunConfig {
+    RunConfig {
+        nodes,
+        loading: Loading::Impact {
+            velocity: None,
+            energy_ratio: Some(energy_ratio),
+        },
+        ..RunConfig::default()
+    }
+}
+
+fn pressure(nodes: usize, ratio: f64) -> RunConfig {
+    RunConfig {
+        nodes,
+        loading: Loading::Pressure {
+            pressure: None,
+            pressure_ratio: Some(ratio),
+            pressure_split: Default::default(),
+            vent: false,
+        },
+        ..RunConfig::default()
+    }
+}
+
+fn bond_strains(sim: &Simulation) -> Vec<f64> {
+    let x = sim.positions();
+    sim.mesh()
+        .bonds
+        .iter()
+        .zip(&sim.model.rest_length)
+        .map(|(&[i, j], &l0)| {
+            let (a, b) = (x[i as usize], x[j as usize]);
+            let l = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            l / l0 - 1.0
+        })
+        .collect()
+}
+
+#[test]
+fn breathing_period_matches_theory() {
+    let mut cfg = impact(5000, 1e-6);
+    cfg.max_time = 30.0;
+    cfg.quiet_time = 1e5;
+    cfg.sample_interval = Some(0.02);
+    let mut sim = Simulation::new(&cfg).unwrap();
+    let s = sim.run(&mut [], &RunControl::default());
+    assert_eq!(s.broken_bonds, 0);
+    let rows = sim.series();
+    let r0 = cfg.radius;
+    // Zero crossings of r - R, linearly interpolated; consecutive crossings are half a period apart.
+    let mut crossings = Vec::new();
+    for w in rows.windows(2) {
+        let (a, b) = (w[0].mean_radius - r0, w[1].mean_radius - r0);
+        if a > 0.0 && b <= 0.0 || a < 0.0 && b >= 0.0 {
+            crossings.push(w[0].t + (w[1].t - w[0].t) * a / (a - b));
+        }
+    }
+    assert!(crossings.len() >= 8, "only {} crossings", crossings.len());
+    let n = crossings.len() - 1;
+    let period = 2.0 * (crossings[n] - crossings[1]) / (n - 1) as f64;
+    let theory = 2.0 * std::f64::consts::PI * r0 * (cfg.density / (2.0 * cfg.young)).sqrt();
+    let err = (period - theory).abs() / theory;
+    assert!(
+        err < 0.01,
+        "period {period} vs {theory}: {:.3} %",
+        100.0 * err
+    );
+}
+
+#[test]
+fn static_pressure_gives_the_membrane_strain_uniformly() {
+    let target = 1e-4;
+    let mut cfg = pressure(3000, 0.0);
+    let p = 2.0 * cfg.young * cfg.thickness * target / cfg.radius;
+    cfg.loading = Loading::Pressure {
+        pressure: Some(p),
+        pressure_ratio: None,
+        pressure_split: Default::default(),
+        vent: false,
+    };
+    cfg.damping = 1.0;
+    let mut sim = Simulation::new(&cfg).unwrap();
+    let steps = (60.0 * cfg.natural_units().transit_time / sim.dt) as usize;
+    for _ in 0..steps {
+        sim.advance(false);
+    }
+    let eps = bond_strains(&sim);
+    let mean = eps.iter().sum::<f64>() / eps.len() as f64;
+    let sd = (eps.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / eps.len() as f64).sqrt();
+    let theory = p * cfg.radius / (2.0 * cfg.young * cfg.thickness);
+    assert!(
+        (mean - theory).abs() / theory < 0.01,
+        "mean strain {mean:e} vs {theory:e}"
+    );
+    assert!(sd / mean < 0.01, "strain sd/mean = {:.4}", sd / mean);
+}
+
+/// Largest |E(t) - E(0)| / E(0) with E = kinetic + elastic - work over `steps` steps.
+fn max_energy_drift(cfg: &RunConfig, steps: usize) -> f64 {
+    let mut sim = Simulation::new(cfg).unwrap();
+    let mut worst = 0.0f64;
+    let mut e0 = None;
+    let mut scale = 0.0f64;
+    for _ in 0..steps {
+        sim.advance(true);
+        let s = sim.last_scalars();
+        let e = s.kinetic + s.elastic - s.work;
+        scale = scale.max(s.kinetic + s.elastic).max(s.work.abs());
+        assert_eq!(sim.broken_log().len(), 0);
+        let e0 = *e0.get_or_insert(e);
+        worst = worst.max((e - e0).abs());
+    }
+    worst / scale
+}
+
+#[test]
+fn energy_is_conserved_to_second_order() {
+    // Far below the threshold: a breathing amplitude of 1e-4 strain (impact) and a pressure
+    // oscillating between 0 and 0.3 eps_c. (Under impact, the inward half of the breathing
+    // compresses the membrane, which then buckles and crumples over tens of periods: a property
+    // of a network without bending stiffness, so the impact amplitude is kept tiny.)
+    let mut tiny_impact = impact(1500, 0.0);
+    tiny_impact.loading = Loading::Impact {
+        velocity: Some(1e-4 * (2.0f64).sqrt()),
+        energy_ratio: None,
+    };
+    for base in [tiny_impact, pressure(1500, 0.15)] {
+        let mut cfg = base;
+        cfg.dt_fraction = 0.1;
+        let coarse = max_energy_drift(&cfg, 20_000);
+        cfg.dt_fraction = 0.05;
+        let fine = max_energy_drift(&cfg, 20_000);
+        assert!(coarse < 1e-4, "{:?}: drift {coarse:e}", cfg.loading);
+        let ratio = coarse / fine;
+        assert!(
+            (3.0..5.5).contains(&ratio),
+            "{:?}: drift {coarse:e} -> {fine:e}, ratio {ratio}",
+            cfg.loading
+        );
+    }
+}
+
+#[test]
+fn ledger_balances_with_breaking_and_damping() {
+    for (mut cfg, what) in [
+        (impact(5000, 1.0), "impact"),
+        (pressure(5000, 1.3), "pressure"),
+    ] {
+        cfg.damping = 0.1;
+        cfg.max_time = 10.0;
+        let mut sim = Simulation::new(&cfg).unwrap();
+        let s = sim.run(&mut [], &RunControl::default());
+        assert!(
+            s.broken_bonds > 100,
+            "{what}: only {} bonds broke",
+            s.broken_bonds
+        );
+        assert!(s.energy.dissipated > 0.0);
+        assert!(
+            s.energy.relative_residual < 1e-3,
+            "{what}: residual {:e}",
+            s.energy.relative_residual
+        );
+    }
+}
+
+/// |sum m v| relative to a scale: sum m |v|, or the gross impulse of the pressure
+/// P0 * 4 pi R^2 * t if that is larger (round-off accumulates with the forces applied).
+fn momentum(sim: &Simulation) -> f64 {
+    let (mut p, mut scale) = ([0.0f64; 3], 0.0f64);
+    for (v, m) in sim.half_step_velocities().iter().zip(&sim.model.mass) {
+        for k in 0..3 {
+            p[k] += m * v[k];
+        }
+        scale += m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    }
+    let r = sim.cfg.radius;
+    let gross = sim.cfg.pressure() * 4.0 * std::f64::consts::PI * r * r * sim.time();
+    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() / scale.max(gross)
+}
+
+#[test]
+fn momentum_stays_zero() {
+    // Impact: through the whole break-up.
+    let mut sim = Simulation::new(&impact(3000, 1.2)).unwrap();
+    for _ in 0..3000 {
+        sim.advance(false);
+    }
+    assert!(sim.broken_log().len() > 1000);
+    assert!(
+        momentum(&sim) < 1e-12,
+        "impact: momentum {:e}",
+        momentum(&sim)
+    );
+    // Pressure on the closed (cracked but not yet torn apart) surface: the forces cancel.
+    let mut sim = Simulation::new(&pressure(3000, 1.5)).unwrap();
+    let mut steps = 0;
+    while sim.broken_log().len() < 20 {
+        sim.advance(false);
+        steps += 1;
+        assert!(steps < 100_000);
+    }
+    assert!(
+        momentum(&sim) < 1e-12,
+        "pressure: momentum {:e}",
+        momentum(&sim)
+    );
+}
+
+#[test]
+fn a_rigid_rotation_changes_nothing() {
+    let cfg = pressure(2000, 1.4);
+    let mesh = Mesh::generate(
+        cfg.nodes,
+        cfg.radius,
+        cfg.placement,
+        cfg.min_separation,
+        cfg.seed,
+    )
+    .unwrap();
+    // Rotation by 0.7 rad about the axis (1, 2, 3)/sqrt(14) (Rodrigues).
+    let (ax, th) = (
+        [
+            1.0f64 / 14f64.sqrt(),
+            2.0 / 14f64.sqrt(),
+            3.0 / 14f64.sqrt(),
+        ],
+        0.7f64,
+    );
+    let rot = |p: [f64; 3]| {
+        let (c, s) = (th.cos(), th.sin());
+        let d = ax[0] * p[0] + ax[1] * p[1] + ax[2] * p[2];
+        let cr = [
+            ax[1] * p[2] - ax[2] * p[1],
+            ax[2] * p[0] - ax[0] * p[2],
+            ax[0] * p[1] - ax[1] * p[0],
+        ];
+        [0, 1, 2].map(|k| p[k] * c + cr[k] * s + ax[k] * d * (1.0 - c))
+    };
+    let rotated =
+        Mesh::from_points(mesh.positions.iter().map(|&p| rot(p)).collect(), cfg.radius).unwrap();
+    assert_eq!(rotated.bonds, mesh.bonds);
+    let mut a = Simulation::with_mesh(Arc::new(mesh), &cfg).unwrap();
+    let mut b = Simulation::with_mesh(Arc::new(rotated), &cfg).unwrap();
+    for _ in 0..1500 {
+        a.advance(false);
+        b.advance(false);
+    }
+    let (ea, eb) = (bond_strains(&a), bond_strains(&b));
+    let worst = ea
+        .iter()
+        .zip(&eb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "strain differs by {worst:e}");
+    // Rotating the state itself leaves every strain as it is.
+    let before = bond_strains(&a);
+    let n = a.positions().len();
+    let x_rot: Vec<[f64; 3]> = a.positions().iter().map(|&p| rot(p)).collect();
+    let l0 = &a.model.rest_length;
+    for (k, &[i, j]) in a.mesh().bonds.iter().enumerate() {
+        let (p, q) = (x_rot[i as usize], x_rot[j as usize]);
+        let l = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+        assert!((l / l0[k] - 1.0 - before[k]).abs() < 1e-12 * (1.0 + before[k].abs()));
+    }
+    assert_eq!(n, 2000);
+}
+
+fn comparable(mut s: sim_core::RunSummary) -> sim_core::RunSummary {
+    s.wall_s = 0.0;
+    s.counters = Default::default();
+    s.threads = 0;
+    s
+}
+
+#[test]
+fn same_seed_same_result_and_thread_count_does_not_matter() {
+    let cfg = impact(6000, 1.1);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::new(&cfg).unwrap();
+            let s = sim.run(&mut [], &RunControl::default());
+            (
+                comparable(s),
+                sim.positions().to_vec(),
+                sim.broken_log().to_vec(),
+            )
+        })
+    };
+    let (s1, x1, b1) = run(1);
+    let (s2, x2, b2) = run(2);
+    let (s3, x3, _) = run(2);
+    assert!(s1.broken_bonds > 1000);
+    assert_eq!(s1, s2);
+    assert_eq!(s2, s3);
+    assert_eq!(b1, b2);
+    // Bit-identical positions.
+    assert!(x1
+        .iter()
+        .zip(&x2)
+        .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+    assert_eq!(x2, x3);
+    let mut other = cfg.clone();
+    other.seed = 2;
+    let mut sim = Simulation::new(&other).unwrap();
+    assert_ne!(
+        comparable(sim.run(&mut [], &RunControl::default())).fragment_masses,
+        s1.fragment_masses
+    );
+}
+
+#[test]
+fn fragment_labels_equal_a_breadth_first_search() {
+    use rand::{Rng, SeedableRng};
+    let mesh = Mesh::generate(4000, 1.0, Default::default(), 0.5, 4).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(1);
+    for p_keep in [0.9, 0.6, 0.45, 0.2] {
+        let intact: Vec<bool> = (0..mesh.bonds.len())
+            .map(|_| rng.random::<f64>() < p_keep)
+            .collect();
+        let labels = label_fragments(mesh.n_nodes(), &mesh.bonds, &intact);
+        // BFS labelling: visit nodes in index order, so each component's first node is its minimum.
+        let n = mesh.n_nodes();
+        let mut adj = vec![Vec::new(); n];
+        for (b, &[i, j]) in mesh.bonds.iter().enumerate() {
+            if intact[b] {
+                adj[i as usize].push(j as usize);
+                adj[j as usize].push(i as usize);
+            }
+        }
+        let mut bfs = vec![u32::MAX; n];
+        for s in 0..n {
+            if bfs[s] != u32::MAX {
+                continue;
+            }
+            bfs[s] = s as u32;
+            let mut queue = std::collections::VecDeque::from([s]);
+            while let Some(u) = queue.pop_front() {
+                for &w in &adj[u] {
+                    if bfs[w] == u32::MAX {
+                        bfs[w] = s as u32;
+                        queue.push_back(w);
+                    }
+                }
+            }
+        }
+        assert_eq!(labels, bfs, "p_keep = {p_keep}");
+    }
+}
+
+#[test]
+fn strong_impact_shatters_and_weak_impact_does_not() {
+    let mut strong = impact(5000, 100.0); // v0 = 10 v*
+    strong.max_time = 10.0;
+    let s = Simulation::new(&strong)
+        .unwrap()
+        .run(&mut [], &RunControl::default());
+    assert!(
+        s.m_max_over_m_tot < 0.2,
+        "M_max/M_tot = {}",
+        s.m_max_over_m_tot
+    );
+    let weak = impact(5000, 0.09); // v0 = 0.3 v*
+    let s = Simulation::new(&weak)
+        .unwrap()
+        .run(&mut [], &RunControl::default());
+    assert_eq!(s.n_fragments, 1);
+    assert_eq!(s.broken_bonds, 0);
+    assert_eq!(s.stop_reason, StopReason::Relaxed);
+}
