@@ -1,0 +1,138 @@
+// The viewer in a real browser: headless Chromium (Debian package) through playwright-core,
+// against a running server (SHELLFRAG_URL, started by run.sh).
+//
+//   SHELLFRAG_URL=http://127.0.0.1:3000 node --test tests/browser/viewer.test.mjs
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { launch, countNonBackground } from './lib.mjs';
+
+const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
+const here = path.dirname(fileURLToPath(import.meta.url));
+const ARTIFACTS = process.env.SHELLFRAG_ARTIFACTS || path.resolve(here, '../artifacts');
+const BACKGROUND = [0xf3, 0xf4, 0xf6]; // web/view3d.js BACKGROUND
+const RUN = { nodes: 3000, kind: 'impact', strength: '1.2' };
+
+let browser;
+let page;
+const pageErrors = [];
+
+before(async () => {
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  browser = await launch({ width: 1400, height: 860 });
+  page = browser.context.pages()[0] || (await browser.context.newPage());
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') console.log(`[page] ${m.text()}`); });
+  await page.goto(`${BASE}/`);
+  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2);
+});
+
+after(async () => {
+  if (browser) await browser.close();
+});
+
+async function api(p, init) {
+  const r = await fetch(`${BASE}${p}`, init);
+  return { status: r.status, body: await r.json() };
+}
+
+async function canvasPixels(name) {
+  const png = await page.locator('#viewport canvas').screenshot({ path: path.join(ARTIFACTS, name) });
+  return countNonBackground(png, BACKGROUND);
+}
+
+test('a run started through the form streams, finishes and shows the REST summary', { timeout: 150_000 }, async () => {
+  await page.selectOption('#f-kind', RUN.kind);
+  await page.fill('#f-strength', RUN.strength);
+  await page.fill('#f-nodes', String(RUN.nodes));
+  await page.fill('#f-seed', '1');
+  await page.fill('#f-strain', '0.02');
+  await page.fill('#f-damping', '0');
+  await page.click('#start');
+
+  // Live: the topology and at least one frame arrived and the shell is drawn.
+  await page.waitForFunction(() => window.__shellfrag.topology && window.__shellfrag.frames > 0, null, { timeout: 60_000 });
+  const runId = await page.evaluate(() => window.__shellfrag.runId);
+  assert.ok(runId, 'the page knows the run id');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-live.png') });
+  const topo = await page.evaluate(() => window.__shellfrag.topology);
+  assert.equal(topo.n, RUN.nodes);
+
+  // Final: the summary arrived.
+  await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.lastSummary, null, { timeout: 120_000 });
+  await page.waitForTimeout(400); // a few frames for the last render and the plots
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-final.png') });
+
+  const px = await canvasPixels('viewer-final-canvas.png');
+  assert.ok(px.differing > 0.02 * px.total, `canvas not blank: ${px.differing} of ${px.total} pixels differ from the background`);
+
+  // The counters shown equal the REST summary of the same run.
+  const run = await api(`/api/runs/${runId}`);
+  assert.equal(run.status, 200);
+  assert.equal(run.body.state, 'completed');
+  const s = run.body.summary;
+  assert.ok(s, 'GET /api/runs/{id} has a summary');
+  const shown = {
+    broken: (await page.textContent('#c-broken')).trim(),
+    fragments: (await page.textContent('#c-fragments')).trim(),
+    ratio: (await page.textContent('#c-ratio')).trim(),
+  };
+  assert.equal(shown.broken, String(s.broken_bonds), 'broken bonds');
+  assert.equal(shown.fragments, String(s.n_fragments), 'fragments');
+  assert.equal(shown.ratio, s.m_max_over_m_tot.toFixed(4), 'M_max/M_tot');
+  assert.match(await page.textContent('#progress-text'), new RegExp(String(s.stop_reason).replace(/_/g, ' ')));
+
+  // What the stream delivered reconstructs the final state.
+  const frags = await api(`/api/runs/${runId}/fragments`);
+  assert.equal(frags.status, 200);
+  const hook = await page.evaluate(() => ({ broken: window.__shellfrag.brokenReceived, fm: window.__shellfrag.fm }));
+  assert.equal(hook.broken, frags.body.broken_bonds.length, 'broken bonds received over the stream');
+
+  // F(m) has data, from the summary's fragment masses.
+  assert.ok(hook.fm.points > 0, 'F(m) plot has points');
+  const total = hook.fm.x.length;
+  assert.equal(total, hook.fm.points);
+  assert.ok(hook.fm.y.every((y) => y > 0 && Number.isFinite(y)), 'F(m) values are positive');
+
+  // The projected view (the paper's Figure 3) draws too.
+  await page.check('#project');
+  await page.waitForTimeout(300);
+  const pj = await canvasPixels('viewer-projected-canvas.png');
+  assert.ok(pj.differing > 0.05 * pj.total, `projected view not blank: ${pj.differing} of ${pj.total}`);
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-projected.png') });
+  await page.uncheck('#project');
+
+  // The run is in the list of runs and opens again (replay of the final state).
+  await page.click('#refresh-runs');
+  await page.waitForSelector(`#runs li[data-id="${runId}"]`);
+  await page.click(`#runs li[data-id="${runId}"]`);
+  await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.lastSummary, null, { timeout: 30_000 });
+  assert.equal((await page.textContent('#c-broken')).trim(), String(s.broken_bonds), 'replayed broken bonds');
+  assert.equal(await page.evaluate(() => window.__shellfrag.keyFrames), 1, 'a finished run replays as one key frame');
+  assert.deepEqual(pageErrors, [], 'no uncaught errors on the page');
+});
+
+for (const [label, fill, field] of [
+  ['breaking strain -1', ['#f-strain', '-1'], 'breaking_strain'],
+  ['nodes 1', ['#f-nodes', '1'], 'nodes'],
+]) {
+  test(`invalid input (${label}) shows the server's error next to the field`, { timeout: 30_000 }, async () => {
+    await page.fill('#f-nodes', '3000');
+    await page.fill('#f-strain', '0.02');
+    await page.fill(fill[0], fill[1]);
+    // What the server says about this config, asked directly.
+    const cfg = await page.evaluate(() => window.__shellfragBuildConfig());
+    const direct = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(cfg) });
+    assert.ok(direct.status === 400 || direct.status === 422, `HTTP ${direct.status}`);
+    assert.equal(direct.body.field, field);
+    await page.click('#start');
+    const err = page.locator(`.field[data-field~="${field}"] .field-error`);
+    await err.waitFor({ state: 'visible', timeout: 10_000 });
+    assert.equal((await err.textContent()).trim(), direct.body.error);
+    await page.screenshot({ path: path.join(ARTIFACTS, `viewer-error-${field}.png`) });
+    await page.fill(fill[0], field === 'nodes' ? '3000' : '0.02');
+  });
+}

@@ -1,0 +1,458 @@
+// The shellfrag viewer: form -> POST /api/runs, the live stream -> 3D view, counters, plots.
+
+import { parseTopology, parseFrame, messageType, MSG_TOPOLOGY, MSG_FRAME } from './protocol.js';
+import { ShellView } from './view3d.js';
+import { SeriesPlots, MassPlot } from './plots.js';
+
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const STREAM_FPS = Math.min(120, Math.max(1, Number(params.get('fps')) || 30));
+
+// Test hook: what the page shows, for the browser test and for debugging.
+const hook = {
+  state: 'idle',          // idle | connecting | queued | running | completed | failed | cancelled
+  runId: null,
+  counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, time: null },
+  shown: {},              // the counters' text as displayed
+  frames: 0,
+  keyFrames: 0,
+  brokenReceived: 0,
+  topology: null,
+  lastSummary: null,
+  fm: { points: 0 },
+  errors: [],
+  endMessage: null,
+  forceRender: params.has('bench'),
+};
+window.__shellfrag = hook;
+const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, renderMs: 0, frameParseMs: 0 };
+window.__stats = stats;
+
+const view = new ShellView($('viewport'));
+const series = new SeriesPlots($('plot-energy'), $('plot-frags'));
+const massPlot = new MassPlot($('plot-fm'));
+
+// ---------------------------------------------------------------- run state
+let ws = null;
+let topo = null;
+let runId = null;
+let brokenSet = null;     // Uint8Array per bond
+let brokenCount = 0;
+let fragIds = null;       // last fragment ids received (copy)
+let fragMass = null;      // Float64Array scratch: mass per fragment id
+let largestId = 0;
+
+function resetRun() {
+  if (ws) { ws.onclose = null; ws.onmessage = null; ws.close(); ws = null; }
+  topo = null; brokenSet = null; brokenCount = 0; fragIds = null; fragMass = null; largestId = 0;
+  view.clear();
+  series.reset(); series.flush();
+  massPlot.clear();
+  Object.assign(hook, {
+    frames: 0, keyFrames: 0, brokenReceived: 0, topology: null, lastSummary: null, endMessage: null,
+    counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, time: null },
+    fm: { points: 0 },
+  });
+  showCounters(null);
+  $('summary-line').textContent = '';
+  setProgress(0, 'connecting…', '');
+}
+
+function setState(s) {
+  hook.state = s;
+  $('cancel').disabled = !(s === 'queued' || s === 'running' || s === 'connecting');
+  document.body.dataset.state = s;
+}
+
+function setProgress(frac, text, cls) {
+  $('progress-fill').style.width = `${Math.max(0, Math.min(1, frac)) * 100}%`;
+  $('progress-text').textContent = text;
+  $('progress').className = cls || '';
+}
+
+const fmtRatio = (x) => (x == null || !isFinite(x) ? '–' : x.toFixed(4));
+const fmtInt = (x) => (x == null || !isFinite(x) ? '–' : String(Math.round(x)));
+const fmtTime = (x) => (x == null || !isFinite(x) ? '–' : x.toFixed(2));
+
+function showCounters(c) {
+  const shown = {
+    brokenBonds: fmtInt(c?.brokenBonds),
+    nFragments: fmtInt(c?.nFragments),
+    mMaxOverMTot: fmtRatio(c?.mMaxOverMTot),
+    time: fmtTime(c?.time),
+  };
+  $('c-broken').textContent = shown.brokenBonds;
+  $('c-fragments').textContent = shown.nFragments;
+  $('c-ratio').textContent = shown.mMaxOverMTot;
+  $('c-time').textContent = shown.time;
+  hook.shown = shown;
+}
+
+// ---------------------------------------------------------------- stream
+function openRun(id) {
+  resetRun();
+  runId = id;
+  hook.runId = id;
+  setState('connecting');
+  highlightRun();
+  $('view-hint').textContent = 'waiting for the mesh…';
+  $('view-hint').style.display = '';
+  const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
+  const sock = new WebSocket(`${proto}//${location.host}/api/runs/${encodeURIComponent(id)}/stream?fps=${STREAM_FPS}`);
+  sock.binaryType = 'arraybuffer';
+  ws = sock;
+  sock.onmessage = (ev) => {
+    if (sock !== ws) return;
+    try {
+      if (typeof ev.data === 'string') onText(JSON.parse(ev.data));
+      else onBinary(ev.data);
+    } catch (e) {
+      console.error(e);
+      hook.errors.push(String(e));
+    }
+  };
+  sock.onclose = (ev) => {
+    if (sock !== ws) return;
+    ws = null;
+    if (hook.state === 'connecting' || hook.state === 'running' || hook.state === 'queued') {
+      // Closed without a summary or end message: ask the API what happened.
+      refreshRunState(id, `stream closed (${ev.code})`);
+    }
+    loadRuns();
+  };
+}
+
+async function refreshRunState(id, why) {
+  try {
+    const r = await fetch(`/api/runs/${encodeURIComponent(id)}`);
+    const j = await r.json();
+    if (j.summary) onSummary(j.summary);
+    else {
+      setState(j.state || 'failed');
+      setProgress(1, `${j.state || 'closed'}${j.error ? ': ' + j.error : ''} — ${why}`, 'failed');
+    }
+  } catch (e) {
+    setState('failed');
+    setProgress(1, why, 'failed');
+  }
+}
+
+function onText(msg) {
+  switch (msg.type) {
+    case 'hello':
+      setState(msg.state === 'queued' ? 'queued' : msg.state === 'running' ? 'running' : hook.state);
+      if (msg.state === 'queued') setProgress(0, 'queued…', '');
+      break;
+    case 'summary':
+      onSummary(msg.summary);
+      break;
+    case 'end':
+      hook.endMessage = msg;
+      setState(msg.state || 'failed');
+      setProgress(1, `${msg.state}${msg.error ? ': ' + msg.error : ''}`, 'failed');
+      loadRuns();
+      break;
+    case 'error':
+      hook.errors.push(msg.error);
+      break;
+    default:
+      break;
+  }
+}
+
+function onBinary(buf) {
+  const type = messageType(buf);
+  if (type === MSG_TOPOLOGY) onTopology(parseTopology(buf));
+  else if (type === MSG_FRAME) onFrame(buf);
+}
+
+function onTopology(t) {
+  topo = t;
+  hook.topology = { n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime };
+  brokenSet = new Uint8Array(t.b);
+  brokenCount = 0;
+  fragIds = new Uint32Array(t.n);
+  fragMass = new Float64Array(t.n);
+  view.setTopology(t);
+  $('view-hint').style.display = 'none';
+  if (hook.state === 'connecting' || hook.state === 'queued') setState('running');
+  setProgress(0, `0 / ${(t.timeLimit / t.transitTime).toFixed(1)} R/c`, '');
+}
+
+/** Largest fragment by mass from the current ids. */
+function findLargest() {
+  const n = topo.n;
+  for (let i = 0; i < n; i++) fragMass[fragIds[i]] = 0;
+  let best = 0, bestM = -1;
+  for (let i = 0; i < n; i++) {
+    const id = fragIds[i];
+    const m = (fragMass[id] += topo.masses[i]);
+    if (m > bestM || (m === bestM && id < best)) { bestM = m; best = id; }
+  }
+  return best;
+}
+
+function onFrame(buf) {
+  if (!topo) return;
+  const t0 = performance.now();
+  const f = parseFrame(buf);
+  hook.frames++;
+  if (f.key) {
+    hook.keyFrames++;
+    // A key frame lists every broken bond: add the ones not yet drawn.
+  }
+  const fresh = [];
+  for (let q = 0; q < f.broken.length; q++) {
+    const b = f.broken[q];
+    if (b < topo.b && !brokenSet[b]) { brokenSet[b] = 1; brokenCount++; fresh.push(b); }
+  }
+  hook.brokenReceived = brokenCount;
+  if (fresh.length) view.addBroken(fresh);
+  if (f.fragmentIds) {
+    fragIds.set(f.fragmentIds);
+    largestId = findLargest();
+    view.setFragments(fragIds, largestId);
+  }
+  if (f.positions) view.setPositions(f.positions);
+  const tNat = f.t / topo.transitTime;
+  series.push(tNat, f);
+  const c = { brokenBonds: f.brokenBonds, nFragments: f.nFragments, mMaxOverMTot: f.mMaxOverMTot, time: tNat };
+  hook.counters = c;
+  showCounters(c);
+  const limit = topo.timeLimit / topo.transitTime;
+  if (!hook.lastSummary) setProgress(f.t / topo.timeLimit, `${tNat.toFixed(2)} / ${limit.toFixed(1)} R/c`, '');
+  stats.frameParseMs = performance.now() - t0;
+  framesThisSecond++;
+}
+
+function onSummary(s) {
+  hook.lastSummary = s;
+  setState('completed');
+  const c = {
+    brokenBonds: s.broken_bonds,
+    nFragments: s.n_fragments,
+    mMaxOverMTot: s.m_max_over_m_tot,
+    time: s.sim_time_natural ?? (topo ? s.sim_time / topo.transitTime : null),
+  };
+  hook.counters = c;
+  showCounters(c);
+  const limit = s.config?.max_time;
+  const frac = limit ? Math.min(1, c.time / limit) : 1;
+  setProgress(frac, `${fmtTime(c.time)}${limit ? ' / ' + limit.toFixed(1) : ''} R/c — stopped: ${String(s.stop_reason).replace(/_/g, ' ')}`, 'done');
+  const bits = [];
+  if (s.n_nodes) bits.push(`${s.n_nodes} nodes, ${s.n_bonds} bonds`);
+  if (s.mbar != null) bits.push(`M̄/M = ${(s.mbar / (s.natural_units?.total_mass || 1)).toExponential(3)}`);
+  if (s.load) bits.push(s.config?.loading?.kind === 'pressure' ? `P0/P* = ${(+s.load.pressure_ratio).toPrecision(4)}` : `E0/E* = ${(+s.load.energy_ratio).toPrecision(4)}`);
+  if (s.wall_s != null) bits.push(`wall ${s.wall_s.toFixed(2)} s`);
+  if (s.energy?.relative_residual != null) bits.push(`energy residual ${(100 * s.energy.relative_residual).toPrecision(2)} %`);
+  $('summary-line').textContent = bits.join(' · ');
+  massPlot.set(s.fragment_masses || []);
+  hook.fm = { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y };
+  series.flush();
+  loadRuns();
+}
+
+// ---------------------------------------------------------------- form
+const FIELD_NAMES = {
+  kind: 'f-kind', strength: 'f-strength', nodes: 'f-nodes', seed: 'f-seed',
+  breaking_strain: 'f-strain', damping: 'f-damping', record: 'f-record',
+};
+
+function numberOrRaw(text) {
+  const s = text.trim();
+  if (s === '') return undefined;
+  const x = Number(s);
+  return Number.isFinite(x) ? x : s;
+}
+
+function buildConfig() {
+  const kind = $('f-kind').value;
+  const strength = numberOrRaw($('f-strength').value);
+  const loading = kind === 'pressure'
+    ? { kind: 'pressure', pressure_ratio: strength }
+    : { kind: 'impact', energy_ratio: strength };
+  const cfg = {
+    nodes: numberOrRaw($('f-nodes').value),
+    seed: numberOrRaw($('f-seed').value),
+    breaking_strain: numberOrRaw($('f-strain').value),
+    damping: numberOrRaw($('f-damping').value),
+    record: $('f-record').checked,
+    loading,
+  };
+  for (const k of Object.keys(cfg)) if (cfg[k] === undefined) delete cfg[k];
+  if (loading.energy_ratio === undefined && loading.pressure_ratio === undefined) {
+    // Let the server name the missing strength.
+  }
+  return cfg;
+}
+
+window.__shellfragBuildConfig = buildConfig;
+
+function clearErrors() {
+  for (const el of document.querySelectorAll('.field-error')) el.textContent = '';
+  for (const el of document.querySelectorAll('.field.invalid')) el.classList.remove('invalid');
+}
+
+/** Shows the server's message next to the field it names (dotted path), else above Start. */
+function showError(field, message) {
+  let target = null;
+  if (field) {
+    const f = String(field).replace(/^\./, '');
+    for (const el of document.querySelectorAll('.field[data-field]')) {
+      const names = el.dataset.field.split(' ');
+      if (names.includes(f)) { target = el; break; }
+    }
+    if (!target) {
+      for (const el of document.querySelectorAll('.field[data-field]')) {
+        if (el.dataset.field.split(' ').some((n) => f.startsWith(n + '.') || f.startsWith(n + '['))) { target = el; break; }
+      }
+    }
+  }
+  if (target) {
+    target.classList.add('invalid');
+    target.querySelector('.field-error').textContent = message;
+  } else {
+    $('form-error').textContent = field ? `${field}: ${message}` : message;
+  }
+}
+
+function updateStrengthLabel() {
+  const pressure = $('f-kind').value === 'pressure';
+  $('f-strength-label').textContent = pressure ? 'Pressure P0 / P*' : 'Energy E0 / E*';
+  $('f-strength-hint').textContent = pressure ? 'P* = 2 E h εc / R (ideal burst pressure)' : 'E* = M v*² / 2, v* = εc √(2E/ρ)';
+}
+
+$('f-kind').addEventListener('change', updateStrengthLabel);
+
+$('run-form').addEventListener('submit', async (ev) => {
+  ev.preventDefault();
+  clearErrors();
+  const cfg = buildConfig();
+  $('start').disabled = true;
+  try {
+    const r = await fetch('/api/runs', {
+      method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(cfg),
+    });
+    let j = null;
+    try { j = await r.json(); } catch { j = null; }
+    if (!r.ok) {
+      showError(j?.field, j?.error || `HTTP ${r.status}`);
+      hook.errors.push(j?.error || `HTTP ${r.status}`);
+      return;
+    }
+    openRun(j.id);
+    loadRuns();
+  } catch (e) {
+    showError(null, `request failed: ${e}`);
+  } finally {
+    $('start').disabled = false;
+  }
+});
+
+$('cancel').addEventListener('click', async () => {
+  if (!runId) return;
+  try {
+    const r = await fetch(`/api/runs/${encodeURIComponent(runId)}`, { method: 'DELETE' });
+    if (!r.ok) {
+      const j = await r.json().catch(() => null);
+      showError(null, j?.error || `cancel: HTTP ${r.status}`);
+    }
+  } catch (e) {
+    showError(null, `cancel failed: ${e}`);
+  }
+});
+
+// ---------------------------------------------------------------- runs list
+function describe(run) {
+  const c = run.config || run.summary?.config;
+  if (!c) return '';
+  const l = c.loading || {};
+  const load = l.kind === 'pressure'
+    ? (l.pressure_ratio != null ? `P0/P* ${l.pressure_ratio}` : `P0 ${l.pressure} Pa`)
+    : (l.energy_ratio != null ? `E0/E* ${l.energy_ratio}` : `v0 ${l.velocity} m/s`);
+  return `${l.kind || ''} ${load} · N ${c.nodes} · seed ${c.seed}`;
+}
+
+function highlightRun() {
+  for (const li of document.querySelectorAll('#runs li')) li.classList.toggle('current', li.dataset.id === runId);
+}
+
+async function loadRuns() {
+  try {
+    const r = await fetch('/api/runs');
+    if (!r.ok) return;
+    const j = await r.json();
+    const runs = Array.isArray(j) ? j : j.runs || [];
+    const ul = $('runs');
+    ul.textContent = '';
+    const sorted = runs.slice().sort((a, b) => String(b.created_at || b.created || '').localeCompare(String(a.created_at || a.created || '')));
+    for (const run of sorted) {
+      const li = document.createElement('li');
+      li.dataset.id = run.id;
+      const id = document.createElement('span'); id.className = 'rid'; id.textContent = String(run.id).slice(0, 12);
+      const st = document.createElement('span'); st.className = `rstate state-${run.state}`; st.textContent = run.state;
+      const d = document.createElement('span'); d.className = 'rdesc'; d.textContent = describe(run);
+      li.append(id, st, d);
+      li.title = `open run ${run.id}`;
+      li.addEventListener('click', () => openRun(run.id));
+      ul.append(li);
+    }
+    if (!runs.length) {
+      const li = document.createElement('li'); li.className = 'empty'; li.textContent = 'no runs yet'; ul.append(li);
+    }
+    highlightRun();
+  } catch (e) { /* server away: the status line says so */ }
+}
+$('refresh-runs').addEventListener('click', loadRuns);
+
+async function checkHealth() {
+  const el = $('server-status');
+  try {
+    const r = await fetch('/api/health');
+    const j = await r.json().catch(() => ({}));
+    el.textContent = r.ok ? `server ${j.version ? 'v' + j.version : 'ok'}` : `server: HTTP ${r.status}`;
+    el.className = r.ok ? 'status ok' : 'status bad';
+  } catch (e) {
+    el.textContent = 'server unreachable';
+    el.className = 'status bad';
+  }
+}
+
+// ---------------------------------------------------------------- view controls
+$('project').addEventListener('change', (e) => view.setProject(e.target.checked));
+$('follow').addEventListener('change', (e) => { view.follow = e.target.checked; view.dirty = true; });
+$('reset-camera').addEventListener('click', () => {
+  view.userMoved = false;
+  view.camera.position.set(1.4, 1.1, 3.3);
+  view.controls.target.set(0, 0, 0);
+  view.frameCamera(topo ? Math.max(topo.radius, view.project ? 0 : view.meanRadius || 0) : 1);
+});
+
+// ---------------------------------------------------------------- render loop
+let framesThisSecond = 0;
+let lastStatT = performance.now();
+let rafThisSecond = 0, rendersThisSecond = 0, lastPlotT = 0;
+function loop(now) {
+  stats.rafCount++;
+  rafThisSecond++;
+  if (view.render(hook.forceRender)) { stats.renders++; rendersThisSecond++; stats.renderMs = view.lastRenderMs; }
+  if (now - lastPlotT > 250) { series.flush(); lastPlotT = now; }
+  if (now - lastStatT >= 1000) {
+    const dt = (now - lastStatT) / 1000;
+    stats.fps = rafThisSecond / dt;
+    stats.renderFps = rendersThisSecond / dt;
+    stats.framesPerSec = framesThisSecond / dt;
+    rafThisSecond = rendersThisSecond = framesThisSecond = 0;
+    lastStatT = now;
+    $('fps').textContent = `${stats.renderFps.toFixed(0)} fps · ${stats.framesPerSec.toFixed(0)} frames/s · ${stats.renderMs.toFixed(1)} ms`;
+  }
+  requestAnimationFrame(loop);
+}
+requestAnimationFrame(loop);
+
+updateStrengthLabel();
+showCounters(null);
+checkHealth();
+loadRuns();
+setInterval(checkHealth, 15000);
+if (params.get('run')) openRun(params.get('run'));

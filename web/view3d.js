@@ -1,0 +1,480 @@
+// The 3D view: the shell's triangles coloured by fragment, cracks as line segments.
+//
+// Everything that changes per frame lives in one RGBA32F texture with one texel per node
+// (x, y, z, fragment id). The triangle and crack geometry is static and allocated once per
+// topology; the vertex shaders look up their nodes in the texture. A frame therefore costs one
+// copy of 4N floats into a preallocated array and one texture upload, independent of the
+// number of triangles, and no buffers are allocated per frame.
+//
+// Each triangle is drawn as its three Voronoi corner regions: the fragment shader picks the
+// corner nearest (in the initial configuration) to the pixel, so colour boundaries run exactly
+// along the dual Voronoi edges, where the cracks are drawn.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+export const BACKGROUND = 0xf3f4f6;
+
+// Distinct colours for fragments (the largest one is drawn in neutral grey).
+const PALETTE = [
+  '#e6194b', '#3cb44b', '#4363d8', '#f58231', '#911eb4', '#42d4f4', '#f032e6', '#bfef45',
+  '#469990', '#c47f2c', '#d35f5f', '#a3a32b', '#5b6ee1', '#ffe119', '#b39ddb', '#66d19e',
+  '#f7a1c4', '#ffb870', '#8e5bd0', '#1f77b4', '#2ca02c', '#d62728', '#9467bd', '#17becf',
+];
+const GREY = new THREE.Color('#b9bec7');
+
+const STATE_GLSL = /* glsl */ `
+  uniform highp sampler2D uState;   // per node: current x, y, z, fragment id
+  uniform int uTexWidth;
+  uniform float uProject;           // 1: project onto the initial sphere
+  uniform float uRadius;
+  ivec2 texel(float node) {
+    int i = int(node + 0.5);
+    return ivec2(i % uTexWidth, i / uTexWidth);
+  }
+  vec3 shown(vec3 p) {
+    return uProject > 0.5 ? normalize(p) * uRadius : p;
+  }
+`;
+
+const SHADE_GLSL = /* glsl */ `
+  // Flat shading from the screen-space derivatives of the view-space position.
+  vec3 shade(vec3 base, vec3 viewPos) {
+    vec3 n = normalize(cross(dFdx(viewPos), dFdy(viewPos)));
+    vec3 l = normalize(vec3(0.35, 0.55, 1.0));
+    return base * (0.38 + 0.62 * abs(dot(n, l)));
+  }
+`;
+
+// The triangles whose corners are all in one fragment: indexed, one vertex per node, positions
+// and colours as vertex attributes updated in place.
+const MAIN_VERT = /* glsl */ `
+  uniform float uProject;
+  uniform float uRadius;
+  in vec3 fcolor;
+  out vec3 vColor;
+  out vec3 vViewPos;
+  void main() {
+    vec3 p = uProject > 0.5 ? normalize(position) * uRadius : position;
+    vColor = fcolor;
+    vec4 mv = modelViewMatrix * vec4(p, 1.0);
+    vViewPos = mv.xyz;
+    gl_Position = projectionMatrix * mv;
+  }
+`;
+
+const MAIN_FRAG = /* glsl */ `
+  precision highp float;
+  ${SHADE_GLSL}
+  in vec3 vColor;
+  in vec3 vViewPos;
+  out vec4 outColor;
+  void main() { outColor = vec4(shade(vColor, vViewPos), 1.0); }
+`;
+
+// The triangles that span two or more fragments (drawn in the projected view only): three
+// vertices per triangle, split into the corners' Voronoi regions in the fragment shader.
+const SPLIT_VERT = /* glsl */ `
+  ${STATE_GLSL}
+  in vec3 corners;                  // node indices of the triangle's three corners
+  in vec3 dist;                     // squared distances (initial) from this vertex to them
+  flat out vec3 vFrag;
+  out vec3 vDist;
+  out vec3 vViewPos;
+  void main() {
+    vec4 a = texelFetch(uState, texel(corners.x), 0);
+    vec4 b = texelFetch(uState, texel(corners.y), 0);
+    vec4 c = texelFetch(uState, texel(corners.z), 0);
+    int slot = gl_VertexID % 3;
+    vec3 p = slot == 0 ? a.xyz : (slot == 1 ? b.xyz : c.xyz);
+    // Interpolated squared distances differ from the true ones by the same amount for all
+    // three corners, so their argmin is the Voronoi partition of the triangle.
+    vDist = dist;
+    vFrag = vec3(a.w, b.w, c.w);
+    vec4 mv = modelViewMatrix * vec4(shown(p), 1.0);
+    vViewPos = mv.xyz;
+    gl_Position = projectionMatrix * mv;
+  }
+`;
+
+const SPLIT_FRAG = /* glsl */ `
+  precision highp float;
+  ${SHADE_GLSL}
+  uniform vec3 uPalette[${PALETTE.length}];
+  uniform vec3 uGrey;
+  uniform float uLargest;
+  flat in vec3 vFrag;
+  in vec3 vDist;
+  in vec3 vViewPos;
+  out vec4 outColor;
+  vec3 fragmentColour(float id) {
+    if (id == uLargest) return uGrey;
+    uint h = uint(id) * 2654435761u;
+    h ^= h >> 15;
+    h *= 2246822519u;
+    h ^= h >> 13;
+    return uPalette[int(h % ${PALETTE.length}u)];
+  }
+  void main() {
+    float id = vDist.x <= vDist.y && vDist.x <= vDist.z ? vFrag.x
+             : (vDist.y <= vDist.z ? vFrag.y : vFrag.z);
+    outColor = vec4(shade(fragmentColour(id), vViewPos), 1.0);
+  }
+`;
+
+const CRACK_VERT = /* glsl */ `
+  ${STATE_GLSL}
+  in vec2 bondNodes;                // the bond's two nodes
+  void main() {
+    // The crack moves with the midpoint of its bond; position = offset from the initial midpoint.
+    vec3 pi = texelFetch(uState, texel(bondNodes.x), 0).xyz;
+    vec3 pj = texelFetch(uState, texel(bondNodes.y), 0).xyz;
+    vec3 p = 0.5 * (pi + pj) + position;
+    if (uProject > 0.5) p = normalize(p) * uRadius * 1.0015;
+    gl_Position = projectionMatrix * modelViewMatrix * vec4(p, 1.0);
+  }
+`;
+
+const CRACK_FRAG = /* glsl */ `
+  precision highp float;
+  uniform vec3 uColor;
+  out vec4 outColor;
+  void main() { outColor = vec4(uColor, 1.0); }
+`;
+
+/** Palette index of a fragment id: the same hash as SPLIT_FRAG's. */
+export function paletteIndex(id) {
+  let h = Math.imul(id >>> 0, 2654435761) >>> 0;
+  h = (h ^ (h >>> 15)) >>> 0;
+  h = Math.imul(h, 2246822519) >>> 0;
+  h = (h ^ (h >>> 13)) >>> 0;
+  return h % PALETTE.length;
+}
+
+export class ShellView {
+  constructor(container) {
+    this.container = container;
+    // No MSAA: with a software rasteriser (SwiftShader) it costs several times the frame time.
+    this.renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.renderer.setClearColor(BACKGROUND, 1);
+    container.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 1000);
+    this.camera.position.set(1.4, 1.1, 3.3);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.programmatic = false;
+    this.controls.addEventListener('change', () => {
+      this.dirty = true;
+      if (!this.programmatic) this.userMoved = true;
+    });
+    this.palette = PALETTE.map((c) => new THREE.Color(c));
+    this.paletteBytes = new Uint8Array(3 * PALETTE.length + 3);
+    this.palette.forEach((c, k) => {
+      this.paletteBytes[3 * k] = Math.round(c.r * 255);
+      this.paletteBytes[3 * k + 1] = Math.round(c.g * 255);
+      this.paletteBytes[3 * k + 2] = Math.round(c.b * 255);
+    });
+    const g = 3 * PALETTE.length;
+    this.paletteBytes[g] = Math.round(GREY.r * 255);
+    this.paletteBytes[g + 1] = Math.round(GREY.g * 255);
+    this.paletteBytes[g + 2] = Math.round(GREY.b * 255);
+    this.dirty = true;
+    this.project = false;
+    this.follow = true;
+    this.userMoved = false;
+    this.topo = null;
+    this.pendingPositions = null;
+    this.uniforms = null;
+    this.renders = 0;
+    this.lastRenderMs = 0;
+    this.meanRadius = 0;
+    const dbg = new URLSearchParams(location.search);
+    this.debug = { noshell: dbg.has('noshell'), nocracks: dbg.has('nocracks'), front: dbg.has('front') };
+    if (dbg.has('pr')) this.renderer.setPixelRatio(Number(dbg.get('pr')));
+    const ro = new ResizeObserver(() => this.resize());
+    ro.observe(container);
+    this.resize();
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth);
+    const h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.renderer.domElement.style.width = '100%';
+    this.renderer.domElement.style.height = '100%';
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.dirty = true;
+  }
+
+  /** Drops the current shell (GPU buffers and textures included). */
+  clear() {
+    if (this.main) {
+      for (const obj of [this.main, this.split, this.crackLines]) {
+        this.scene.remove(obj);
+        obj.geometry.dispose();
+        obj.material.dispose();
+      }
+      this.stateTex.dispose();
+    }
+    this.main = this.split = this.crackLines = null;
+    this.topo = null;
+    this.pendingPositions = null;
+    this.meanRadius = 0;
+    this.dirty = true;
+  }
+
+  /** Allocates every buffer for a topology (once per run). */
+  setTopology(topo) {
+    this.clear();
+    this.topo = topo;
+    const { n, b, t, radius } = topo;
+
+    // Per-node state for the split triangles and the cracks: x, y, z, fragment id.
+    const w = Math.min(2048, Math.max(1, n));
+    const h = Math.ceil(n / w);
+    this.stateData = new Float32Array(w * h * 4);
+    for (let i = 0; i < n; i++) {
+      this.stateData[4 * i] = topo.positions[3 * i];
+      this.stateData[4 * i + 1] = topo.positions[3 * i + 1];
+      this.stateData[4 * i + 2] = topo.positions[3 * i + 2];
+    }
+    this.stateTex = new THREE.DataTexture(this.stateData, w, h, THREE.RGBAFormat, THREE.FloatType);
+    this.stateTex.needsUpdate = true;
+    this.stateDirty = false;
+
+    this.uniforms = {
+      uState: { value: this.stateTex },
+      uTexWidth: { value: w },
+      uProject: { value: this.project ? 1 : 0 },
+      uRadius: { value: radius },
+      uPalette: { value: this.palette },
+      uGrey: { value: GREY },
+      uLargest: { value: 0 },
+      uColor: { value: new THREE.Color(0x111111) },
+    };
+
+    // Triangles within one fragment: indexed, positions and colours per node.
+    const mg = new THREE.BufferGeometry();
+    this.posAttr = new THREE.BufferAttribute(new Float32Array(topo.positions), 3).setUsage(THREE.DynamicDrawUsage);
+    this.colAttr = new THREE.BufferAttribute(new Uint8Array(3 * n), 3, true).setUsage(THREE.DynamicDrawUsage);
+    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * t), 1).setUsage(THREE.DynamicDrawUsage);
+    mg.setAttribute('position', this.posAttr);
+    mg.setAttribute('fcolor', this.colAttr);
+    mg.setIndex(this.indexAttr);
+    const common = { glslVersion: THREE.GLSL3, uniforms: this.uniforms, side: this.debug.front ? THREE.FrontSide : THREE.DoubleSide,
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 };
+    this.main = new THREE.Mesh(mg, new THREE.ShaderMaterial({ ...common, vertexShader: MAIN_VERT, fragmentShader: MAIN_FRAG }));
+    this.main.frustumCulled = false;
+
+    // Triangles spanning fragments: three vertices each, filled when the fragments change.
+    const sg = new THREE.BufferGeometry();
+    this.splitCorners = new THREE.BufferAttribute(new Float32Array(9 * t), 3).setUsage(THREE.DynamicDrawUsage);
+    this.splitDist = new THREE.BufferAttribute(new Float32Array(9 * t), 3).setUsage(THREE.DynamicDrawUsage);
+    sg.setAttribute('corners', this.splitCorners);
+    sg.setAttribute('dist', this.splitDist);
+    sg.setDrawRange(0, 0);
+    this.split = new THREE.Mesh(sg, new THREE.ShaderMaterial({ ...common, vertexShader: SPLIT_VERT, fragmentShader: SPLIT_FRAG }));
+    this.split.frustumCulled = false;
+
+    // Cracks: room for every bond, filled in the order the bonds break.
+    this.crackPos = new Float32Array(6 * b);
+    this.crackNodes = new Float32Array(4 * b);
+    const cg = new THREE.BufferGeometry();
+    this.crackPosAttr = new THREE.BufferAttribute(this.crackPos, 3).setUsage(THREE.DynamicDrawUsage);
+    this.crackNodesAttr = new THREE.BufferAttribute(this.crackNodes, 2).setUsage(THREE.DynamicDrawUsage);
+    cg.setAttribute('position', this.crackPosAttr);
+    cg.setAttribute('bondNodes', this.crackNodesAttr);
+    cg.setDrawRange(0, 0);
+    this.crackLines = new THREE.LineSegments(cg, new THREE.ShaderMaterial({
+      glslVersion: THREE.GLSL3, uniforms: this.uniforms, vertexShader: CRACK_VERT, fragmentShader: CRACK_FRAG,
+    }));
+    this.crackLines.frustumCulled = false;
+    this.nCracks = 0;
+    this.crackFlushedFrom = 0;
+
+    this.scene.add(this.main, this.split, this.crackLines);
+    this.fragIds = new Uint32Array(n); // one fragment (id 0) until told otherwise
+    this.setFragments(this.fragIds, 0);
+    this.setProject(this.project);
+    if (!this.userMoved) this.frameCamera(radius);
+    this.dirty = true;
+  }
+
+  frameCamera(r) {
+    const dir = this.camera.position.clone().sub(this.controls.target).normalize();
+    this.camera.position.copy(this.controls.target).addScaledVector(dir, 3.9 * r);
+    this.camera.near = 0.01 * r;
+    this.camera.far = 1000 * r;
+    this.camera.updateProjectionMatrix();
+    this.programmatic = true;
+    this.controls.update();
+    this.programmatic = false;
+    this.dirty = true;
+  }
+
+  /** Draws the crack of each newly broken bond (indices into the bond list). */
+  addBroken(indices) {
+    const topo = this.topo;
+    const P = topo.positions;
+    for (let q = 0; q < indices.length; q++) {
+      const bi = indices[q];
+      const i = topo.bonds[2 * bi], j = topo.bonds[2 * bi + 1];
+      const o = 6 * this.nCracks;
+      for (let d = 0; d < 3; d++) {
+        const mid = 0.5 * (P[3 * i + d] + P[3 * j + d]);
+        this.crackPos[o + d] = topo.cracks[6 * bi + d] - mid;
+        this.crackPos[o + 3 + d] = topo.cracks[6 * bi + 3 + d] - mid;
+      }
+      const on = 4 * this.nCracks;
+      this.crackNodes[on] = i; this.crackNodes[on + 1] = j;
+      this.crackNodes[on + 2] = i; this.crackNodes[on + 3] = j;
+      this.nCracks++;
+    }
+    if (indices.length) this.dirty = true;
+  }
+
+  /** Uploads the cracks appended since the last render (only that range). */
+  flushCracks() {
+    if (this.nCracks === this.crackFlushedFrom) return;
+    const a = this.crackFlushedFrom, c = this.nCracks - a;
+    this.crackPosAttr.addUpdateRange(6 * a, 6 * c);
+    this.crackPosAttr.needsUpdate = true;
+    this.crackNodesAttr.addUpdateRange(4 * a, 4 * c);
+    this.crackNodesAttr.needsUpdate = true;
+    this.crackLines.geometry.setDrawRange(0, 2 * this.nCracks);
+    this.crackFlushedFrom = this.nCracks;
+  }
+
+  /**
+   * Fragment id of every node and the id of the largest fragment (drawn grey): recolours the
+   * nodes and re-sorts the triangles into whole ones (indexed) and split ones.
+   */
+  setFragments(ids, largestId) {
+    const topo = this.topo;
+    const n = topo.n, t = topo.t;
+    const d = this.stateData;
+    const col = this.colAttr.array;
+    const pb = this.paletteBytes;
+    const grey = 3 * PALETTE.length;
+    for (let i = 0; i < n; i++) {
+      const id = ids[i];
+      d[4 * i + 3] = id;
+      const k = id === largestId ? grey : 3 * paletteIndex(id);
+      col[3 * i] = pb[k]; col[3 * i + 1] = pb[k + 1]; col[3 * i + 2] = pb[k + 2];
+    }
+    if (ids !== this.fragIds) this.fragIds.set(ids);
+    this.uniforms.uLargest.value = largestId;
+    const tri = topo.triangles, P = topo.positions;
+    const idx = this.indexAttr.array;
+    const corners = this.splitCorners.array, dist = this.splitDist.array;
+    let m = 0, s = 0;
+    for (let k = 0; k < t; k++) {
+      const a = tri[3 * k], b = tri[3 * k + 1], c = tri[3 * k + 2];
+      const fa = ids[a];
+      if (fa === ids[b] && fa === ids[c]) {
+        idx[m] = a; idx[m + 1] = b; idx[m + 2] = c;
+        m += 3;
+      } else {
+        const v = [a, b, c];
+        for (let q = 0; q < 3; q++) {
+          const o = 9 * s + 3 * q;
+          corners[o] = a; corners[o + 1] = b; corners[o + 2] = c;
+          const x = P[3 * v[q]], y = P[3 * v[q] + 1], z = P[3 * v[q] + 2];
+          for (let r = 0; r < 3; r++) {
+            const dx = x - P[3 * v[r]], dy = y - P[3 * v[r] + 1], dz = z - P[3 * v[r] + 2];
+            dist[o + r] = dx * dx + dy * dy + dz * dz;
+          }
+        }
+        s++;
+      }
+    }
+    this.nWhole = m / 3;
+    this.nSplit = s;
+    this.indexAttr.clearUpdateRanges();
+    this.indexAttr.addUpdateRange(0, Math.max(1, m));
+    this.indexAttr.needsUpdate = true;
+    this.main.geometry.setDrawRange(0, m);
+    this.colAttr.needsUpdate = true;
+    if (s) {
+      this.splitCorners.clearUpdateRanges();
+      this.splitCorners.addUpdateRange(0, 9 * s);
+      this.splitCorners.needsUpdate = true;
+      this.splitDist.clearUpdateRanges();
+      this.splitDist.addUpdateRange(0, 9 * s);
+      this.splitDist.needsUpdate = true;
+    }
+    this.split.geometry.setDrawRange(0, 3 * s);
+    this.stateDirty = true;
+    this.dirty = true;
+  }
+
+  /** Current positions (Float32Array, 3N); copied at the next render. */
+  setPositions(p) {
+    this.pendingPositions = p;
+    this.dirty = true;
+  }
+
+  setProject(on) {
+    this.project = on;
+    if (this.uniforms) {
+      this.uniforms.uProject.value = on ? 1 : 0;
+      this.uniforms.uColor.value.set(on ? 0x000000 : 0x2a2f36);
+      // The split triangles are drawn only on the sphere; among the flying fragments a
+      // triangle spanning two of them would be stretched across the gap.
+      this.split.visible = on && !this.debug.noshell;
+      // On the sphere (closed surface) back faces are never seen: cull them, half the raster work.
+      const side = on || this.debug.front ? THREE.FrontSide : THREE.DoubleSide;
+      this.main.material.side = side;
+      this.split.material.side = side;
+      this.main.visible = !this.debug.noshell;
+      this.crackLines.visible = !this.debug.nocracks;
+      if (this.follow && !this.userMoved) {
+        this.frameCamera(on ? this.topo.radius : Math.max(this.meanRadius, this.topo.radius));
+      }
+    }
+    this.dirty = true;
+  }
+
+  /** Renders if anything changed (or always when `force`). */
+  render(force) {
+    if (!this.dirty && !force) return false;
+    const t0 = performance.now();
+    if (this.topo) {
+      const p = this.pendingPositions;
+      if (p) {
+        this.posAttr.array.set(p);
+        this.posAttr.needsUpdate = true;
+        const d = this.stateData;
+        const n = this.topo.n;
+        let sumR = 0;
+        for (let i = 0, j = 0, k = 0; i < n; i++, j += 3, k += 4) {
+          const x = p[j], y = p[j + 1], z = p[j + 2];
+          d[k] = x; d[k + 1] = y; d[k + 2] = z;
+          sumR += Math.sqrt(x * x + y * y + z * z);
+        }
+        this.stateDirty = true;
+        this.pendingPositions = null;
+        // Mean distance from the centre: the camera backs off as the fragments fly apart.
+        this.meanRadius = sumR / Math.max(1, n);
+        if (this.follow && !this.project && this.meanRadius > 0) {
+          const r = Math.max(this.meanRadius, this.topo.radius);
+          const dist = this.camera.position.distanceTo(this.controls.target);
+          if (3.9 * r > dist * 1.02) this.frameCamera(r);
+        }
+      }
+      // The texture is read by the split triangles and the cracks only.
+      if (this.stateDirty && (this.nCracks > 0 || (this.project && this.nSplit > 0))) {
+        this.stateTex.needsUpdate = true;
+        this.stateDirty = false;
+      }
+      this.flushCracks();
+    }
+    this.renderer.render(this.scene, this.camera);
+    this.dirty = false;
+    this.renders++;
+    this.lastRenderMs = performance.now() - t0;
+    return true;
+  }
+}
