@@ -364,13 +364,21 @@ $('cancel').addEventListener('click', async () => {
 
 // ---------------------------------------------------------------- runs list
 function describe(run) {
+  const bits = [];
   const c = run.config || run.summary?.config;
-  if (!c) return '';
-  const l = c.loading || {};
-  const load = l.kind === 'pressure'
-    ? (l.pressure_ratio != null ? `P0/P* ${l.pressure_ratio}` : `P0 ${l.pressure} Pa`)
-    : (l.energy_ratio != null ? `E0/E* ${l.energy_ratio}` : `v0 ${l.velocity} m/s`);
-  return `${l.kind || ''} ${load} · N ${c.nodes} · seed ${c.seed}`;
+  if (c) {
+    const l = c.loading || {};
+    const load = l.kind === 'pressure'
+      ? (l.pressure_ratio != null ? `P0/P* ${l.pressure_ratio}` : `P0 ${l.pressure} Pa`)
+      : (l.energy_ratio != null ? `E0/E* ${l.energy_ratio}` : `v0 ${l.velocity} m/s`);
+    bits.push(`${l.kind || ''} ${load}`, `N ${c.nodes}`, `seed ${c.seed}`);
+  } else if (run.nodes != null) {
+    bits.push(`N ${run.nodes}`);
+  }
+  const r = run.result;
+  if (r) bits.push(`${r.n_fragments} fragments`, `Mmax/M ${Number(r.m_max_over_m_tot).toFixed(3)}`);
+  else if (run.state === 'running' && run.progress != null) bits.push(`${Math.round(100 * run.progress)} %`);
+  return bits.join(' · ');
 }
 
 function highlightRun() {
@@ -385,7 +393,8 @@ async function loadRuns() {
     const runs = Array.isArray(j) ? j : j.runs || [];
     const ul = $('runs');
     ul.textContent = '';
-    const sorted = runs.slice().sort((a, b) => String(b.created_at || b.created || '').localeCompare(String(a.created_at || a.created || '')));
+    const key = (r) => (typeof r.created_at === 'number' ? r.created_at : Date.parse(r.created_at || '') || 0);
+    const sorted = runs.slice().sort((a, b) => key(b) - key(a)).slice(0, 100);
     for (const run of sorted) {
       const li = document.createElement('li');
       li.dataset.id = run.id;
@@ -455,4 +464,6 @@ showCounters(null);
 checkHealth();
 loadRuns();
 setInterval(checkHealth, 15000);
+// While a run is on screen and not finished, keep the list's states fresh.
+setInterval(() => { if (['connecting', 'queued', 'running'].includes(hook.state)) loadRuns(); }, 3000);
 if (params.get('run')) openRun(params.get('run'));

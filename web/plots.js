@@ -52,7 +52,7 @@ export class SeriesPlots {
       ...sizeOf(fragEl),
       title: 'Fragments and largest fragment',
       legend: { live: false },
-      scales: { x: { time: false } },
+      scales: { x: { time: false }, ratio: { range: [0, 1] } },
       series: [{ label: 't', value: (u, v) => fmt(v) },
         { label: 'fragments', stroke: '#111827', width: 1.5, value: (u, v) => (v == null ? '–' : v) },
         { label: 'M_max/M_tot', stroke: '#0ea5e9', width: 1.5, scale: 'ratio', value: (u, v) => fmt(v) }],

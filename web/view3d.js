@@ -35,6 +35,11 @@ const STATE_GLSL = /* glsl */ `
   vec3 shown(vec3 p) {
     return uProject > 0.5 ? normalize(p) * uRadius : p;
   }
+  // A point rigidly attached to an anchor: on the sphere, the anchor is projected first so
+  // that the offset keeps its size however far the anchor has flown.
+  vec3 shownOffset(vec3 anchor, vec3 offset) {
+    return uProject > 0.5 ? normalize(normalize(anchor) * uRadius + offset) * uRadius : anchor + offset;
+  }
 `;
 
 const SHADE_GLSL = /* glsl */ `
@@ -42,7 +47,7 @@ const SHADE_GLSL = /* glsl */ `
   vec3 shade(vec3 base, vec3 viewPos) {
     vec3 n = normalize(cross(dFdx(viewPos), dFdy(viewPos)));
     vec3 l = normalize(vec3(0.35, 0.55, 1.0));
-    return base * (0.38 + 0.62 * abs(dot(n, l)));
+    return base * (0.5 + 0.5 * abs(dot(n, l)));
   }
 `;
 
@@ -72,53 +77,23 @@ const MAIN_FRAG = /* glsl */ `
   void main() { outColor = vec4(shade(vColor, vViewPos), 1.0); }
 `;
 
-// The triangles that span two or more fragments (drawn in the projected view only): three
-// vertices per triangle, split into the corners' Voronoi regions in the fragment shader.
+// The triangles that span two or more fragments, each cut into its three Voronoi corner tiles
+// (node, edge midpoint, circumcentre, edge midpoint): a tile moves rigidly with its node and has
+// its node's fragment colour, so nothing is stretched across a gap and, on the sphere, colour
+// boundaries run along the dual Voronoi edges, where the cracks are drawn.
 const SPLIT_VERT = /* glsl */ `
   ${STATE_GLSL}
-  in vec3 corners;                  // node indices of the triangle's three corners
-  in vec3 dist;                     // squared distances (initial) from this vertex to them
-  flat out vec3 vFrag;
-  out vec3 vDist;
+  in float node;                    // the tile's node
+  in vec3 fcolor;
+  out vec3 vColor;
   out vec3 vViewPos;
   void main() {
-    vec4 a = texelFetch(uState, texel(corners.x), 0);
-    vec4 b = texelFetch(uState, texel(corners.y), 0);
-    vec4 c = texelFetch(uState, texel(corners.z), 0);
-    int slot = gl_VertexID % 3;
-    vec3 p = slot == 0 ? a.xyz : (slot == 1 ? b.xyz : c.xyz);
-    // Interpolated squared distances differ from the true ones by the same amount for all
-    // three corners, so their argmin is the Voronoi partition of the triangle.
-    vDist = dist;
-    vFrag = vec3(a.w, b.w, c.w);
-    vec4 mv = modelViewMatrix * vec4(shown(p), 1.0);
+    // position: the vertex's offset from its node in the initial configuration
+    vec3 p = shownOffset(texelFetch(uState, texel(node), 0).xyz, position);
+    vColor = fcolor;
+    vec4 mv = modelViewMatrix * vec4(p, 1.0);
     vViewPos = mv.xyz;
     gl_Position = projectionMatrix * mv;
-  }
-`;
-
-const SPLIT_FRAG = /* glsl */ `
-  precision highp float;
-  ${SHADE_GLSL}
-  uniform vec3 uPalette[${PALETTE.length}];
-  uniform vec3 uGrey;
-  uniform float uLargest;
-  flat in vec3 vFrag;
-  in vec3 vDist;
-  in vec3 vViewPos;
-  out vec4 outColor;
-  vec3 fragmentColour(float id) {
-    if (id == uLargest) return uGrey;
-    uint h = uint(id) * 2654435761u;
-    h ^= h >> 15;
-    h *= 2246822519u;
-    h ^= h >> 13;
-    return uPalette[int(h % ${PALETTE.length}u)];
-  }
-  void main() {
-    float id = vDist.x <= vDist.y && vDist.x <= vDist.z ? vFrag.x
-             : (vDist.y <= vDist.z ? vFrag.y : vFrag.z);
-    outColor = vec4(shade(fragmentColour(id), vViewPos), 1.0);
   }
 `;
 
@@ -129,8 +104,8 @@ const CRACK_VERT = /* glsl */ `
     // The crack moves with the midpoint of its bond; position = offset from the initial midpoint.
     vec3 pi = texelFetch(uState, texel(bondNodes.x), 0).xyz;
     vec3 pj = texelFetch(uState, texel(bondNodes.y), 0).xyz;
-    vec3 p = 0.5 * (pi + pj) + position;
-    if (uProject > 0.5) p = normalize(p) * uRadius * 1.0015;
+    vec3 p = shownOffset(0.5 * (pi + pj), position);
+    if (uProject > 0.5) p *= 1.0015;
     gl_Position = projectionMatrix * modelViewMatrix * vec4(p, 1.0);
   }
 `;
@@ -142,13 +117,35 @@ const CRACK_FRAG = /* glsl */ `
   void main() { outColor = vec4(uColor, 1.0); }
 `;
 
-/** Palette index of a fragment id: the same hash as SPLIT_FRAG's. */
+/** Palette index of a fragment id (a hash, so a fragment keeps its colour while its id lives). */
 export function paletteIndex(id) {
   let h = Math.imul(id >>> 0, 2654435761) >>> 0;
   h = (h ^ (h >>> 15)) >>> 0;
   h = Math.imul(h, 2246822519) >>> 0;
   h = (h ^ (h >>> 13)) >>> 0;
   return h % PALETTE.length;
+}
+
+/** Circumcentre of every triangle (initial positions), pushed out onto the sphere. */
+function circumcentres(topo) {
+  const { t, triangles: tri, positions: P, radius } = topo;
+  const out = new Float32Array(3 * t);
+  for (let k = 0; k < t; k++) {
+    const a = 3 * tri[3 * k], b = 3 * tri[3 * k + 1], c = 3 * tri[3 * k + 2];
+    const ux = P[b] - P[a], uy = P[b + 1] - P[a + 1], uz = P[b + 2] - P[a + 2];
+    const vx = P[c] - P[a], vy = P[c + 1] - P[a + 1], vz = P[c + 2] - P[a + 2];
+    // n = u x v; centre = a + ((|u|^2 v - |v|^2 u) x n) / (2 |n|^2)
+    const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    const uu = ux * ux + uy * uy + uz * uz, vv = vx * vx + vy * vy + vz * vz;
+    const wx = uu * vx - vv * ux, wy = uu * vy - vv * uy, wz = uu * vz - vv * uz;
+    const nn = 2 * (nx * nx + ny * ny + nz * nz) || 1;
+    let x = P[a] + (wy * nz - wz * ny) / nn;
+    let y = P[a + 1] + (wz * nx - wx * nz) / nn;
+    let z = P[a + 2] + (wx * ny - wy * nx) / nn;
+    const r = Math.hypot(x, y, z) || 1;
+    out[3 * k] = x * radius / r; out[3 * k + 1] = y * radius / r; out[3 * k + 2] = z * radius / r;
+  }
+  return out;
 }
 
 export class ShellView {
@@ -249,9 +246,6 @@ export class ShellView {
       uTexWidth: { value: w },
       uProject: { value: this.project ? 1 : 0 },
       uRadius: { value: radius },
-      uPalette: { value: this.palette },
-      uGrey: { value: GREY },
-      uLargest: { value: 0 },
       uColor: { value: new THREE.Color(0x111111) },
     };
 
@@ -268,15 +262,17 @@ export class ShellView {
     this.main = new THREE.Mesh(mg, new THREE.ShaderMaterial({ ...common, vertexShader: MAIN_VERT, fragmentShader: MAIN_FRAG }));
     this.main.frustumCulled = false;
 
-    // Triangles spanning fragments: three vertices each, filled when the fragments change.
-    const sg = new THREE.BufferGeometry();
-    this.splitCorners = new THREE.BufferAttribute(new Float32Array(9 * t), 3).setUsage(THREE.DynamicDrawUsage);
-    this.splitDist = new THREE.BufferAttribute(new Float32Array(9 * t), 3).setUsage(THREE.DynamicDrawUsage);
-    sg.setAttribute('corners', this.splitCorners);
-    sg.setAttribute('dist', this.splitDist);
-    sg.setDrawRange(0, 0);
-    this.split = new THREE.Mesh(sg, new THREE.ShaderMaterial({ ...common, vertexShader: SPLIT_VERT, fragmentShader: SPLIT_FRAG }));
+    // Triangles spanning fragments: 3 corner tiles of 4 vertices and 2 triangles each, filled
+    // when the fragments change; the buffers grow (doubling) with the number of such triangles.
+    this.circum = circumcentres(topo);
+    this.splitCapacity = 0;
+    this.splitMaterial = new THREE.ShaderMaterial({
+      glslVersion: THREE.GLSL3, uniforms: this.uniforms, vertexShader: SPLIT_VERT, fragmentShader: MAIN_FRAG,
+      side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+    });
+    this.split = new THREE.Mesh(new THREE.BufferGeometry(), this.splitMaterial);
     this.split.frustumCulled = false;
+    this.growSplit(Math.min(t, 1024));
 
     // Cracks: room for every bond, filled in the order the bonds break.
     this.crackPos = new Float32Array(6 * b);
@@ -365,11 +361,9 @@ export class ShellView {
       col[3 * i] = pb[k]; col[3 * i + 1] = pb[k + 1]; col[3 * i + 2] = pb[k + 2];
     }
     if (ids !== this.fragIds) this.fragIds.set(ids);
-    this.uniforms.uLargest.value = largestId;
-    const tri = topo.triangles, P = topo.positions;
+    const tri = topo.triangles;
     const idx = this.indexAttr.array;
-    const corners = this.splitCorners.array, dist = this.splitDist.array;
-    let m = 0, s = 0;
+    let m = 0, nSplit = 0;
     for (let k = 0; k < t; k++) {
       const a = tri[3 * k], b = tri[3 * k + 1], c = tri[3 * k + 2];
       const fa = ids[a];
@@ -377,37 +371,87 @@ export class ShellView {
         idx[m] = a; idx[m + 1] = b; idx[m + 2] = c;
         m += 3;
       } else {
-        const v = [a, b, c];
-        for (let q = 0; q < 3; q++) {
-          const o = 9 * s + 3 * q;
-          corners[o] = a; corners[o + 1] = b; corners[o + 2] = c;
-          const x = P[3 * v[q]], y = P[3 * v[q] + 1], z = P[3 * v[q] + 2];
-          for (let r = 0; r < 3; r++) {
-            const dx = x - P[3 * v[r]], dy = y - P[3 * v[r] + 1], dz = z - P[3 * v[r] + 2];
-            dist[o + r] = dx * dx + dy * dy + dz * dz;
-          }
-        }
-        s++;
+        nSplit++;
       }
     }
     this.nWhole = m / 3;
-    this.nSplit = s;
     this.indexAttr.clearUpdateRanges();
     this.indexAttr.addUpdateRange(0, Math.max(1, m));
     this.indexAttr.needsUpdate = true;
     this.main.geometry.setDrawRange(0, m);
     this.colAttr.needsUpdate = true;
-    if (s) {
-      this.splitCorners.clearUpdateRanges();
-      this.splitCorners.addUpdateRange(0, 9 * s);
-      this.splitCorners.needsUpdate = true;
-      this.splitDist.clearUpdateRanges();
-      this.splitDist.addUpdateRange(0, 9 * s);
-      this.splitDist.needsUpdate = true;
-    }
-    this.split.geometry.setDrawRange(0, 3 * s);
+    this.fillSplit(ids, nSplit);
     this.stateDirty = true;
     this.dirty = true;
+  }
+
+  /** (Re)allocates the split-triangle buffers for `cap` triangles. */
+  growSplit(cap) {
+    const old = this.split.geometry;
+    const g = new THREE.BufferGeometry();
+    this.splitOffset = new THREE.BufferAttribute(new Float32Array(36 * cap), 3).setUsage(THREE.DynamicDrawUsage);
+    this.splitNode = new THREE.BufferAttribute(new Float32Array(12 * cap), 1).setUsage(THREE.DynamicDrawUsage);
+    this.splitColor = new THREE.BufferAttribute(new Uint8Array(36 * cap), 3, true).setUsage(THREE.DynamicDrawUsage);
+    this.splitIndex = new THREE.BufferAttribute(new Uint32Array(18 * cap), 1).setUsage(THREE.DynamicDrawUsage);
+    g.setAttribute('position', this.splitOffset);
+    g.setAttribute('node', this.splitNode);
+    g.setAttribute('fcolor', this.splitColor);
+    g.setIndex(this.splitIndex);
+    g.setDrawRange(0, 0);
+    this.split.geometry = g;
+    old.dispose();
+    this.splitCapacity = cap;
+  }
+
+  /** Cuts every triangle spanning fragments into its corner tiles. */
+  fillSplit(ids, nSplit) {
+    const topo = this.topo;
+    if (nSplit > this.splitCapacity) {
+      let cap = this.splitCapacity || 1024;
+      while (cap < nSplit) cap *= 2;
+      this.growSplit(Math.min(cap, topo.t));
+    }
+    const tri = topo.triangles, P = topo.positions, C = this.circum, col = this.colAttr.array;
+    const off = this.splitOffset.array, nodeA = this.splitNode.array, sc = this.splitColor.array, si = this.splitIndex.array;
+    let s = 0;
+    for (let k = 0; k < topo.t; k++) {
+      const a = tri[3 * k], b = tri[3 * k + 1], c = tri[3 * k + 2];
+      const fa = ids[a];
+      if (fa === ids[b] && fa === ids[c]) continue;
+      const v = 12 * s;
+      for (let q = 0; q < 3; q++) {
+        const me = q === 0 ? a : q === 1 ? b : c;
+        const next = q === 0 ? b : q === 1 ? c : a;
+        const prev = q === 0 ? c : q === 1 ? a : b;
+        const base = v + 4 * q;
+        for (let d = 0; d < 3; d++) {
+          const pm = P[3 * me + d];
+          off[3 * base + d] = 0;
+          off[3 * (base + 1) + d] = 0.5 * (P[3 * next + d] - pm);
+          off[3 * (base + 2) + d] = C[3 * k + d] - pm;
+          off[3 * (base + 3) + d] = 0.5 * (P[3 * prev + d] - pm);
+        }
+        for (let r = 0; r < 4; r++) {
+          nodeA[base + r] = me;
+          sc[3 * (base + r)] = col[3 * me];
+          sc[3 * (base + r) + 1] = col[3 * me + 1];
+          sc[3 * (base + r) + 2] = col[3 * me + 2];
+        }
+        const o = 18 * s + 6 * q;
+        si[o] = base; si[o + 1] = base + 1; si[o + 2] = base + 2;
+        si[o + 3] = base; si[o + 4] = base + 2; si[o + 5] = base + 3;
+      }
+      s++;
+    }
+    this.nSplit = s;
+    if (s) {
+      for (const [attr, per] of [[this.splitOffset, 36], [this.splitNode, 12], [this.splitColor, 36], [this.splitIndex, 18]]) {
+        attr.clearUpdateRanges();
+        attr.addUpdateRange(0, per * s);
+        attr.needsUpdate = true;
+      }
+    }
+    this.split.geometry.setDrawRange(0, 18 * s);
   }
 
   /** Current positions (Float32Array, 3N); copied at the next render. */
@@ -421,13 +465,10 @@ export class ShellView {
     if (this.uniforms) {
       this.uniforms.uProject.value = on ? 1 : 0;
       this.uniforms.uColor.value.set(on ? 0x000000 : 0x2a2f36);
-      // The split triangles are drawn only on the sphere; among the flying fragments a
-      // triangle spanning two of them would be stretched across the gap.
-      this.split.visible = on && !this.debug.noshell;
+      this.split.visible = !this.debug.noshell;
       // On the sphere (closed surface) back faces are never seen: cull them, half the raster work.
       const side = on || this.debug.front ? THREE.FrontSide : THREE.DoubleSide;
       this.main.material.side = side;
-      this.split.material.side = side;
       this.main.visible = !this.debug.noshell;
       this.crackLines.visible = !this.debug.nocracks;
       if (this.follow && !this.userMoved) {
@@ -464,8 +505,8 @@ export class ShellView {
           if (3.9 * r > dist * 1.02) this.frameCamera(r);
         }
       }
-      // The texture is read by the split triangles and the cracks only.
-      if (this.stateDirty && (this.nCracks > 0 || (this.project && this.nSplit > 0))) {
+      // The texture is read by the split triangles' tiles and the cracks only.
+      if (this.stateDirty && (this.nCracks > 0 || this.nSplit > 0)) {
         this.stateTex.needsUpdate = true;
         this.stateDirty = false;
       }

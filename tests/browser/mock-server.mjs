@@ -91,7 +91,7 @@ function makeRun(cfg) {
     for (const x of circ[tb]) { topo.writeFloatLE(x, o); o += 4; }
   }
   const run = {
-    id: `mock${nextId++}`, cfg, state: 'running', m, n, b, region, order, breakT, topo, radius, transit, timeLimit,
+    id: `mock${nextId++}`, cfg, created: Date.now() / 1000, state: 'running', m, n, b, region, order, breakT, topo, radius, transit, timeLimit,
     t: 0, nBroken: 0, fragIds: new Uint32Array(n), fragVersion: 0, clients: new Set(), summary: null,
     pos: new Float32Array(3 * n), strength, stats: { nFragments: 1, ratio: 1 },
   };
@@ -262,7 +262,12 @@ const server = http.createServer((req, res) => {
     });
     return;
   }
-  if (p === '/api/runs') return json(res, 200, [...runs.values()].map((r) => ({ id: r.id, state: r.state, config: r.cfg })));
+  if (p === '/api/runs') {
+    return json(res, 200, { runs: [...runs.values()].map((r) => ({
+      id: r.id, state: r.state, nodes: r.n, created_at: r.created, progress: r.t / r.timeLimit,
+      result: r.summary && { n_fragments: r.summary.n_fragments, m_max_over_m_tot: r.summary.m_max_over_m_tot, broken_bonds: r.summary.broken_bonds },
+    })) });
+  }
   const mm = p.match(/^\/api\/runs\/([^/]+)(\/fragments)?$/);
   if (mm) {
     const run = runs.get(mm[1]);
@@ -272,7 +277,7 @@ const server = http.createServer((req, res) => {
       const broken = run.order.slice(0, run.nBroken);
       return json(res, 200, { broken_bonds: broken, fragment_ids: [...run.fragIds] });
     }
-    return json(res, 200, { id: run.id, state: run.state, progress: run.t / run.timeLimit, summary: run.summary });
+    return json(res, 200, { id: run.id, state: run.state, progress: run.t / run.timeLimit, config: run.cfg, summary: run.summary });
   }
   let file = path.join(webRoot, decodeURIComponent(p === '/' ? '/index.html' : p));
   if (!file.startsWith(webRoot) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) { res.writeHead(404); return res.end('not found'); }

@@ -44,6 +44,30 @@ async function canvasPixels(name) {
   return countNonBackground(png, BACKGROUND);
 }
 
+test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, async () => {
+  await page.selectOption('#f-kind', 'impact');
+  await page.fill('#f-strength', '0.9');
+  await page.fill('#f-nodes', '20000');
+  const before = await page.evaluate(() => window.__shellfrag.runId);
+  await page.click('#start');
+  await page.waitForFunction((prev) => window.__shellfrag.runId !== prev && window.__shellfrag.topology && window.__shellfrag.frames >= 2,
+    before, { timeout: 90_000 });
+  // Wait for the first cracks (or the end of the run) so the live screenshot shows them.
+  await page.waitForFunction(() => window.__shellfrag.counters.brokenBonds > 300 || window.__shellfrag.state !== 'running',
+    null, { timeout: 90_000 }).catch(() => {});
+  await page.waitForTimeout(300);
+  const live = await page.evaluate(() => ({ state: window.__shellfrag.state, id: window.__shellfrag.runId }));
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-live.png') });
+  const px = await canvasPixels('viewer-live-canvas.png');
+  assert.ok(px.differing > 0.05 * px.total, `live canvas not blank: ${px.differing} of ${px.total}`);
+  if (live.state !== 'running') return; // finished before we could cancel it (a very fast machine)
+  await page.click('#cancel');
+  await page.waitForFunction(() => ['cancelled', 'completed'].includes(window.__shellfrag.state), null, { timeout: 60_000 });
+  const run = await api(`/api/runs/${live.id}`);
+  assert.equal(run.body.state, await page.evaluate(() => window.__shellfrag.state));
+  if (run.body.state === 'cancelled') assert.match(await page.textContent('#progress-text'), /cancelled/);
+});
+
 test('a run started through the form streams, finishes and shows the REST summary', { timeout: 150_000 }, async () => {
   await page.selectOption('#f-kind', RUN.kind);
   await page.fill('#f-strength', RUN.strength);
@@ -51,13 +75,15 @@ test('a run started through the form streams, finishes and shows the REST summar
   await page.fill('#f-seed', '1');
   await page.fill('#f-strain', '0.02');
   await page.fill('#f-damping', '0');
+  const before = await page.evaluate(() => window.__shellfrag.runId);
   await page.click('#start');
 
-  // Live: the topology and at least one frame arrived and the shell is drawn.
-  await page.waitForFunction(() => window.__shellfrag.topology && window.__shellfrag.frames > 0, null, { timeout: 60_000 });
+  // Live: the topology and at least one frame of the new run arrived and the shell is drawn.
+  await page.waitForFunction((prev) => window.__shellfrag.runId !== prev && window.__shellfrag.topology && window.__shellfrag.frames > 0,
+    before, { timeout: 60_000 });
   const runId = await page.evaluate(() => window.__shellfrag.runId);
   assert.ok(runId, 'the page knows the run id');
-  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-live.png') });
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-small-live.png') });
   const topo = await page.evaluate(() => window.__shellfrag.topology);
   assert.equal(topo.n, RUN.nodes);
 
