@@ -1,11 +1,178 @@
-//! `shellfrag bench`: throughput, scaling and run time against error.
+//! `shellfrag bench`: throughput of the time step and of mesh generation.
+//!
+//! Bond-updates per second = (intact bonds, summed over the steps) / wall time of the whole
+//! steps, breaking and labelling included. Figures are printed as a markdown table and written
+//! as CSV; on a shared machine compare ratios measured in one run, not absolute numbers.
 
+use crate::output::write_atomic;
 use crate::CliError;
+use sim_core::config::{Loading, RunConfig};
+use sim_core::geometry::Mesh;
+use sim_core::Simulation;
+use std::path::PathBuf;
+use std::time::Instant;
 
-/// Options of this sub-command.
+/// Options of `shellfrag bench`.
 #[derive(clap::Args, Debug)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    /// What to measure.
+    #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
+    pub what: BenchWhat,
+    /// Node counts (comma separated).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![100_000usize])]
+    pub nodes: Vec<usize>,
+    /// Thread counts to compare (comma separated).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 2])]
+    pub threads: Vec<usize>,
+    /// Time steps per measurement.
+    #[arg(long, default_value_t = 400)]
+    pub steps: usize,
+    /// Repetitions; the best is reported.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Write the table as CSV here.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
 
-pub fn main(_args: BenchArgs) -> Result<(), CliError> {
-    Err(CliError::failure("not built yet"))
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum BenchWhat {
+    /// Bond-updates per second of the time step, intact and fragmenting, impact and pressure.
+    Throughput,
+    /// Wall time of mesh generation (placement, Hilbert sort, triangulation, Voronoi), 1 thread.
+    Mesh,
+}
+
+/// The scenes measured by `bench throughput`.
+fn scenes(nodes: usize) -> Vec<(&'static str, RunConfig)> {
+    let base = RunConfig {
+        nodes,
+        ..RunConfig::default()
+    };
+    let impact = |e: f64| Loading::Impact {
+        velocity: None,
+        energy_ratio: Some(e),
+    };
+    let pressure = |p: f64| Loading::Pressure {
+        pressure: None,
+        pressure_ratio: Some(p),
+        pressure_split: Default::default(),
+        vent: false,
+    };
+    vec![
+        (
+            "impact, intact",
+            RunConfig {
+                loading: impact(0.1),
+                ..base.clone()
+            },
+        ),
+        (
+            "impact, fragmenting",
+            RunConfig {
+                loading: impact(1.0),
+                ..base.clone()
+            },
+        ),
+        (
+            "pressure, intact",
+            RunConfig {
+                loading: pressure(0.1),
+                ..base.clone()
+            },
+        ),
+        (
+            "pressure + damping, fragmenting",
+            RunConfig {
+                loading: pressure(0.6),
+                damping: 0.1,
+                ..base
+            },
+        ),
+    ]
+}
+
+/// Steps `steps` times after skipping to the interesting part; returns bond-updates per second.
+fn measure(cfg: &RunConfig, steps: usize, threads: usize) -> Result<f64, CliError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::failure(e.to_string()))?;
+    pool.install(|| {
+        let mut sim = Simulation::new(cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
+        // Fragmenting scenes: start measuring when bonds begin to break.
+        let fragmenting = cfg.impact_velocity() > 0.5 * cfg.natural_units().v_star
+            || cfg.pressure() > 0.3 * cfg.natural_units().p_star;
+        if fragmenting {
+            let mut guard = 0;
+            while sim.broken_log().is_empty() && guard < 200_000 {
+                sim.advance(false);
+                guard += 1;
+            }
+        }
+        let t0 = Instant::now();
+        let mut bond_steps = 0u64;
+        for _ in 0..steps {
+            bond_steps += sim.intact_bonds() as u64;
+            sim.advance(false);
+        }
+        Ok(bond_steps as f64 / t0.elapsed().as_secs_f64())
+    })
+}
+
+pub fn main(a: BenchArgs) -> Result<(), CliError> {
+    let mut csv = String::new();
+    match a.what {
+        BenchWhat::Throughput => {
+            println!("| scene | nodes | threads | bond-updates/s | vs 1 thread |");
+            println!("|---|---|---|---|---|");
+            csv.push_str("scene,nodes,threads,bond_updates_per_s,speedup\n");
+            for &n in &a.nodes {
+                for (name, cfg) in scenes(n) {
+                    let mut one = None;
+                    for &t in &a.threads {
+                        let mut best = 0.0f64;
+                        for _ in 0..a.repeat.max(1) {
+                            best = best.max(measure(&cfg, a.steps, t)?);
+                        }
+                        let base = *one.get_or_insert(best);
+                        println!("| {name} | {n} | {t} | {best:.3e} | {:.2} |", best / base);
+                        csv.push_str(&format!("{name},{n},{t},{best:.6e},{:.4}\n", best / base));
+                    }
+                }
+            }
+        }
+        BenchWhat::Mesh => {
+            println!("| nodes | placement | wall s (best of {}) |", a.repeat);
+            println!("|---|---|---|");
+            csv.push_str("nodes,placement,wall_s\n");
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .map_err(|e| CliError::failure(e.to_string()))?;
+            for &n in &a.nodes {
+                for placement in [
+                    sim_core::Placement::PoissonDisk,
+                    sim_core::Placement::Uniform,
+                ] {
+                    let mut best = f64::INFINITY;
+                    for r in 0..a.repeat.max(1) {
+                        let t0 = Instant::now();
+                        let mesh = pool
+                            .install(|| Mesh::generate(n, 1.0, placement, 0.5, r as u64 + 1))
+                            .map_err(|e| CliError::bad_input(e.to_string()))?;
+                        best = best.min(t0.elapsed().as_secs_f64());
+                        drop(mesh);
+                    }
+                    println!("| {n} | {placement:?} | {best:.3} |");
+                    csv.push_str(&format!("{n},{placement:?},{best:.4}\n"));
+                }
+            }
+        }
+    }
+    if let Some(p) = &a.csv {
+        write_atomic(p, csv.as_bytes())
+            .map_err(|e| CliError::failure(format!("--csv {}: {e}", p.display())))?;
+    }
+    Ok(())
 }

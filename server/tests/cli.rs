@@ -1,0 +1,222 @@
+//! The `shellfrag run` and `shellfrag mesh` command lines: outputs and bad-input handling.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_shellfrag"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("shellfrag-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn run_writes_summary_and_series() {
+    let dir = temp_dir("run");
+    let cfg = dir.join("c.json");
+    std::fs::write(
+        &cfg,
+        r#"{"nodes": 3000, "loading": {"kind": "impact", "energy_ratio": 1.2}, "max_time": 8}"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let st = bin()
+        .args([
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--set",
+            "seed=3",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "config",
+        "n_nodes",
+        "n_bonds",
+        "steps",
+        "sim_time",
+        "wall_s",
+        "stop_reason",
+        "n_fragments",
+        "m_max_over_m_tot",
+        "mbar",
+        "fragment_masses",
+        "energy",
+        "natural_units",
+    ] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(s["config"]["seed"], 3);
+    assert_eq!(s["n_nodes"], 3000);
+    let masses = s["fragment_masses"].as_array().unwrap();
+    assert_eq!(masses.len() as u64, s["n_fragments"].as_u64().unwrap());
+    let total: f64 = masses.iter().map(|m| m.as_f64().unwrap()).sum();
+    assert!((total - s["natural_units"]["total_mass"].as_f64().unwrap()).abs() < 1e-9 * total);
+    let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..9],
+        [
+            "t",
+            "kinetic",
+            "elastic",
+            "work",
+            "dissipated",
+            "broken_bonds",
+            "n_fragments",
+            "m_max_over_m_tot",
+            "mean_radius"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // At least 50 samples per breathing period over the simulated time.
+    let period = s["natural_units"]["breathing_period"].as_f64().unwrap();
+    let t_end = s["sim_time"].as_f64().unwrap();
+    assert!(
+        rows.len() as f64 >= 50.0 * t_end / period - 2.0,
+        "{} rows",
+        rows.len()
+    );
+    assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]));
+    // The same config gives the same summary (but for wall times).
+    let out2 = dir.join("out2");
+    let st = bin()
+        .args([
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--set",
+            "seed=3",
+            "--out",
+            out2.to_str().unwrap(),
+            "-q",
+            "--threads",
+            "1",
+        ])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let mut a = s.clone();
+    let mut b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
+    for v in [&mut a, &mut b] {
+        for k in ["wall_s", "counters", "threads"] {
+            v.as_object_mut().unwrap().remove(k);
+        }
+    }
+    assert_eq!(a, b);
+}
+
+/// Runs with a config text and overrides; expects exit code 2 and a one-line error naming `field`.
+fn expect_bad(config: &str, sets: &[&str], field: &str) {
+    let dir = temp_dir("bad");
+    let cfg = dir.join("c.json");
+    std::fs::write(&cfg, config).unwrap();
+    let mut cmd = bin();
+    cmd.args([
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+        "-q",
+    ]);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "config {config} {sets:?}: {err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "not one line: {err}");
+    assert!(err.contains(field), "error does not name {field}: {err}");
+    assert!(!err.contains("panicked"));
+    assert!(!dir.join("o").join("summary.json").exists());
+}
+
+#[test]
+fn bad_configs_are_rejected_with_the_field_named() {
+    expect_bad(r#"{"nodes": 1000, "colour": 3}"#, &[], "colour");
+    expect_bad(r#"{"nodes": "many"}"#, &[], "nodes");
+    expect_bad(r#"{"damping": "NaN"}"#, &[], "damping");
+    expect_bad("{}", &["damping=NaN"], "damping");
+    expect_bad("{}", &["breaking_strain=-1"], "breaking_strain");
+    expect_bad("{}", &["breaking_strain=1e400"], "breaking_strain");
+    expect_bad(r#"{"nodes": 3}"#, &[], "nodes");
+    expect_bad(r#"{"nodes": 50000000}"#, &[], "nodes");
+    expect_bad(r#"{"nodes": -5}"#, &[], "nodes");
+    expect_bad(r#"{"loading": {"kind": "impact"}}"#, &[], "loading");
+    expect_bad(
+        r#"{"loading": {"kind": "pressure", "pressure_ratio": 1, "pressure": 2}}"#,
+        &[],
+        "loading",
+    );
+    expect_bad(r#"{"loading": {"kind": "explode"}}"#, &[], "loading");
+    expect_bad(
+        "{}",
+        &["loading.pressure_ratio=-0.5"],
+        "loading.pressure_ratio",
+    );
+    expect_bad("{}", &["dt_fraction=0"], "dt_fraction");
+    expect_bad("{}", &["min_separation=0.9"], "min_separation");
+    expect_bad("{\"nodes\": ", &[], "config");
+    expect_bad("[1, 2]", &[], "config");
+    expect_bad("{}", &["novalue"], "--set");
+}
+
+#[test]
+fn mesh_export_is_consistent() {
+    let dir = temp_dir("mesh");
+    let f = dir.join("m.json");
+    let st = bin()
+        .args([
+            "mesh",
+            "--nodes",
+            "500",
+            "--seed",
+            "2",
+            "--out",
+            f.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    let len = |k: &str| m[k].as_array().unwrap().len();
+    assert_eq!(len("positions"), 500);
+    assert_eq!(len("masses"), 500);
+    assert_eq!(len("triangles"), 2 * 500 - 4);
+    assert_eq!(len("bonds"), 3 * 500 - 6);
+    assert_eq!(len("dual_lengths"), len("bonds"));
+    assert_eq!(len("circumcentres"), len("triangles"));
+    let area: f64 = m["cell_areas"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_f64().unwrap())
+        .sum();
+    assert!((area - 4.0 * std::f64::consts::PI).abs() < 1e-10);
+    let out = bin()
+        .args(["mesh", "--nodes", "2", "--out", f.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--nodes"));
+}
