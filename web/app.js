@@ -148,6 +148,7 @@ function onText(msg) {
       break;
     case 'end':
       hook.endMessage = msg;
+      view.setResolutionScale(1);
       setState(msg.state || 'failed');
       setProgress(1, `${msg.state}${msg.error ? ': ' + msg.error : ''}`, 'failed');
       loadRuns();
@@ -227,6 +228,7 @@ function onFrame(buf) {
 
 function onSummary(s) {
   hook.lastSummary = s;
+  view.setResolutionScale(1);
   setState('completed');
   const c = {
     brokenBonds: s.broken_bonds,
@@ -438,6 +440,20 @@ $('reset-camera').addEventListener('click', () => {
 });
 
 // ---------------------------------------------------------------- render loop
+// Dynamic resolution: while the scene is redrawn in (nearly) every animation frame and that
+// rate falls under 24/s, the canvas resolution is lowered step by step (down to 50 %); it comes
+// back when there is headroom, when rendering is idle, and at once when the run ends.
+// `?fullres` turns this off.
+const ADAPTIVE = !params.has('fullres');
+function adaptResolution() {
+  if (!ADAPTIVE) return;
+  const busy = stats.renderFps >= 0.8 * stats.fps && stats.renderFps > 0;
+  let s = view.resolutionScale;
+  if (busy && stats.fps < 24) s = Math.max(0.5, s * 0.8);
+  else if (!busy || stats.fps > 45) s = Math.min(1, s / 0.8);
+  view.setResolutionScale(s);
+}
+
 let framesThisSecond = 0;
 let lastStatT = performance.now();
 let rafThisSecond = 0, rendersThisSecond = 0, lastPlotT = 0;
@@ -453,7 +469,12 @@ function loop(now) {
     stats.framesPerSec = framesThisSecond / dt;
     rafThisSecond = rendersThisSecond = framesThisSecond = 0;
     lastStatT = now;
-    $('fps').textContent = `${stats.renderFps.toFixed(0)} fps · ${stats.framesPerSec.toFixed(0)} frames/s · ${stats.renderMs.toFixed(1)} ms`;
+    adaptResolution();
+    stats.resolutionScale = view.resolutionScale;
+    stats.lod = view.lod ? { coarse: view.useCoarse, coarseTriangles: view.nCoarse, drawn: view.nWhole, split: view.nSplit,
+      coarseNodes: view.lod.nodes, buildMs: Math.round(view.lod.buildMs), fineEdgePx: view.fineEdgePx } : null;
+    const res = view.resolutionScale < 1 ? ` · ${Math.round(100 * view.resolutionScale)} % res` : '';
+    $('fps').textContent = `${stats.renderFps.toFixed(0)} fps · ${stats.framesPerSec.toFixed(0)} frames/s · ${stats.renderMs.toFixed(1)} ms${res}`;
   }
   requestAnimationFrame(loop);
 }

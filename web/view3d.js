@@ -12,6 +12,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { buildCoarse } from './lod.js';
 
 export const BACKGROUND = 0xf3f4f6;
 
@@ -153,7 +154,9 @@ export class ShellView {
     this.container = container;
     // No MSAA: with a software rasteriser (SwiftShader) it costs several times the frame time.
     this.renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.basePixelRatio = Math.min(window.devicePixelRatio || 1, 2);
+    this.resolutionScale = 1;
+    this.renderer.setPixelRatio(this.basePixelRatio);
     this.renderer.setClearColor(BACKGROUND, 1);
     container.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
@@ -187,8 +190,11 @@ export class ShellView {
     this.lastRenderMs = 0;
     this.meanRadius = 0;
     const dbg = new URLSearchParams(location.search);
-    this.debug = { noshell: dbg.has('noshell'), nocracks: dbg.has('nocracks'), front: dbg.has('front') };
-    if (dbg.has('pr')) this.renderer.setPixelRatio(Number(dbg.get('pr')));
+    this.debug = { noshell: dbg.has('noshell'), nocracks: dbg.has('nocracks'), front: dbg.has('front'), tri: Number(dbg.get('tri')) || 0, nolod: dbg.has('nolod') };
+    if (dbg.has('pr')) {
+      this.basePixelRatio = Number(dbg.get('pr'));
+      this.renderer.setPixelRatio(this.basePixelRatio);
+    }
     const ro = new ResizeObserver(() => this.resize());
     ro.observe(container);
     this.resize();
@@ -203,6 +209,14 @@ export class ShellView {
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     this.dirty = true;
+  }
+
+  /** Renders at `scale` x the device pixel ratio (dynamic resolution while streaming). */
+  setResolutionScale(scale) {
+    if (Math.abs(scale - this.resolutionScale) < 1e-3) return;
+    this.resolutionScale = scale;
+    this.renderer.setPixelRatio(this.basePixelRatio * scale);
+    this.resize();
   }
 
   /** Drops the current shell (GPU buffers and textures included). */
@@ -253,7 +267,10 @@ export class ShellView {
     const mg = new THREE.BufferGeometry();
     this.posAttr = new THREE.BufferAttribute(new Float32Array(topo.positions), 3).setUsage(THREE.DynamicDrawUsage);
     this.colAttr = new THREE.BufferAttribute(new Uint8Array(3 * n), 3, true).setUsage(THREE.DynamicDrawUsage);
-    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * t), 1).setUsage(THREE.DynamicDrawUsage);
+    this.lod = this.debug.nolod ? null : buildCoarse(topo);
+    this.useCoarse = false;
+    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * (t + (this.lod ? this.lod.tc : 0))), 1)
+      .setUsage(THREE.DynamicDrawUsage);
     mg.setAttribute('position', this.posAttr);
     mg.setAttribute('fcolor', this.colAttr);
     mg.setIndex(this.indexAttr);
@@ -361,28 +378,95 @@ export class ShellView {
       col[3 * i] = pb[k]; col[3 * i + 1] = pb[k + 1]; col[3 * i + 2] = pb[k + 2];
     }
     if (ids !== this.fragIds) this.fragIds.set(ids);
-    const tri = topo.triangles;
+    const nSplit = this.buildIndex(ids);
+    this.colAttr.needsUpdate = true;
+    this.fillSplit(ids, nSplit);
+    this.stateDirty = true;
+    this.dirty = true;
+  }
+
+  /**
+   * The index buffer of the whole triangles: fine ones, or, with the coarse level of detail on,
+   * coarse triangles wherever they and their neighbours cover a single fragment. Returns the
+   * number of fine triangles that span fragments.
+   */
+  buildIndex(ids) {
+    const topo = this.topo, T = topo.triangles, t = topo.t;
     const idx = this.indexAttr.array;
     let m = 0, nSplit = 0;
-    for (let k = 0; k < t; k++) {
-      const a = tri[3 * k], b = tri[3 * k + 1], c = tri[3 * k + 2];
-      const fa = ids[a];
-      if (fa === ids[b] && fa === ids[c]) {
-        idx[m] = a; idx[m + 1] = b; idx[m + 2] = c;
-        m += 3;
-      } else {
-        nSplit++;
+    const lod = this.lod;
+    if (lod && this.useCoarse) {
+      const { tc, tri, nb, listOff, list, clean, stamp } = lod;
+      for (let c = 0; c < tc; c++) {
+        const f = ids[tri[3 * c]];
+        let ok = ids[tri[3 * c + 1]] === f && ids[tri[3 * c + 2]] === f;
+        for (let e = listOff[c]; ok && e < listOff[c + 1]; e++) {
+          const k = list[e];
+          ok = ids[T[3 * k]] === f && ids[T[3 * k + 1]] === f && ids[T[3 * k + 2]] === f;
+        }
+        clean[c] = ok ? 1 : 0;
       }
+      const epoch = ++lod.epoch;
+      let coarse = 0;
+      for (let c = 0; c < tc; c++) {
+        const on = clean[c] && (nb[3 * c] < 0 || clean[nb[3 * c]]) && (nb[3 * c + 1] < 0 || clean[nb[3 * c + 1]])
+          && (nb[3 * c + 2] < 0 || clean[nb[3 * c + 2]]);
+        if (on) {
+          idx[m] = tri[3 * c]; idx[m + 1] = tri[3 * c + 1]; idx[m + 2] = tri[3 * c + 2];
+          m += 3;
+          coarse++;
+          continue;
+        }
+        for (let e = listOff[c]; e < listOff[c + 1]; e++) {
+          const k = list[e];
+          if (stamp[k] === epoch) continue;
+          stamp[k] = epoch;
+          const a = T[3 * k], b = T[3 * k + 1], d = T[3 * k + 2];
+          if (ids[a] === ids[b] && ids[a] === ids[d]) {
+            idx[m] = a; idx[m + 1] = b; idx[m + 2] = d;
+            m += 3;
+          }
+        }
+      }
+      for (let k = 0; k < t; k++) {
+        const a = ids[T[3 * k]];
+        if (a !== ids[T[3 * k + 1]] || a !== ids[T[3 * k + 2]]) nSplit++;
+      }
+      this.nCoarse = coarse;
+    } else {
+      for (let k = 0; k < t; k++) {
+        const a = T[3 * k], b = T[3 * k + 1], c = T[3 * k + 2];
+        const fa = ids[a];
+        if (fa === ids[b] && fa === ids[c]) {
+          idx[m] = a; idx[m + 1] = b; idx[m + 2] = c;
+          m += 3;
+        } else {
+          nSplit++;
+        }
+      }
+      this.nCoarse = 0;
     }
     this.nWhole = m / 3;
     this.indexAttr.clearUpdateRanges();
     this.indexAttr.addUpdateRange(0, Math.max(1, m));
     this.indexAttr.needsUpdate = true;
-    this.main.geometry.setDrawRange(0, m);
-    this.colAttr.needsUpdate = true;
-    this.fillSplit(ids, nSplit);
-    this.stateDirty = true;
+    this.main.geometry.setDrawRange(0, this.debug.tri ? 3 * Math.floor(m / 3 * this.debug.tri) : m);
     this.dirty = true;
+    return nSplit;
+  }
+
+  /** Turns the coarse level of detail on when fine triangle edges are under about 8 pixels. */
+  updateLod() {
+    const lod = this.lod;
+    if (!lod) return;
+    const dist = Math.max(1e-6, this.camera.position.distanceTo(this.controls.target) - this.topo.radius);
+    const px = lod.bondLength / dist * this.renderer.domElement.height / (2 * Math.tan((this.camera.fov * Math.PI) / 360));
+    this.fineEdgePx = px;
+    const want = this.useCoarse ? px < 9.5 : px < 8;
+    if (want !== this.useCoarse) {
+      this.useCoarse = want;
+      this.buildIndex(this.fragIds);
+    }
   }
 
   /** (Re)allocates the split-triangle buffers for `cap` triangles. */
@@ -511,6 +595,7 @@ export class ShellView {
         this.stateDirty = false;
       }
       this.flushCracks();
+      this.updateLod();
     }
     this.renderer.render(this.scene, this.camera);
     this.dirty = false;

@@ -13,17 +13,24 @@ const { context, close } = await launch({ width: 1400, height: 860 });
 try {
   const page = context.pages()[0] || (await context.newPage());
   page.on('pageerror', (e) => console.error('pageerror:', e.message));
-  await page.goto(`${base.replace(/\/$/, '')}/?bench${process.env.FPS_QUERY || ''}`);
+  await page.goto(`${base.replace(/\/$/, '')}/?${process.env.FPS_NOBENCH ? '' : 'bench'}${process.env.FPS_QUERY || ''}`);
   await page.waitForFunction(() => window.__stats && window.__stats.rafCount > 2);
   await page.fill('#f-nodes', nodes);
   await page.fill('#f-strength', energy);
   await page.click('#start');
   await page.waitForFunction(() => window.__shellfrag.frames > 0, null, { timeout: 300_000 });
+  // Optionally wait for the break-up (FPS_WAIT_BROKEN broken bonds) before measuring.
+  const waitBroken = Number(process.env.FPS_WAIT_BROKEN || 0);
+  if (waitBroken) {
+    await page.waitForFunction((k) => window.__shellfrag.counters.brokenBonds > k || window.__shellfrag.state !== 'running',
+      waitBroken, { timeout: 600_000, polling: 1000 });
+  }
   const samples = [];
   for (let i = 0; i < Number(seconds); i++) {
     await page.waitForTimeout(1000);
     const s = await page.evaluate(() => ({ ...window.__stats, state: window.__shellfrag.state, frames: window.__shellfrag.frames }));
     samples.push(s);
+    if (i === 0) console.log('lod', JSON.stringify(s.lod), 'resolution', s.resolutionScale);
     console.log(`t=${i + 1}s fps=${s.fps.toFixed(1)} renders/s=${s.renderFps.toFixed(1)} frames/s=${s.framesPerSec.toFixed(1)} render=${s.renderMs.toFixed(1)}ms parse=${s.frameParseMs.toFixed(1)}ms state=${s.state}`);
   }
   const live = samples.filter((s) => s.state === 'running');
@@ -36,7 +43,10 @@ try {
     min_fps: +Math.min(...use.map((s) => s.renderFps)).toFixed(1),
     median_frames_per_s: +med(use.map((s) => s.framesPerSec)).toFixed(1),
   }));
-  await page.screenshot({ path: '/tmp/shellfrag-fps.png' });
+  await page.screenshot({ path: process.env.FPS_SHOT || '/tmp/shellfrag-fps.png' });
+  // Stop the run so that it does not hold a simulation slot of the server.
+  const id = await page.evaluate(() => window.__shellfrag.runId);
+  await fetch(`${base.replace(/\/$/, '')}/api/runs/${id}`, { method: 'DELETE' }).catch(() => {});
 } finally {
   await close();
 }
