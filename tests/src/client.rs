@@ -1,0 +1,232 @@
+//! The reference stream client: follows a run's stream to its end, checks the message order
+//! and layout of docs/protocol.md, and reconstructs the broken bonds and fragment ids.
+
+use crate::protocol::{decode_frame, decode_topology, Frame, Topology};
+use std::net::{SocketAddr, TcpStream};
+use std::time::Duration;
+use tungstenite::{Message, WebSocket};
+
+#[derive(Debug, Default)]
+pub struct StreamLog {
+    pub hello: Option<serde_json::Value>,
+    pub topology: Option<Topology>,
+    pub frames: usize,
+    pub key_frames: usize,
+    pub final_frame: Option<Frame>,
+    /// Every broken bond received, in order (key frame lists, then deltas).
+    pub broken: Vec<u32>,
+    pub fragment_ids: Option<Vec<u32>>,
+    /// The summary (or end) message.
+    pub end: Option<serde_json::Value>,
+    pub errors: Vec<serde_json::Value>,
+    pub close_code: Option<u16>,
+    /// Protocol violations seen.
+    pub violations: Vec<String>,
+    pub bytes: usize,
+}
+
+impl StreamLog {
+    pub fn assert_clean(&self) {
+        assert!(
+            self.violations.is_empty(),
+            "protocol violations: {:?}",
+            self.violations
+        );
+    }
+}
+
+pub type Ws = WebSocket<TcpStream>;
+
+/// Opens the stream of a run (`query` e.g. "fps=10").
+pub fn connect(addr: SocketAddr, id: &str, query: &str) -> Result<Ws, String> {
+    let stream = TcpStream::connect(addr).map_err(|e| e.to_string())?;
+    stream
+        .set_read_timeout(Some(Duration::from_secs(60)))
+        .map_err(|e| e.to_string())?;
+    let url = format!("ws://{addr}/api/runs/{id}/stream?{query}");
+    let (ws, _) = tungstenite::client(url.as_str(), stream).map_err(|e| e.to_string())?;
+    Ok(ws)
+}
+
+/// Follows an open stream to its close.
+pub fn follow(mut ws: Ws) -> StreamLog {
+    let mut log = StreamLog::default();
+    let mut seen = std::collections::HashSet::new();
+    loop {
+        let msg = match ws.read() {
+            Ok(m) => m,
+            Err(tungstenite::Error::ConnectionClosed) => break,
+            Err(e) => {
+                if log.close_code.is_none() {
+                    log.violations.push(format!("read error before close: {e}"));
+                }
+                break;
+            }
+        };
+        match msg {
+            Message::Text(t) => {
+                let v: serde_json::Value = match serde_json::from_str(t.as_str()) {
+                    Ok(v) => v,
+                    Err(e) => {
+                        log.violations.push(format!("text not JSON: {e}"));
+                        continue;
+                    }
+                };
+                match v["type"].as_str() {
+                    Some("hello") => {
+                        if log.hello.is_some() || log.topology.is_some() {
+                            log.violations.push("hello not first".into());
+                        }
+                        if v["protocol"] != 1 {
+                            log.violations
+                                .push(format!("hello protocol {}", v["protocol"]));
+                        }
+                        log.hello = Some(v);
+                    }
+                    Some("summary") | Some("end") => {
+                        if log.end.is_some() {
+                            log.violations.push("two end messages".into());
+                        }
+                        if v["type"] == "summary" && log.final_frame.is_none() {
+                            log.violations.push("summary before the final frame".into());
+                        }
+                        log.end = Some(v);
+                    }
+                    Some("error") => log.errors.push(v),
+                    _ => log.violations.push(format!("unknown text message {v}")),
+                }
+            }
+            Message::Binary(b) => {
+                log.bytes += b.len();
+                if log.hello.is_none() {
+                    log.violations.push("binary before hello".into());
+                }
+                match b.first() {
+                    Some(1) => match decode_topology(&b) {
+                        Ok(t) => {
+                            if log.topology.is_some() {
+                                log.violations.push("second topology".into());
+                            }
+                            log.topology = Some(t);
+                        }
+                        Err(e) => log.violations.push(e),
+                    },
+                    Some(2) => match decode_frame(&b) {
+                        Ok(f) => check_frame(&mut log, &mut seen, f),
+                        Err(e) => log.violations.push(e),
+                    },
+                    _ => log
+                        .violations
+                        .push(format!("unknown binary type {:?}", b.first())),
+                }
+            }
+            Message::Close(c) => {
+                log.close_code = Some(c.map(|c| u16::from(c.code)).unwrap_or(1005));
+            }
+            _ => {}
+        }
+    }
+    log
+}
+
+fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f: Frame) {
+    let Some(topo) = &log.topology else {
+        log.violations.push("frame before topology".into());
+        return;
+    };
+    if log.final_frame.is_some() {
+        log.violations.push("frame after the final frame".into());
+    }
+    if f.n != topo.n {
+        log.violations
+            .push(format!("frame N {} != topology N {}", f.n, topo.n));
+    }
+    let first = log.frames == 0;
+    if first != f.is_key() {
+        log.violations
+            .push(format!("key flag {} on frame {}", f.is_key(), log.frames));
+    }
+    if first && f.fragment_ids.is_none() {
+        log.violations.push("key frame without fragment ids".into());
+    }
+    if f.positions.is_none() {
+        log.violations.push("frame without positions".into());
+    }
+    for &b in &f.bonds {
+        if b as usize >= topo.bonds.len() {
+            log.violations.push(format!("bond index {b} out of range"));
+        } else if !seen.insert(b) {
+            log.violations.push(format!("bond {b} received twice"));
+        }
+    }
+    log.broken.extend_from_slice(&f.bonds);
+    if log.broken.len() as f64 != f.broken_count() {
+        log.violations.push(format!(
+            "reconstructed {} broken bonds but the frame says {}",
+            log.broken.len(),
+            f.broken_count()
+        ));
+    }
+    if let Some(ids) = &f.fragment_ids {
+        for (i, &id) in ids.iter().enumerate() {
+            if id as usize > i || ids[id as usize] != id {
+                log.violations
+                    .push(format!("fragment id {id} of node {i} is not a root"));
+                break;
+            }
+        }
+        log.fragment_ids = Some(ids.clone());
+    }
+    log.frames += 1;
+    if f.is_key() {
+        log.key_frames += 1;
+    }
+    if f.is_final() {
+        if f.fragment_ids.is_none() {
+            log.violations
+                .push("final frame without fragment ids".into());
+        }
+        log.final_frame = Some(f);
+    }
+}
+
+/// Connects and follows a stream to its end.
+pub fn watch(addr: SocketAddr, id: &str, fps: u32) -> StreamLog {
+    match connect(addr, id, &format!("fps={fps}")) {
+        Ok(ws) => follow(ws),
+        Err(e) => StreamLog {
+            violations: vec![format!("connect: {e}")],
+            ..Default::default()
+        },
+    }
+}
+
+/// Checks a finished stream against `GET /api/runs/{id}/fragments`.
+pub fn compare_with_fragments(
+    log: &StreamLog,
+    fragments: &serde_json::Value,
+) -> Result<(), String> {
+    let want_broken: Vec<u32> = fragments["broken_bonds"]
+        .as_array()
+        .ok_or("no broken_bonds")?
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u32)
+        .collect();
+    let want_ids: Vec<u32> = fragments["fragment_ids"]
+        .as_array()
+        .ok_or("no fragment_ids")?
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u32)
+        .collect();
+    if log.broken != want_broken {
+        return Err(format!(
+            "broken bonds differ: stream has {}, REST has {}",
+            log.broken.len(),
+            want_broken.len()
+        ));
+    }
+    if log.fragment_ids.as_deref() != Some(&want_ids[..]) {
+        return Err("fragment ids differ".into());
+    }
+    Ok(())
+}

@@ -1,0 +1,254 @@
+//! The REST life cycle, queueing past K, cancel, restart with persistence.
+
+use serde_json::json;
+use shellfrag_e2e::client::{compare_with_fragments, watch};
+use shellfrag_e2e::http::{get, post_json, request};
+use shellfrag_e2e::server::{endless_run, small_run};
+use shellfrag_e2e::{Server, TempDir};
+use std::time::{Duration, Instant};
+
+const T: Duration = Duration::from_secs(60);
+
+#[test]
+fn rest_life_cycle() {
+    let dir = TempDir::new("life");
+    let s = Server::start(dir.path(), &[]);
+    s.assert_healthy();
+    let h = get(s.addr, "/api/health").json();
+    assert_eq!(h["limits"]["max_nodes"], 200000);
+
+    // The web page is served at /.
+    let page = get(s.addr, "/");
+    assert_eq!(page.status, 200);
+    assert!(page.text().contains("<title>"));
+
+    let r = post_json(s.addr, "/api/runs", &small_run(2000, 3.0, 1.0));
+    assert_eq!(r.status, 201, "{}", r.text());
+    let v = r.json();
+    let id = v["id"].as_str().unwrap().to_string();
+    assert_eq!(
+        r.header("location"),
+        Some(format!("/api/runs/{id}").as_str())
+    );
+    assert_eq!(v["links"]["stream"], format!("/api/runs/{id}/stream"));
+    assert!(matches!(v["state"].as_str(), Some("queued" | "running")));
+
+    let done = s.wait_done(&id, T);
+    assert_eq!(done["state"], "completed", "{done}");
+    assert_eq!(done["progress"], 1.0);
+    assert!(done["error"].is_null());
+    let summary = &done["summary"];
+    assert_eq!(summary["n_nodes"], 2000);
+    assert_eq!(summary["config"]["nodes"], 2000);
+    assert!(summary["steps"].as_u64().unwrap() > 0);
+    assert_eq!(done["config"]["max_time"], 3.0);
+
+    let list = get(s.addr, "/api/runs").json();
+    let runs = list["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    assert_eq!(runs[0]["id"], id.as_str());
+    assert_eq!(runs[0]["state"], "completed");
+
+    let f = get(s.addr, &format!("/api/runs/{id}/fragments"));
+    assert_eq!(f.status, 200);
+    let f = f.json();
+    let ids = f["fragment_ids"].as_array().unwrap();
+    assert_eq!(ids.len(), 2000);
+    assert_eq!(
+        f["broken_bonds"].as_array().unwrap().len() as u64,
+        summary["broken_bonds"].as_u64().unwrap()
+    );
+    let total: f64 = f["fragments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["mass"].as_f64().unwrap())
+        .sum();
+    let m_tot = summary["natural_units"]["total_mass"].as_f64().unwrap();
+    assert!((total - m_tot).abs() < 1e-6 * m_tot, "{total} vs {m_tot}");
+
+    // Files on disk.
+    let rd = dir.path().join("runs").join(&id);
+    for name in [
+        "config.json",
+        "state.json",
+        "summary.json",
+        "series.csv",
+        "fragments.json",
+    ] {
+        assert!(rd.join(name).is_file(), "{name} missing");
+    }
+    assert!(std::fs::read_to_string(rd.join("series.csv"))
+        .unwrap()
+        .starts_with("t,kinetic"));
+
+    // No recording was asked for: 404 JSON.
+    let rec = get(s.addr, &format!("/api/runs/{id}/recording.rrd"));
+    assert_eq!(rec.status, 404);
+    assert!(rec.json()["error"].is_string());
+
+    // Cancelling a finished run: 409.
+    let d = request(s.addr, "DELETE", &format!("/api/runs/{id}"), None);
+    assert_eq!(d.status, 409, "{}", d.text());
+    assert_eq!(d.json()["state"], "completed");
+
+    // A stream client joining after the end: hello, topology, one key+final frame, summary.
+    let log = watch(s.addr, &id, 30);
+    log.assert_clean();
+    assert_eq!(log.frames, 1);
+    assert!(log.final_frame.as_ref().unwrap().is_key());
+    assert_eq!(log.end.as_ref().unwrap()["type"], "summary");
+    assert_eq!(log.close_code, Some(1000));
+    compare_with_fragments(&log, &f).unwrap();
+    s.assert_healthy();
+}
+
+#[test]
+fn record_true_serves_recording_or_explains() {
+    let dir = TempDir::new("rec");
+    let s = Server::start(dir.path(), &[]);
+    let mut cfg = small_run(2000, 1.0, 1.0);
+    cfg["record"] = json!(true);
+    let id = s.submit(&cfg);
+    let done = s.wait_done(&id, T);
+    let rec = get(s.addr, &format!("/api/runs/{id}/recording.rrd"));
+    if done["state"] == "completed" {
+        assert_eq!(rec.status, 200);
+        assert!(!rec.body.is_empty());
+        assert_eq!(done["has_recording"], true);
+    } else {
+        // Built without the recorder: the run fails with the reason, the file is a JSON 404.
+        assert_eq!(done["state"], "failed", "{done}");
+        assert!(
+            done["error"].as_str().unwrap().contains("recording"),
+            "{done}"
+        );
+        assert_eq!(rec.status, 404);
+        assert!(rec.json()["error"].is_string());
+    }
+}
+
+#[test]
+fn queueing_past_k_and_cancel_within_100ms() {
+    let dir = TempDir::new("queue");
+    let s = Server::start(dir.path(), &["--max-concurrent", "1", "--queue-len", "1"]);
+    let a = s.submit(&endless_run(3000));
+    let b = s.submit(&endless_run(3000));
+    // K = 1 running + Q = 1 waiting: the third is refused.
+    let c = post_json(s.addr, "/api/runs", &endless_run(3000));
+    assert_eq!(c.status, 503, "{}", c.text());
+    assert!(c.header("retry-after").is_some());
+    assert!(c.json()["error"].as_str().unwrap().contains("queue"));
+
+    s.wait_running(&a, T);
+    let sb = s.run_status(&b);
+    assert_eq!(sb["state"], "queued");
+    assert_eq!(sb["queue_position"], 0);
+    assert_eq!(get(s.addr, "/api/health").json()["running"], 1);
+
+    // Cancel the queued one: immediate.
+    let d = request(s.addr, "DELETE", &format!("/api/runs/{b}"), None);
+    assert_eq!(d.status, 200, "{}", d.text());
+    assert_eq!(d.json()["state"], "cancelled");
+
+    // Cancel the running one: effective within 100 ms.
+    let p0 = s.run_status(&a)["progress"].as_f64().unwrap();
+    let t0 = Instant::now();
+    let d = request(s.addr, "DELETE", &format!("/api/runs/{a}"), None);
+    let dt = t0.elapsed();
+    assert_eq!(d.status, 200, "{}", d.text());
+    assert_eq!(d.json()["state"], "cancelled");
+    eprintln!("cancel of a running run took {dt:?}");
+    assert!(dt < Duration::from_millis(100), "cancel took {dt:?}");
+    let sa = s.run_status(&a);
+    assert_eq!(sa["state"], "cancelled");
+    assert_eq!(sa["summary"]["stop_reason"], "cancelled");
+    assert!(sa["summary"]["sim_time_natural"].as_f64().unwrap() < 900.0);
+    assert!(sa["progress"].as_f64().unwrap() >= p0);
+    // Fragments of a cancelled run are its state at the cancel.
+    assert_eq!(get(s.addr, &format!("/api/runs/{a}/fragments")).status, 200);
+    // Both slots are free again.
+    let e = s.submit(&small_run(2000, 1.0, 1.0));
+    assert_eq!(s.wait_done(&e, T)["state"], "completed");
+    let d = request(s.addr, "DELETE", &format!("/api/runs/{a}"), None);
+    assert_eq!(d.status, 409);
+}
+
+#[test]
+fn restart_keeps_runs_and_marks_interrupted_ones() {
+    let dir = TempDir::new("restart");
+    let (done_id, killed_id, fragments) = {
+        let mut s = Server::start(dir.path(), &["--max-concurrent", "1"]);
+        let done_id = s.submit(&small_run(2000, 2.0, 1.0));
+        assert_eq!(s.wait_done(&done_id, T)["state"], "completed");
+        let fragments = get(s.addr, &format!("/api/runs/{done_id}/fragments")).json();
+        let killed_id = s.submit(&endless_run(3000));
+        s.wait_running(&killed_id, T);
+        let queued_id = s.submit(&endless_run(3000));
+        assert_eq!(s.run_status(&queued_id)["state"], "queued");
+        // kill -9: no chance to clean up.
+        s.signal_and_wait("KILL", T);
+        (done_id, killed_id, fragments)
+    };
+    let s = Server::start(dir.path(), &[]);
+    let list = get(s.addr, "/api/runs").json();
+    let runs = list["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3, "{list}");
+    for r in runs {
+        let st = r["state"].as_str().unwrap();
+        assert!(st != "running" && st != "queued", "{r}");
+    }
+    let d = s.run_status(&done_id);
+    assert_eq!(d["state"], "completed");
+    assert_eq!(d["summary"]["n_nodes"], 2000);
+    let k = s.run_status(&killed_id);
+    assert_eq!(k["state"], "failed");
+    assert_eq!(k["error"], "server stopped");
+    let f2 = get(s.addr, &format!("/api/runs/{done_id}/fragments")).json();
+    assert_eq!(f2, fragments);
+    // The stream of a persisted run is replayed from disk.
+    let log = watch(s.addr, &done_id, 30);
+    log.assert_clean();
+    assert_eq!(log.frames, 1);
+    assert_eq!(log.end.as_ref().unwrap()["type"], "summary");
+    assert_eq!(log.close_code, Some(1000));
+    compare_with_fragments(&log, &fragments).unwrap();
+    let ks = watch(s.addr, &killed_id, 30);
+    assert_eq!(ks.end.as_ref().unwrap()["state"], "failed");
+    assert_eq!(ks.close_code, Some(1000));
+}
+
+#[test]
+fn sigterm_cancels_runs_and_closes_streams() {
+    let dir = TempDir::new("term");
+    let id;
+    {
+        let mut s = Server::start(dir.path(), &["--max-concurrent", "1"]);
+        id = s.submit(&endless_run(3000));
+        let queued = s.submit(&endless_run(3000));
+        s.wait_running(&id, T);
+        let addr = s.addr;
+        let id2 = id.clone();
+        let watcher = std::thread::spawn(move || watch(addr, &id2, 20));
+        std::thread::sleep(Duration::from_millis(500));
+        let st = s.signal_and_wait("TERM", Duration::from_secs(20));
+        assert!(st.success(), "exit status {st}: {}", s.log());
+        let log = watcher.join().unwrap();
+        log.assert_clean();
+        assert!(log.final_frame.is_some());
+        let end = log.end.as_ref().expect("end message");
+        assert_eq!(end["type"], "end");
+        assert_eq!(end["state"], "cancelled");
+        assert_eq!(log.close_code, Some(1000));
+        let q: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join("runs").join(&queued).join("state.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(q["state"], "cancelled");
+    }
+    let s = Server::start(dir.path(), &[]);
+    let st = s.run_status(&id);
+    assert_eq!(st["state"], "cancelled");
+    assert_eq!(st["error"], "server shutting down");
+    assert_eq!(st["summary"]["stop_reason"], "cancelled");
+}
