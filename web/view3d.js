@@ -299,6 +299,17 @@ export class ShellView {
     this.crackNodesAttr = new THREE.BufferAttribute(this.crackNodes, 2).setUsage(THREE.DynamicDrawUsage);
     cg.setAttribute('position', this.crackPosAttr);
     cg.setAttribute('bondNodes', this.crackNodesAttr);
+    // Which cracks are drawn: all, or (with the coarse level of detail) those between fragments.
+    this.crackIndex = new THREE.BufferAttribute(new Uint32Array(Math.max(2, 2 * b)), 1).setUsage(THREE.DynamicDrawUsage);
+    cg.setIndex(this.crackIndex);
+    this.crackCount = 0;
+    this.crackIndexFlushed = 0;
+    this.crackBoundaryOnly = false;
+    // Damage per node (share of its bonds broken) darkens its colour.
+    this.degree = new Uint16Array(n);
+    this.brokenDegree = new Uint16Array(n);
+    for (let k = 0; k < 2 * b; k++) this.degree[topo.bonds[k]]++;
+    this.baseCol = new Uint8Array(3 * n);
     cg.setDrawRange(0, 0);
     this.crackLines = new THREE.LineSegments(cg, new THREE.ShaderMaterial({
       glslVersion: THREE.GLSL3, uniforms: this.uniforms, vertexShader: CRACK_VERT, fragmentShader: CRACK_FRAG,
@@ -343,21 +354,59 @@ export class ShellView {
       const on = 4 * this.nCracks;
       this.crackNodes[on] = i; this.crackNodes[on + 1] = j;
       this.crackNodes[on + 2] = i; this.crackNodes[on + 3] = j;
+      if (!this.crackBoundaryOnly || this.fragIds[i] !== this.fragIds[j]) {
+        this.crackIndex.array[this.crackCount++] = 2 * this.nCracks;
+        this.crackIndex.array[this.crackCount++] = 2 * this.nCracks + 1;
+      }
       this.nCracks++;
+      this.brokenDegree[i]++;
+      this.brokenDegree[j]++;
+      this.shadeNode(i);
+      this.shadeNode(j);
     }
-    if (indices.length) this.dirty = true;
+    if (indices.length) {
+      this.colAttr.needsUpdate = true;
+      this.dirty = true;
+    }
+  }
+
+  /** Node colour: its fragment's colour, darkened by its damage. */
+  shadeNode(i) {
+    const f = 1 - 0.5 * this.brokenDegree[i] / Math.max(1, this.degree[i]);
+    const col = this.colAttr.array, base = this.baseCol;
+    col[3 * i] = base[3 * i] * f; col[3 * i + 1] = base[3 * i + 1] * f; col[3 * i + 2] = base[3 * i + 2] * f;
+  }
+
+  /** Rebuilds the list of drawn cracks (after a fragment change or a level-of-detail switch). */
+  rebuildCrackIndex() {
+    const idx = this.crackIndex.array, ids = this.fragIds, cn = this.crackNodes;
+    let m = 0;
+    for (let k = 0; k < this.nCracks; k++) {
+      if (this.crackBoundaryOnly && ids[cn[4 * k]] === ids[cn[4 * k + 1]]) continue;
+      idx[m++] = 2 * k; idx[m++] = 2 * k + 1;
+    }
+    this.crackCount = m;
+    this.crackIndexFlushed = 0;
+    this.dirty = true;
   }
 
   /** Uploads the cracks appended since the last render (only that range). */
   flushCracks() {
-    if (this.nCracks === this.crackFlushedFrom) return;
-    const a = this.crackFlushedFrom, c = this.nCracks - a;
-    this.crackPosAttr.addUpdateRange(6 * a, 6 * c);
-    this.crackPosAttr.needsUpdate = true;
-    this.crackNodesAttr.addUpdateRange(4 * a, 4 * c);
-    this.crackNodesAttr.needsUpdate = true;
-    this.crackLines.geometry.setDrawRange(0, 2 * this.nCracks);
-    this.crackFlushedFrom = this.nCracks;
+    if (this.nCracks !== this.crackFlushedFrom) {
+      const a = this.crackFlushedFrom, c = this.nCracks - a;
+      this.crackPosAttr.addUpdateRange(6 * a, 6 * c);
+      this.crackPosAttr.needsUpdate = true;
+      this.crackNodesAttr.addUpdateRange(4 * a, 4 * c);
+      this.crackNodesAttr.needsUpdate = true;
+      this.crackFlushedFrom = this.nCracks;
+    }
+    if (this.crackCount !== this.crackIndexFlushed || this.crackIndexFlushed === 0) {
+      const a = this.crackIndexFlushed;
+      this.crackIndex.addUpdateRange(a, Math.max(1, this.crackCount - a));
+      this.crackIndex.needsUpdate = true;
+      this.crackIndexFlushed = this.crackCount;
+    }
+    this.crackLines.geometry.setDrawRange(0, this.crackCount);
   }
 
   /**
@@ -368,16 +417,17 @@ export class ShellView {
     const topo = this.topo;
     const n = topo.n, t = topo.t;
     const d = this.stateData;
-    const col = this.colAttr.array;
     const pb = this.paletteBytes;
     const grey = 3 * PALETTE.length;
     for (let i = 0; i < n; i++) {
       const id = ids[i];
       d[4 * i + 3] = id;
       const k = id === largestId ? grey : 3 * paletteIndex(id);
-      col[3 * i] = pb[k]; col[3 * i + 1] = pb[k + 1]; col[3 * i + 2] = pb[k + 2];
+      this.baseCol[3 * i] = pb[k]; this.baseCol[3 * i + 1] = pb[k + 1]; this.baseCol[3 * i + 2] = pb[k + 2];
+      this.shadeNode(i);
     }
     if (ids !== this.fragIds) this.fragIds.set(ids);
+    if (this.crackBoundaryOnly) this.rebuildCrackIndex();
     const nSplit = this.buildIndex(ids);
     this.colAttr.needsUpdate = true;
     this.fillSplit(ids, nSplit);
@@ -466,6 +516,10 @@ export class ShellView {
     if (want !== this.useCoarse) {
       this.useCoarse = want;
       this.buildIndex(this.fragIds);
+      // Every crack as a 1-pixel line would be noise at this size (the damage shading shows it):
+      // draw the ones between fragments.
+      this.crackBoundaryOnly = want;
+      this.rebuildCrackIndex();
     }
   }
 
