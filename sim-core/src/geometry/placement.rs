@@ -87,8 +87,14 @@ fn adsorb(
     let cell = 2.0 * d_min;
     let inv_cell = 1.0 / cell;
     let d2 = d_min * d_min;
-    let mut grid: FxHashMap<(i32, i32, i32), Vec<u32>> = FxHashMap::default();
-    grid.reserve(n);
+    // Cell -> first point in it; `next` chains the points of a cell (no allocation per cell).
+    let mut head: FxHashMap<u64, u32> = FxHashMap::default();
+    head.reserve(n);
+    let mut next: Vec<u32> = Vec::with_capacity(n);
+    let key = |c: [i32; 3]| -> u64 {
+        let m = |v: i32| (v as i64 + (1 << 20)) as u64 & 0x1f_ffff;
+        m(c[0]) << 42 | m(c[1]) << 21 | m(c[2])
+    };
     let mut points: Vec<[f64; 3]> = Vec::with_capacity(n);
     let max_attempts = 100 * n as u64 + 1000;
     let mut attempts = 0u64;
@@ -117,25 +123,28 @@ fn adsorb(
         'search: for dx in 0..2 {
             for dy in 0..2 {
                 for dz in 0..2 {
-                    if let Some(list) = grid.get(&(lo[0] + dx, lo[1] + dy, lo[2] + dz)) {
-                        for &j in list {
-                            let q = points[j as usize];
-                            let r2 = (p[0] - q[0]).powi(2)
-                                + (p[1] - q[1]).powi(2)
-                                + (p[2] - q[2]).powi(2);
-                            if r2 < d2 {
-                                free = false;
-                                break 'search;
-                            }
+                    let mut j = head
+                        .get(&key([lo[0] + dx, lo[1] + dy, lo[2] + dz]))
+                        .copied()
+                        .unwrap_or(u32::MAX);
+                    while j != u32::MAX {
+                        let q = points[j as usize];
+                        let r2 =
+                            (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                        if r2 < d2 {
+                            free = false;
+                            break 'search;
                         }
+                        j = next[j as usize];
                     }
                 }
             }
         }
         if free {
-            grid.entry((home[0], home[1], home[2]))
-                .or_default()
-                .push(points.len() as u32);
+            let id = points.len() as u32;
+            let h = head.entry(key(home)).or_insert(u32::MAX);
+            next.push(*h);
+            *h = id;
             points.push(p);
         }
     }

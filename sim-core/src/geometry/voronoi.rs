@@ -52,16 +52,17 @@ pub fn circumcentre(a: V3, b: V3, c: V3) -> V3 {
 /// Solid angles of the three Voronoi pieces of triangle (a, b, c) (unit vectors, outward
 /// oriented) that belong to its corners a, b, c. They are signed and sum to the triangle's
 /// solid angle.
+///
+/// The circumcentre C splits the triangle into (a, b, C), (b, c, C), (c, a, C). Each of these is
+/// isosceles (C is equidistant from its two corners), so the bisector through the edge midpoint
+/// halves it into mirror images of equal area: corner a owns half of (a, b, C) and half of
+/// (c, a, C). Three solid angles per triangle, and the pieces tile the sphere exactly.
 pub fn corner_solid_angles(a: V3, b: V3, c: V3) -> [f64; 3] {
     let cc = circumcentre(a, b, c);
-    let m_ab = unit([a[0] + b[0], a[1] + b[1], a[2] + b[2]]);
-    let m_bc = unit([b[0] + c[0], b[1] + c[1], b[2] + c[2]]);
-    let m_ca = unit([c[0] + a[0], c[1] + a[1], c[2] + a[2]]);
-    [
-        solid_angle(a, m_ab, cc) + solid_angle(a, cc, m_ca),
-        solid_angle(b, m_bc, cc) + solid_angle(b, cc, m_ab),
-        solid_angle(c, m_ca, cc) + solid_angle(c, cc, m_bc),
-    ]
+    let ab = solid_angle(a, b, cc);
+    let bc = solid_angle(b, c, cc);
+    let ca = solid_angle(c, a, cc);
+    [0.5 * (ab + ca), 0.5 * (ab + bc), 0.5 * (bc + ca)]
 }
 
 /// Circumcentric (Voronoi) fractions of the flat triangle (a, b, c): the share of its area that
