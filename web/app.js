@@ -45,6 +45,7 @@ let largestId = 0;
 function resetRun() {
   if (ws) { ws.onclose = null; ws.onmessage = null; ws.close(); ws = null; }
   topo = null; brokenSet = null; brokenCount = 0; fragIds = null; fragMass = null; largestId = 0;
+  fragPending = false;
   view.clear();
   series.reset(); series.flush();
   massPlot.clear();
@@ -193,6 +194,17 @@ function findLargest() {
   return best;
 }
 
+const FRAG_APPLY_MS = 150;
+let fragPending = false;
+let fragAppliedAt = -Infinity;
+function applyFragments() {
+  if (!fragPending || !topo) return;
+  fragPending = false;
+  fragAppliedAt = performance.now();
+  largestId = findLargest();
+  view.setFragments(fragIds, largestId);
+}
+
 function onFrame(buf) {
   if (!topo) return;
   const t0 = performance.now();
@@ -210,9 +222,11 @@ function onFrame(buf) {
   hook.brokenReceived = brokenCount;
   if (fresh.length) view.addBroken(fresh);
   if (f.fragmentIds) {
+    // Applied to the view at most every FRAG_APPLY_MS (re-sorting 10^5 triangles per frame
+    // would cost more than the frame), and at once for the final frame.
     fragIds.set(f.fragmentIds);
-    largestId = findLargest();
-    view.setFragments(fragIds, largestId);
+    fragPending = true;
+    if (f.final || f.key) applyFragments();
   }
   if (f.positions) view.setPositions(f.positions);
   const tNat = f.t / topo.transitTime;
@@ -460,6 +474,7 @@ let rafThisSecond = 0, rendersThisSecond = 0, lastPlotT = 0;
 function loop(now) {
   stats.rafCount++;
   rafThisSecond++;
+  if (fragPending && now - fragAppliedAt >= FRAG_APPLY_MS) applyFragments();
   if (view.render(hook.forceRender)) { stats.renders++; rendersThisSecond++; stats.renderMs = view.lastRenderMs; }
   if (now - lastPlotT > 250) { series.flush(); lastPlotT = now; }
   if (now - lastStatT >= 1000) {
