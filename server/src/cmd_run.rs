@@ -105,10 +105,7 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
 /// The Rerun recorder sink for `--rrd`.
 fn crate_recorder(
     path: &std::path::Path,
-    _cfg: &sim_core::RunConfig,
+    cfg: &sim_core::RunConfig,
 ) -> Result<Box<dyn Sink>, CliError> {
-    Err(CliError::bad_input(format!(
-        "--rrd {}: recordings are not available in this build",
-        path.display()
-    )))
+    crate::record::recorder_sink(path, cfg).map_err(CliError::bad_input)
 }
