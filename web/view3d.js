@@ -359,10 +359,12 @@ export class ShellView {
         this.crackIndex.array[this.crackCount++] = 2 * this.nCracks + 1;
       }
       this.nCracks++;
-      this.brokenDegree[i]++;
-      this.brokenDegree[j]++;
-      this.shadeNode(i);
-      this.shadeNode(j);
+      if (this.fragIds[i] === this.fragIds[j]) {
+        this.brokenDegree[i]++;
+        this.brokenDegree[j]++;
+        this.shadeNode(i);
+        this.shadeNode(j);
+      }
     }
     if (indices.length) {
       this.colAttr.needsUpdate = true;
@@ -370,9 +372,9 @@ export class ShellView {
     }
   }
 
-  /** Node colour: its fragment's colour, darkened by its damage. */
+  /** Node colour: its fragment's colour, darkened by its damage (broken bonds inside its fragment). */
   shadeNode(i) {
-    const f = 1 - 0.5 * this.brokenDegree[i] / Math.max(1, this.degree[i]);
+    const f = 1 - 0.4 * this.brokenDegree[i] / Math.max(1, this.degree[i]);
     const col = this.colAttr.array, base = this.baseCol;
     col[3 * i] = base[3 * i] * f; col[3 * i + 1] = base[3 * i + 1] * f; col[3 * i + 2] = base[3 * i + 2] * f;
   }
@@ -419,6 +421,13 @@ export class ShellView {
     const d = this.stateData;
     const pb = this.paletteBytes;
     const grey = 3 * PALETTE.length;
+    // Damage counts the broken bonds inside a fragment (those between fragments are its border).
+    const bd = this.brokenDegree, cn = this.crackNodes;
+    bd.fill(0);
+    for (let k = 0; k < this.nCracks; k++) {
+      const i = cn[4 * k], j = cn[4 * k + 1];
+      if (ids[i] === ids[j]) { bd[i]++; bd[j]++; }
+    }
     for (let i = 0; i < n; i++) {
       const id = ids[i];
       d[4 * i + 3] = id;
