@@ -107,5 +107,5 @@ fn crate_recorder(
     path: &std::path::Path,
     cfg: &sim_core::RunConfig,
 ) -> Result<Box<dyn Sink>, CliError> {
-    crate::record::recorder_sink(path, cfg).map_err(CliError::bad_input)
+    crate::record::recorder_sink(path, cfg).map_err(|e| CliError::bad_input(format!("--rrd: {e}")))
 }

@@ -237,7 +237,7 @@ mod imp {
                 .recording_name(name)
                 .with_blueprint(blueprint(max_time / PLAYBACK_SECONDS))
                 .save(path)
-                .map_err(|e| format!("--rrd {}: {e}", path.display()))?;
+                .map_err(|e| format!("cannot write the recording {}: {e}", path.display()))?;
             Ok(Recorder {
                 rec: Some(rec),
                 interval,
