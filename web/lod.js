@@ -58,7 +58,7 @@ export function buildCoarse(topo) {
   if (n < LOD_MIN_NODES) return null;
   const t0 = performance.now();
   const adj = adjacency(n, bonds);
-  const picked = subsample(n, adj, 2);
+  const picked = subsample(n, adj, Number(new URLSearchParams(location.search).get("lodhops")) || 2);
   const pts = picked.map((i) => {
     const v = new Vector3(P[3 * i], P[3 * i + 1], P[3 * i + 2]);
     v.node = i;
