@@ -3,6 +3,7 @@
 //! Sub-commands: `serve` (the default: REST + WebSocket + the viewer page), `run`, `mesh`,
 //! `bench`. See the README for every option.
 
+mod analysis;
 mod cmd_analyze;
 mod cmd_bench;
 mod cmd_mesh;

@@ -1,0 +1,368 @@
+//! A minimal SVG plotter: panels with linear or logarithmic axes, lines, markers, error bars
+//! and a legend. Written here instead of pulling in a plotting crate: it needs no fonts, builds
+//! in no time and its output is deterministic text.
+
+use std::fmt::Write;
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    Line,
+    Markers,
+    LineMarkers,
+    Dashed,
+}
+
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    /// Symmetric y errors, one per point.
+    pub yerr: Option<Vec<f64>>,
+    pub style: Style,
+    pub color: usize,
+}
+
+impl Series {
+    pub fn new(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        style: Style,
+        color: usize,
+    ) -> Self {
+        Series {
+            label: label.into(),
+            points,
+            yerr: None,
+            style,
+            color,
+        }
+    }
+    pub fn with_err(mut self, e: Vec<f64>) -> Self {
+        self.yerr = Some(e);
+        self
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Panel {
+    pub title: String,
+    pub xlabel: String,
+    pub ylabel: String,
+    pub logx: bool,
+    pub logy: bool,
+    pub series: Vec<Series>,
+}
+
+const COLORS: &[&str] = &[
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn fmt_tick(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e4).contains(&a) {
+        let e = a.log10().floor();
+        let m = v / 10f64.powf(e);
+        if (m.abs() - 1.0).abs() < 1e-9 {
+            format!("{}1e{}", if v < 0.0 { "-" } else { "" }, e as i64)
+        } else {
+            format!("{m:.1}e{}", e as i64)
+        }
+    } else {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// Axis range and ticks.
+struct Axis {
+    log: bool,
+    lo: f64,
+    hi: f64,
+}
+
+impl Axis {
+    fn new(vals: &[f64], log: bool) -> Axis {
+        let v: Vec<f64> = vals
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite() && (!log || *x > 0.0))
+            .collect();
+        if v.is_empty() {
+            return Axis {
+                log,
+                lo: 0.0,
+                hi: 1.0,
+            };
+        }
+        let (mut lo, mut hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| {
+            let x = if log { x.log10() } else { x };
+            (a.0.min(x), a.1.max(x))
+        });
+        if hi - lo < 1e-12 {
+            lo -= 0.5;
+            hi += 0.5;
+        }
+        if log {
+            lo = lo.floor();
+            hi = hi.ceil();
+        } else {
+            let pad = 0.05 * (hi - lo);
+            lo -= pad;
+            hi += pad;
+        }
+        Axis { log, lo, hi }
+    }
+    fn map(&self, x: f64) -> Option<f64> {
+        let x = if self.log {
+            if x <= 0.0 {
+                return None;
+            }
+            x.log10()
+        } else {
+            x
+        };
+        x.is_finite().then(|| (x - self.lo) / (self.hi - self.lo))
+    }
+    fn ticks(&self) -> Vec<(f64, String)> {
+        if self.log {
+            let n = (self.hi - self.lo).round() as i64;
+            let step = ((n as f64) / 6.0).ceil().max(1.0) as i64;
+            (0..=n)
+                .filter(|k| k % step == 0)
+                .map(|k| {
+                    let e = self.lo + k as f64;
+                    (10f64.powf(e), fmt_tick(10f64.powf(e)))
+                })
+                .collect()
+        } else {
+            let span = self.hi - self.lo;
+            let raw = span / 5.0;
+            let mag = 10f64.powf(raw.log10().floor());
+            let step = [1.0, 2.0, 5.0, 10.0]
+                .iter()
+                .map(|m| m * mag)
+                .find(|s| *s >= raw)
+                .unwrap_or(10.0 * mag);
+            let mut t = (self.lo / step).ceil() * step;
+            let mut out = Vec::new();
+            while t <= self.hi + 1e-9 * step {
+                let v = if t.abs() < 1e-12 * step { 0.0 } else { t };
+                out.push((v, fmt_tick(v)));
+                t += step;
+            }
+            out
+        }
+    }
+}
+
+/// Renders panels in a grid of `cols` columns.
+pub fn render(panels: &[Panel], cols: usize) -> String {
+    let (pw, ph) = (460.0, 340.0);
+    let cols = cols.max(1);
+    let rows = panels.len().div_ceil(cols);
+    let (w, h) = (pw * cols as f64, ph * rows as f64);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    for (i, p) in panels.iter().enumerate() {
+        let ox = (i % cols) as f64 * pw;
+        let oy = (i / cols) as f64 * ph;
+        panel(&mut s, p, ox, oy, pw, ph);
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn panel(s: &mut String, p: &Panel, ox: f64, oy: f64, pw: f64, ph: f64) {
+    let (ml, mr, mt, mb) = (62.0, 14.0, 26.0, 44.0);
+    let (x0, y0, x1, y1) = (ox + ml, oy + mt, ox + pw - mr, oy + ph - mb);
+    let xs: Vec<f64> = p
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|q| q.0))
+        .collect();
+    let mut ys: Vec<f64> = p
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|q| q.1))
+        .collect();
+    for se in &p.series {
+        if let Some(e) = &se.yerr {
+            for (q, e) in se.points.iter().zip(e) {
+                if e.is_finite() {
+                    ys.push(q.1 + e);
+                    if !p.logy || q.1 - e > 0.0 {
+                        ys.push(q.1 - e);
+                    }
+                }
+            }
+        }
+    }
+    let ax = Axis::new(&xs, p.logx);
+    let ay = Axis::new(&ys, p.logy);
+    let px = |x: f64| ax.map(x).map(|u| x0 + u * (x1 - x0));
+    let py = |y: f64| ay.map(y).map(|u| y1 - u * (y1 - y0));
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle" font-size="13" font-weight="bold">{}</text>"#,
+        (x0 + x1) / 2.0,
+        oy + 17.0,
+        esc(&p.title)
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect x="{x0}" y="{y0}" width="{}" height="{}" fill="none" stroke="black"/>"#,
+        x1 - x0,
+        y1 - y0
+    );
+    for (v, l) in ax.ticks() {
+        if let Some(x) = px(v) {
+            let _ = writeln!(
+                s,
+                r##"<line x1="{x:.1}" y1="{y1}" x2="{x:.1}" y2="{y0}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                y1 + 14.0,
+                esc(&l)
+            );
+        }
+    }
+    for (v, l) in ay.ticks() {
+        if let Some(y) = py(v) {
+            let _ = writeln!(
+                s,
+                r##"<line x1="{x0}" y1="{y:.1}" x2="{x1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+                x0 - 4.0,
+                y + 4.0,
+                esc(&l)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+        (x0 + x1) / 2.0,
+        oy + ph - 10.0,
+        esc(&p.xlabel)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text transform="translate({},{}) rotate(-90)" text-anchor="middle">{}</text>"#,
+        ox + 14.0,
+        (y0 + y1) / 2.0,
+        esc(&p.ylabel)
+    );
+    let _ = writeln!(
+        s,
+        r#"<clipPath id="c{}_{}"><rect x="{x0}" y="{y0}" width="{}" height="{}"/></clipPath><g clip-path="url(#c{}_{})">"#,
+        ox as i64,
+        oy as i64,
+        x1 - x0,
+        y1 - y0,
+        ox as i64,
+        oy as i64
+    );
+    for se in &p.series {
+        let col = COLORS[se.color % COLORS.len()];
+        let pts: Vec<(f64, f64)> = se
+            .points
+            .iter()
+            .filter_map(|q| Some((px(q.0)?, py(q.1)?)))
+            .collect();
+        if matches!(se.style, Style::Line | Style::LineMarkers | Style::Dashed) && pts.len() >= 2 {
+            let d: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+            let dash = if se.style == Style::Dashed {
+                r#" stroke-dasharray="6,4""#
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{col}" stroke-width="1.5"{dash}/>"#,
+                d.join(" ")
+            );
+        }
+        if let Some(e) = &se.yerr {
+            for (q, e) in se.points.iter().zip(e) {
+                if !e.is_finite() || *e <= 0.0 {
+                    continue;
+                }
+                let lo = if p.logy && q.1 - e <= 0.0 {
+                    Some(y1)
+                } else {
+                    py(q.1 - e)
+                };
+                if let (Some(x), Some(a), Some(b)) = (px(q.0), lo, py(q.1 + e)) {
+                    let _ = writeln!(
+                        s,
+                        r#"<line x1="{x:.1}" y1="{a:.1}" x2="{x:.1}" y2="{b:.1}" stroke="{col}"/>"#
+                    );
+                }
+            }
+        }
+        if matches!(se.style, Style::Markers | Style::LineMarkers) {
+            for (x, y) in &pts {
+                let _ = writeln!(
+                    s,
+                    r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.8" fill="{col}"/>"#
+                );
+            }
+        }
+    }
+    s.push_str("</g>\n");
+    // Legend.
+    let mut ly = y0 + 14.0;
+    for se in p.series.iter().filter(|s| !s.label.is_empty()) {
+        let col = COLORS[se.color % COLORS.len()];
+        let _ = writeln!(
+            s,
+            r#"<line x1="{}" y1="{:.1}" x2="{}" y2="{:.1}" stroke="{col}" stroke-width="2"/><text x="{}" y="{:.1}">{}</text>"#,
+            x1 - 150.0,
+            ly - 4.0,
+            x1 - 132.0,
+            ly - 4.0,
+            x1 - 128.0,
+            ly,
+            esc(&se.label)
+        );
+        ly += 14.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_log_panel() {
+        let p = Panel {
+            title: "F(m) <test>".into(),
+            xlabel: "m".into(),
+            ylabel: "F".into(),
+            logx: true,
+            logy: true,
+            series: vec![Series::new(
+                "a",
+                vec![(1e-3, 10.0), (1e-2, 1.0), (0.0, 5.0)],
+                Style::LineMarkers,
+                0,
+            )
+            .with_err(vec![1.0, 0.5, 0.1])],
+        };
+        let s = render(&[p], 1);
+        assert!(s.starts_with("<svg") && s.ends_with("</svg>\n"));
+        assert!(s.contains("&lt;test&gt;"));
+        assert_eq!(s.matches("<circle").count(), 2);
+    }
+}

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The reproduction suite: runs `shellfrag reproduce --preset quick` (both sweeps, the analysis,
+# the report) and checks what it wrote. The command itself exits non-zero when one of the
+# paper's qualitative facts does not hold (impact: Mbar has an interior maximum and M_max/M_tot
+# falls continuously; pressure: M_max/M_tot jumps; F(m) is a power law over >= 1 decade), so a
+# physics regression fails this suite. Prints "N passed, N failed"; exit status 1 on failure.
+# SHELLFRAG_BIN=path skips the build.
+set -uo pipefail
+HERE="$(cd "$(dirname "$0")" && pwd)"
+ROOT="$(cd "$HERE/../.." && pwd)"
+if [ -n "${SHELLFRAG_BIN:-}" ]; then
+  BIN="$SHELLFRAG_BIN"
+else
+  (cd "$ROOT" && cargo build --release --bin shellfrag) || { echo "0 passed, 1 failed"; exit 1; }
+  BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/shellfrag"
+fi
+OUT="$(mktemp -d /tmp/shellfrag-reproduce.XXXXXX)"
+pass=0
+fail=0
+check() { # name, command...
+  local name="$1"
+  shift
+  if "$@"; then
+    echo "ok   $name"
+    pass=$((pass + 1))
+  else
+    echo "FAIL $name"
+    fail=$((fail + 1))
+  fi
+}
+start=$(date +%s)
+check "reproduce --preset quick exits 0 (qualitative checks hold)" \
+  "$BIN" reproduce --preset quick --out "$OUT"
+secs=$(($(date +%s) - start))
+echo "     (quick preset took ${secs} s)"
+check "report.md has the results table" grep -q "| quantity | this run ± error | fit range / detail | paper |" "$OUT/report.md"
+check "report.md has no failed check" bash -c "! grep -q '^- \[ \]' '$OUT/report.md'"
+check "analysis.json lists both kinds" bash -c "grep -q '\"kind\": \"impact\"' '$OUT/analysis.json' && grep -q '\"kind\": \"pressure\"' '$OUT/analysis.json'"
+for f in fig2_mass_distribution fig4_largest_fragment fig5_scaling_and_collapse; do
+  check "figure $f.svg written" bash -c "head -c 200 '$OUT/figures/$f.svg' | grep -q '<svg'"
+done
+resumed() {
+  local log
+  log="$("$BIN" reproduce --preset quick --out "$OUT" 2>&1)" || return 1
+  echo "$log" | grep -q 'sweep: 0 runs done' && ! echo "$log" | grep -q 'sweep: [1-9]'
+}
+check "sweeps resume: a second run does no new simulation" resumed
+check "analyze --check re-analyses the merged sweeps" \
+  "$BIN" analyze --input "$OUT/sweeps/impact_N2000.csv" "$OUT/sweeps/pressure_N2000.csv" --out "$OUT/re" --bootstrap 20 --check --quiet
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ] && rm -rf "$OUT"
+[ "$fail" -eq 0 ]
