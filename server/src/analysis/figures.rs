@@ -153,7 +153,7 @@ pub fn fig5(pairs: &[(&Dataset, &DatasetResult)], opts: &Options) -> String {
             p.series.push(Series::new(name, all, Style::Markers, color));
             let (a, bb) = (b.t_range.0.max(w.0), b.t_range.1);
             p.series.push(Series::new(
-                format!("slope {:.2}", b.slope),
+                String::new(),
                 vec![
                     (a, b.amplitude * a.powf(b.slope)),
                     (bb, b.amplitude * bb.powf(b.slope)),
