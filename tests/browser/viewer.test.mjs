@@ -141,13 +141,16 @@ test('a run started through the form streams, finishes and shows the REST summar
   assert.deepEqual(pageErrors, [], 'no uncaught errors on the page');
 });
 
-for (const [label, fill, field] of [
-  ['breaking strain -1', ['#f-strain', '-1'], 'breaking_strain'],
-  ['nodes 1', ['#f-nodes', '1'], 'nodes'],
+for (const [label, fill, field, kind] of [
+  ['breaking strain -1', ['#f-strain', '-1'], 'breaking_strain', 'impact'],
+  ['nodes 1', ['#f-nodes', '1'], 'nodes', 'impact'],
+  ['pressure ratio -1', ['#f-strength', '-1'], 'loading.pressure_ratio', 'pressure'],
 ]) {
   test(`invalid input (${label}) shows the server's error next to the field`, { timeout: 30_000 }, async () => {
+    await page.selectOption('#f-kind', kind);
     await page.fill('#f-nodes', '3000');
     await page.fill('#f-strain', '0.02');
+    await page.fill('#f-strength', '1.2');
     await page.fill(fill[0], fill[1]);
     // What the server says about this config, asked directly.
     const cfg = await page.evaluate(() => window.__shellfragBuildConfig());
@@ -159,6 +162,7 @@ for (const [label, fill, field] of [
     await err.waitFor({ state: 'visible', timeout: 10_000 });
     assert.equal((await err.textContent()).trim(), direct.body.error);
     await page.screenshot({ path: path.join(ARTIFACTS, `viewer-error-${field}.png`) });
-    await page.fill(fill[0], field === 'nodes' ? '3000' : '0.02');
+    await page.fill(fill[0], { nodes: '3000', breaking_strain: '0.02' }[field] || '1.2');
+    await page.selectOption('#f-kind', 'impact');
   });
 }
