@@ -270,6 +270,16 @@ impl Simulation {
         self.last
     }
 
+    /// Energy-ledger residual at the last diagnostic step (J).
+    pub fn residual(&self) -> f64 {
+        self.last_residual
+    }
+
+    /// Energy put in up to the last diagnostic step: initial energy plus pressure work (J).
+    pub fn imparted_energy(&self) -> f64 {
+        self.imparted()
+    }
+
     /// Fragment id of every node, relabelling first if bonds broke since the last labelling.
     pub fn fragment_ids(&mut self) -> &[u32] {
         self.relabel_if_needed();

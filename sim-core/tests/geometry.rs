@@ -70,8 +70,14 @@ fn tessellation_is_a_closed_delaunay_manifold_at_2000() {
 
 #[test]
 fn voronoi_areas_sum_to_the_sphere() {
-    for (n, r) in [(4, 1.0), (50, 2.0), (5000, 0.7), (100_000, 1.0)] {
-        let mesh = Mesh::generate(n, r, Placement::PoissonDisk, 0.5, 5).unwrap();
+    // Tiny N includes point sets that lie in one hemisphere (a triangle larger than a
+    // hemisphere); every seed must still give positive cells summing to the sphere.
+    let mut cases: Vec<(usize, f64, u64)> = (0..40)
+        .flat_map(|seed| [(4, 1.0, seed), (5, 1.0, seed), (7, 1.0, seed)])
+        .collect();
+    cases.extend([(50, 2.0, 5), (5000, 0.7, 5), (100_000, 1.0, 5)]);
+    for (n, r, seed) in cases {
+        let mesh = Mesh::generate(n, r, Placement::PoissonDisk, 0.5, seed).unwrap();
         let total: f64 = mesh.cell_areas.iter().sum();
         let exact = 4.0 * PI * r * r;
         assert!(

@@ -3,7 +3,7 @@
 use super::placement::{place_points, Placement, PlacementError};
 use super::sfc::sort_along_curve;
 use super::triangulation::{triangulate_sphere, TriangulationError};
-use super::voronoi::{arc, circumcentre, circumcentric_fractions, corner_solid_angles, unit, V3};
+use super::voronoi::{arc, circumcentre, circumcentric_fractions, solid_angle, unit, V3};
 
 /// A closed triangulated sphere with its Voronoi dual. Nodes are numbered along a Hilbert curve.
 #[derive(Clone, Debug)]
@@ -73,15 +73,21 @@ impl Mesh {
         let mut unit_cc = Vec::with_capacity(triangles.len());
         for t in &triangles {
             let [a, b, c] = t.map(|i| units[i as usize]);
-            let w = corner_solid_angles(a, b, c);
-            for k in 0..3 {
-                cell_areas[t[k] as usize] += w[k] * r2;
-            }
             let cc = circumcentre(a, b, c);
             unit_cc.push(cc);
             circumcentres.push(cc.map(|x| x * radius));
             let [pa, pb, pc] = t.map(|i| positions[i as usize]);
             fractions.push(circumcentric_fractions(pa, pb, pc));
+        }
+        // Voronoi cell areas as fans: bond ij with triangles t1 (left of i -> j) and t2 adds
+        // the triangle (i, C_t2, C_t1) to cell i and (j, C_t1, C_t2) to cell j. These kites
+        // tile the sphere exactly, and each piece lies inside its (convex) cell, so it is
+        // smaller than a hemisphere and the solid-angle formula holds even for tiny N, where a
+        // Delaunay triangle itself may be larger than a hemisphere.
+        for (&[i, j], &[t1, t2]) in bonds.iter().zip(&bond_triangles) {
+            let (c1, c2) = (unit_cc[t1 as usize], unit_cc[t2 as usize]);
+            cell_areas[i as usize] += solid_angle(units[i as usize], c2, c1) * r2;
+            cell_areas[j as usize] += solid_angle(units[j as usize], c1, c2) * r2;
         }
         let dual_lengths = bond_triangles
             .iter()

@@ -3,7 +3,8 @@
 //!
 //! Voronoi vertices are the spherical circumcentres of the triangles; the Voronoi edge of bond ij
 //! joins the circumcentres of the two triangles sharing ij; the Voronoi cell of node i is the
-//! union, over its triangles, of the quadrilaterals (i, midpoint ij, circumcentre, midpoint ik).
+//! fan of triangles (i, C_t2, C_t1) over its bonds ij, with C_t1, C_t2 the circumcentres of the
+//! two triangles of the bond.
 //! Areas are computed on the sphere, exactly up to round-off, so they sum to 4 pi R^2.
 
 pub type V3 = [f64; 3];
@@ -47,22 +48,6 @@ pub fn solid_angle(a: V3, b: V3, c: V3) -> f64 {
 #[inline]
 pub fn circumcentre(a: V3, b: V3, c: V3) -> V3 {
     unit(cross(sub(b, a), sub(c, a)))
-}
-
-/// Solid angles of the three Voronoi pieces of triangle (a, b, c) (unit vectors, outward
-/// oriented) that belong to its corners a, b, c. They are signed and sum to the triangle's
-/// solid angle.
-///
-/// The circumcentre C splits the triangle into (a, b, C), (b, c, C), (c, a, C). Each of these is
-/// isosceles (C is equidistant from its two corners), so the bisector through the edge midpoint
-/// halves it into mirror images of equal area: corner a owns half of (a, b, C) and half of
-/// (c, a, C). Three solid angles per triangle, and the pieces tile the sphere exactly.
-pub fn corner_solid_angles(a: V3, b: V3, c: V3) -> [f64; 3] {
-    let cc = circumcentre(a, b, c);
-    let ab = solid_angle(a, b, cc);
-    let bc = solid_angle(b, c, cc);
-    let ca = solid_angle(c, a, cc);
-    [0.5 * (ab + ca), 0.5 * (ab + bc), 0.5 * (bc + ca)]
 }
 
 /// Circumcentric (Voronoi) fractions of the flat triangle (a, b, c): the share of its area that
@@ -124,9 +109,7 @@ mod tests {
     fn octant_solid_angle_is_an_eighth_of_the_sphere() {
         let w = solid_angle([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
         assert!((w - std::f64::consts::PI / 2.0).abs() < 1e-14);
-        let p = corner_solid_angles([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
-        for x in p {
-            assert!((x - std::f64::consts::PI / 6.0).abs() < 1e-14);
-        }
+        let w = solid_angle([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+        assert!((w + std::f64::consts::PI / 2.0).abs() < 1e-14);
     }
 }
