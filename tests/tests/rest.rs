@@ -67,8 +67,19 @@ fn rest_life_cycle() {
     let m_tot = summary["natural_units"]["total_mass"].as_f64().unwrap();
     assert!((total - m_tot).abs() < 1e-6 * m_tot, "{total} vs {m_tot}");
 
-    // Files on disk.
+    // Files on disk (state.json is written last, just after the run turned terminal).
     let rd = dir.path().join("runs").join(&id);
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(rd.join("state.json"))
+        .unwrap_or_default()
+        .contains("\"completed\"")
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "state.json not final"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
     for name in [
         "config.json",
         "state.json",
@@ -112,6 +123,11 @@ fn record_true_serves_recording_or_explains() {
     let id = s.submit(&cfg);
     let done = s.wait_done(&id, T);
     let rec = get(s.addr, &format!("/api/runs/{id}/recording.rrd"));
+    eprintln!(
+        "record: true -> {} ({} bytes)",
+        done["state"],
+        rec.body.len()
+    );
     if done["state"] == "completed" {
         assert_eq!(rec.status, 200);
         assert!(!rec.body.is_empty());

@@ -9,7 +9,7 @@
 //! client therefore skips stale positions but never misses a bond or a fragment change.
 
 use super::lock;
-use super::protocol::{encode_topology, FrameData};
+use super::protocol::{encode_topology, positions_le, u32s_le, FrameData};
 use axum::body::Bytes;
 use sim_core::{Frame, FrameNeed, RunSummary, Scalars, Sink, Topology};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
@@ -24,10 +24,13 @@ pub struct Snapshot {
     pub step: u64,
     pub time: f64,
     pub scalars: Scalars,
-    pub positions: Vec<f32>,
+    /// Positions as f32 LE bytes (12 N).
+    pub positions_le: Bytes,
+    pub n_nodes: u32,
     /// Length of the broken-bond log at this snapshot.
     pub broken_len: usize,
-    pub fragment_ids: Option<Arc<Vec<u32>>>,
+    /// Fragment ids as u32 LE bytes (4 N).
+    pub fragment_ids_le: Option<Bytes>,
     pub fragments_version: u64,
     /// The run's last frame.
     pub last: bool,
@@ -39,8 +42,8 @@ impl Snapshot {
             step: self.step,
             time: self.time,
             scalars: &self.scalars,
-            positions: &self.positions,
-            n_nodes: (self.positions.len() / 3) as u32,
+            positions_le: &self.positions_le,
+            n_nodes: self.n_nodes,
         }
     }
 }
@@ -73,7 +76,22 @@ pub struct Live {
     next_client: AtomicU64,
     /// The fastest rate any connected client asked for; 0 = nobody listens.
     max_fps: AtomicU32,
+    /// Frames already encoded for the newest snapshot, shared by the clients that are in step
+    /// (same snapshot, same cursor, same fragment version): (key, message).
+    encoded: Mutex<Vec<(FrameKey, Bytes)>>,
 }
+
+/// What makes one client's frame of a snapshot differ from another's.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct FrameKey {
+    pub seq: u64,
+    pub from: usize,
+    pub with_ids: bool,
+    pub key: bool,
+}
+
+/// Encoded frames kept per snapshot (clients out of step encode their own).
+const ENCODED_CACHE: usize = 8;
 
 impl Default for Live {
     fn default() -> Self {
@@ -84,6 +102,7 @@ impl Default for Live {
             clients: Mutex::new(Vec::new()),
             next_client: AtomicU64::new(1),
             max_fps: AtomicU32::new(0),
+            encoded: Mutex::new(Vec::new()),
         }
     }
 }
@@ -157,6 +176,35 @@ impl Live {
         self.bump();
     }
 
+    /// A frame of `snap` for a client, from the shared cache or freshly encoded (and cached).
+    pub fn frame_message(&self, snap: &Snapshot, k: FrameKey, bonds: &[u32]) -> Bytes {
+        {
+            let c = lock(&self.encoded);
+            if let Some((_, b)) = c.iter().find(|(key, _)| *key == k) {
+                return b.clone();
+            }
+        }
+        let ids = if k.with_ids {
+            snap.fragment_ids_le.as_deref()
+        } else {
+            None
+        };
+        let msg = Bytes::from(super::protocol::encode_frame(
+            &snap.frame_data(),
+            bonds,
+            ids,
+            k.key,
+            snap.last,
+        ));
+        let mut c = lock(&self.encoded);
+        c.retain(|(key, _)| key.seq == k.seq);
+        if c.len() >= ENCODED_CACHE {
+            c.remove(0);
+        }
+        c.push((k, msg.clone()));
+        msg
+    }
+
     /// The last published snapshot's seq (0 if none).
     pub fn snapshot_seq(&self) -> u64 {
         lock(&self.inner).snapshot.as_ref().map_or(0, |s| s.seq)
@@ -167,7 +215,7 @@ impl Live {
 pub struct LiveSink {
     live: Arc<Live>,
     next_due: Option<Instant>,
-    ids: Option<Arc<Vec<u32>>>,
+    ids: Option<Bytes>,
     ids_version: u64,
 }
 
@@ -182,13 +230,10 @@ impl LiveSink {
     }
 
     fn publish(&mut self, f: &Frame, last: bool) {
-        let mut positions = Vec::with_capacity(3 * f.positions.len());
-        for p in f.positions {
-            positions.extend_from_slice(&[p[0] as f32, p[1] as f32, p[2] as f32]);
-        }
+        let positions = Bytes::from(positions_le(f.positions));
         if let Some(ids) = f.fragment_ids {
             if self.ids.is_none() || self.ids_version != f.fragments_version {
-                self.ids = Some(Arc::new(ids.to_vec()));
+                self.ids = Some(Bytes::from(u32s_le(ids)));
                 self.ids_version = f.fragments_version;
             }
         }
@@ -203,9 +248,10 @@ impl LiveSink {
                 step: f.step,
                 time: f.time,
                 scalars: f.scalars,
-                positions,
+                positions_le: positions,
+                n_nodes: f.positions.len() as u32,
                 broken_len: f.broken.len(),
-                fragment_ids: self.ids.clone(),
+                fragment_ids_le: self.ids.clone(),
                 fragments_version: self.ids_version,
                 last,
             };

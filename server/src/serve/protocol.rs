@@ -74,26 +74,45 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     out
 }
 
-/// The state one frame carries.
+/// The state one frame carries; positions and fragment ids are already little-endian bytes
+/// (encoded once per snapshot by the simulation thread, then only copied per client).
 pub struct FrameData<'a> {
     pub step: u64,
     pub time: f64,
     pub scalars: &'a Scalars,
-    /// x, y, z per node.
-    pub positions: &'a [f32],
+    /// x, y, z per node as f32 LE (12 N bytes).
+    pub positions_le: &'a [u8],
     pub n_nodes: u32,
 }
 
-/// A frame message (type 2). `ids` is the fragment id of every node (or none).
+/// f32 LE bytes of positions.
+pub fn positions_le(positions: &[[f64; 3]]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(12 * positions.len());
+    for p in positions {
+        for c in p {
+            out.extend_from_slice(&(*c as f32).to_le_bytes());
+        }
+    }
+    out
+}
+
+/// u32 LE bytes.
+pub fn u32s_le(xs: &[u32]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(4 * xs.len());
+    put_u32s(&mut out, xs.iter().copied());
+    out
+}
+
+/// A frame message (type 2). `ids_le` is the fragment id of every node as u32 LE (or none).
 pub fn encode_frame(
     f: &FrameData,
     bonds: &[u32],
-    ids: Option<&[u32]>,
+    ids_le: Option<&[u8]>,
     key: bool,
     last: bool,
 ) -> Vec<u8> {
     let mut flags = FLAG_POSITIONS;
-    if ids.is_some() {
+    if ids_le.is_some() {
         flags |= FLAG_FRAGMENT_IDS;
     }
     if key {
@@ -102,8 +121,8 @@ pub fn encode_frame(
     if last {
         flags |= FLAG_FINAL;
     }
-    let ids = ids.unwrap_or(&[]);
-    let size = FRAME_HEADER + 4 * (f.positions.len() + bonds.len() + ids.len());
+    let ids = ids_le.unwrap_or(&[]);
+    let size = FRAME_HEADER + f.positions_le.len() + 4 * bonds.len() + ids.len();
     let mut out = Vec::with_capacity(size);
     out.push(MSG_FRAME);
     out.push(PROTOCOL_VERSION);
@@ -126,11 +145,11 @@ pub fn encode_frame(
         out.extend_from_slice(&x.to_le_bytes());
     }
     out.extend_from_slice(&(bonds.len() as u32).to_le_bytes());
-    out.extend_from_slice(&(ids.len() as u32).to_le_bytes());
+    out.extend_from_slice(&((ids.len() / 4) as u32).to_le_bytes());
     debug_assert_eq!(out.len(), FRAME_HEADER);
-    put_f32s(&mut out, f.positions.iter().copied());
+    out.extend_from_slice(f.positions_le);
     put_u32s(&mut out, bonds.iter().copied());
-    put_u32s(&mut out, ids.iter().copied());
+    out.extend_from_slice(ids);
     debug_assert_eq!(out.len(), size);
     out
 }

@@ -612,7 +612,7 @@ impl App {
                 encode_frame(
                     &s.frame_data(),
                     &g.broken[..s.broken_len],
-                    s.fragment_ids.as_deref().map(|v| v.as_slice()),
+                    s.fragment_ids_le.as_deref(),
                     true,
                     true,
                 )
@@ -681,11 +681,10 @@ fn fragments_json(sim: &mut Simulation) -> Vec<u8> {
     serde_json::to_vec(&v).unwrap_or_default()
 }
 
-/// The Rerun recorder for a run with `"record": true`.
-/// Hook for server/src/record.rs: replace the body with its constructor once it exists.
+/// The Rerun recorder for a run with `"record": true` (server/src/record.rs). It writes to
+/// `recording.rrd.partial`, renamed to `recording.rrd` when the run has stopped.
 fn open_recorder(path: &Path, cfg: &RunConfig) -> Result<Box<dyn Sink>, String> {
-    let _ = (path, cfg);
-    Err("recording not available".into())
+    crate::record::recorder_sink(path, cfg)
 }
 
 /// Loads a persisted run; one that was not terminal is marked failed ("server stopped").

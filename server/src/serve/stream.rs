@@ -7,9 +7,8 @@
 //! client costs a bounded amount of memory and never holds up the simulation.
 
 use super::api::ApiError;
-use super::live::Live;
+use super::live::{FrameKey, Live};
 use super::lock;
-use super::protocol::encode_frame;
 use super::state::{end_message, App, Run};
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, RawQuery, State};
@@ -223,7 +222,7 @@ async fn session(socket: WebSocket, app: Arc<App>, run: Arc<Run>, fps: u32) {
 /// What the writer does next.
 enum Next {
     Topology(axum::body::Bytes),
-    Frame(Vec<u8>, u64, usize, u64, bool),
+    Frame(axum::body::Bytes, u64, usize, u64, bool),
     End(String),
     Wait(Option<Instant>),
 }
@@ -301,22 +300,18 @@ async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: 
                     Next::Wait(Some(next_allowed))
                 } else {
                     let from = if first { 0 } else { cursor.min(s.broken_len) };
-                    let ids = if first || s.last || sent_version != Some(s.fragments_version) {
-                        s.fragment_ids.clone()
-                    } else {
-                        None
+                    let with_ids = s.fragment_ids_le.is_some()
+                        && (first || s.last || sent_version != Some(s.fragments_version));
+                    let key = FrameKey {
+                        seq: s.seq,
+                        from,
+                        with_ids,
+                        key: first,
                     };
-                    let bonds = &g.broken[from..s.broken_len];
+                    let bonds = g.broken[from..s.broken_len].to_vec();
                     let s = s.clone();
-                    let bonds = bonds.to_vec();
                     drop(g);
-                    let msg = encode_frame(
-                        &s.frame_data(),
-                        &bonds,
-                        ids.as_deref().map(|v| v.as_slice()),
-                        first,
-                        s.last,
-                    );
+                    let msg = live.frame_message(&s, key, &bonds);
                     Next::Frame(msg, s.seq, s.broken_len, s.fragments_version, s.last)
                 }
             } else if let Some(e) = &g.end {
@@ -333,7 +328,7 @@ async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: 
                 topo_sent = true;
             }
             Next::Frame(msg, seq, broken_len, version, last) => {
-                if !send(tx, Message::Binary(msg.into())).await {
+                if !send(tx, Message::Binary(msg)).await {
                     return false;
                 }
                 last_seq = seq;
