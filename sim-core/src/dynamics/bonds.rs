@@ -3,6 +3,23 @@
 //! A broken bond is swapped behind the live entries of both its nodes, so the force loop only
 //! ever visits intact bonds and never tests a "broken" flag.
 
+/// What the force loop reads of one bond end, packed in 32 bytes so that one load stream
+/// (and one bounds check) serves the whole inner loop.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct Entry {
+    /// Squared breaking length (l0 (1 + eps_c))^2.
+    pub break_len2: f64,
+    /// Stiffness k = E S / l0 (N/m).
+    pub k: f64,
+    /// k * l0 (N); the force factor is k - k l0 / r.
+    pub k_l0: f64,
+    /// The other node of the bond.
+    pub other: u32,
+    /// Bond index.
+    pub bond: u32,
+}
+
 /// Per-node table of incident bonds (each bond appears at both ends).
 #[derive(Clone, Debug)]
 pub struct BondTable {
@@ -10,17 +27,9 @@ pub struct BondTable {
     pub start: Vec<u32>,
     /// Number of live (intact) entries of node i, stored first in its range.
     pub live: Vec<u32>,
-    /// The other node of the entry.
-    pub other: Vec<u32>,
-    /// Bond index of the entry.
-    pub bond: Vec<u32>,
-    /// Stiffness k = E S / l0 (N/m).
-    pub k: Vec<f64>,
-    /// k * l0 (N); the force factor is k - k l0 / r.
-    pub k_l0: Vec<f64>,
-    /// Squared breaking length (l0 (1 + eps_c))^2.
-    pub break_len2: Vec<f64>,
-    /// Dashpot coefficient c = zeta * 2 sqrt(k m_red) (kg/s).
+    /// The entries: other node, bond, stiffness, breaking length.
+    pub entries: Vec<Entry>,
+    /// Dashpot coefficient c = zeta * 2 sqrt(k m_red) (kg/s) of each entry (read with damping only).
     pub damp: Vec<f64>,
 }
 
@@ -47,11 +56,7 @@ impl BondTable {
         let mut t = BondTable {
             live: (0..n_nodes).map(|i| start[i + 1] - start[i]).collect(),
             start,
-            other: vec![0; m],
-            bond: vec![0; m],
-            k: vec![0.0; m],
-            k_l0: vec![0.0; m],
-            break_len2: vec![0.0; m],
+            entries: vec![Entry::default(); m],
             damp: vec![0.0; m],
         };
         let mut fill: Vec<u32> = t.start[..n_nodes].to_vec();
@@ -62,11 +67,13 @@ impl BondTable {
                 fill[me as usize] += 1;
                 let l0 = d.rest_length[bi];
                 let lb = l0 * (1.0 + d.breaking_strain[bi]);
-                t.other[e] = other;
-                t.bond[e] = bi as u32;
-                t.k[e] = d.stiffness[bi];
-                t.k_l0[e] = d.stiffness[bi] * l0;
-                t.break_len2[e] = lb * lb;
+                t.entries[e] = Entry {
+                    break_len2: lb * lb,
+                    k: d.stiffness[bi],
+                    k_l0: d.stiffness[bi] * l0,
+                    other,
+                    bond: bi as u32,
+                };
                 t.damp[e] = d.damping[bi];
             }
         }
@@ -79,13 +86,9 @@ impl BondTable {
         let n = node as usize;
         let s = self.start[n] as usize;
         let live = self.live[n] as usize;
-        if let Some(pos) = (s..s + live).find(|&e| self.bond[e] == bond) {
+        if let Some(pos) = (s..s + live).find(|&e| self.entries[e].bond == bond) {
             let last = s + live - 1;
-            self.other.swap(pos, last);
-            self.bond.swap(pos, last);
-            self.k.swap(pos, last);
-            self.k_l0.swap(pos, last);
-            self.break_len2.swap(pos, last);
+            self.entries.swap(pos, last);
             self.damp.swap(pos, last);
             self.live[n] -= 1;
         }

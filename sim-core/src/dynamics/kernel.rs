@@ -10,7 +10,7 @@
 //! this step (both of its nodes see the same length bit for bit, so they agree) and its elastic
 //! energy at x_n is booked as released.
 
-use super::bonds::BondTable;
+use super::bonds::{BondTable, Entry};
 use super::pressure::TriangleTable;
 use crate::geometry::voronoi::V3;
 use rayon::prelude::*;
@@ -142,44 +142,34 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         let mut fd = [0.0f64; 3];
         let s = b.start[i] as usize;
         let e_end = s + b.live[i] as usize;
-        for e in s..e_end {
-            let j = b.other[e] as usize;
+        for (e, en) in b.entries[s..e_end].iter().enumerate() {
+            let j = en.other as usize;
             let xj = x[j];
             let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
             let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if r2 > b.break_len2[e] {
+            if r2 > en.break_len2 {
                 if i < j {
-                    // Book the bond's energy at x_{n-1/2} = x_n - v_{n-1/2} dt / 2: the centred
-                    // work sum of velocity Verlet has accounted for its force up to there.
-                    let vj = v[j];
-                    let h = 0.5 * p.dt;
-                    let dm = [
-                        d[0] - (vj[0] - vi[0]) * h,
-                        d[1] - (vj[1] - vi[1]) * h,
-                        d[2] - (vj[2] - vi[2]) * h,
-                    ];
-                    let r = (dm[0] * dm[0] + dm[1] * dm[1] + dm[2] * dm[2]).sqrt();
-                    let dl = b.k[e] * r - b.k_l0[e];
-                    out.broken.push((b.bond[e], 0.5 * dl * dl / b.k[e]));
+                    report_broken(en, d, vi, v[j], p.dt, out);
                 }
                 continue;
             }
             let inv_r = 1.0 / r2.sqrt();
-            let fs = b.k[e] - b.k_l0[e] * inv_r;
+            let fs = en.k - en.k_l0 * inv_r;
             f[0] += fs * d[0];
             f[1] += fs * d[1];
             f[2] += fs * d[2];
             if DAMP {
                 let vj = v[j];
                 let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-                let c = b.damp[e] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
+                let c =
+                    b.damp[s + e] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
                 fd[0] += c * d[0];
                 fd[1] += c * d[1];
                 fd[2] += c * d[2];
             }
             if DIAG {
-                let dl = b.k[e] * r2 * inv_r - b.k_l0[e];
-                elastic += 0.25 * dl * dl / b.k[e];
+                let dl = en.k * r2 * inv_r - en.k_l0;
+                elastic += 0.25 * dl * dl / en.k;
             }
         }
         let mut fp = [0.0f64; 3];
@@ -249,4 +239,16 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
     out.elastic = elastic;
     out.radius_sum = radius_sum;
     out.non_finite = !finite;
+}
+
+/// Books a bond that broke at x_n with its energy at x_{n-1/2} = x_n - v_{n-1/2} dt / 2: the
+/// centred work sum of velocity Verlet has accounted for its force up to there.
+#[cold]
+#[inline(never)]
+fn report_broken(en: &Entry, d: V3, vi: V3, vj: V3, dt: f64, out: &mut ChunkOutput) {
+    let h = 0.5 * dt;
+    let dm = [0, 1, 2].map(|c| d[c] - (vj[c] - vi[c]) * h);
+    let r = (dm[0] * dm[0] + dm[1] * dm[1] + dm[2] * dm[2]).sqrt();
+    let dl = en.k * r - en.k_l0;
+    out.broken.push((en.bond, 0.5 * dl * dl / en.k));
 }
