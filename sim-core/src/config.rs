@@ -43,7 +43,7 @@ impl Default for Loading {
     fn default() -> Self {
         Loading::Impact {
             velocity: None,
-            energy_ratio: Some(4.0),
+            energy_ratio: Some(1.2),
         }
     }
 }
