@@ -496,7 +496,9 @@ impl Simulation {
         if self.non_finite || !self.last_residual.is_finite() {
             return Some(StopReason::Diverged);
         }
-        let scale = self.imparted().max(1e-300);
+        // Relative to the energy put in, with a floor of 1e-9 E* so that round-off of a run
+        // with (almost) nothing imparted is not taken for a blow-up.
+        let scale = self.imparted().max(1e-9 * units.e_star);
         if self.step > 1 && self.last_residual.abs() > 0.05 * scale {
             return Some(StopReason::Diverged);
         }

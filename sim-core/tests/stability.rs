@@ -147,3 +147,19 @@ fn cancellation_stops_the_run() {
     assert_eq!(s.stop_reason, StopReason::Cancelled);
     assert!(s.steps <= 2);
 }
+
+#[test]
+fn a_run_without_load_relaxes_instead_of_diverging() {
+    for load in [impact(0.0), pressure(0.0)] {
+        let s = Simulation::new(&cfg(1000, load.clone()))
+            .unwrap()
+            .run(&mut [], &RunControl::default());
+        assert_eq!(
+            s.stop_reason,
+            StopReason::Relaxed,
+            "{load:?}: {:?}",
+            s.failure
+        );
+        assert_eq!(s.broken_bonds, 0);
+    }
+}
