@@ -22,11 +22,15 @@ use std::process::ExitCode;
 #[command(
     name = "shellfrag",
     version,
-    about = "Fragmentation of brittle shells: simulate, watch, analyse"
+    about = "Fragmentation of brittle shells: simulate, watch, analyse",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Options of `serve`, accepted without the sub-command too (`shellfrag --addr ...`).
+    #[command(flatten)]
+    serve: serve::ServeArgs,
 }
 
 #[derive(Subcommand)]
@@ -52,10 +56,7 @@ pub const EXIT_BAD_INPUT: u8 = 2;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli
-        .command
-        .unwrap_or(Command::Serve(serve::ServeArgs::default()))
-    {
+    let result = match cli.command.unwrap_or(Command::Serve(cli.serve)) {
         Command::Serve(a) => serve::main(a),
         Command::Run(a) => cmd_run::main(a),
         Command::Mesh(a) => cmd_mesh::main(a),
