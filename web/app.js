@@ -23,6 +23,8 @@ const hook = {
   errors: [],
   endMessage: null,
   forceRender: params.has('bench'),
+  // The time plots: where their data came from and how many points the energy plot draws.
+  get series() { return { source: series.source, points: series.points }; },
 };
 window.__shellfrag = hook;
 const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, renderMs: 0, frameParseMs: 0 };
@@ -149,6 +151,7 @@ function onText(msg) {
       break;
     case 'end':
       hook.endMessage = msg;
+      if (msg.summary) loadSeries(runId, msg.summary);
       view.setResolutionScale(1);
       setState(msg.state || 'failed');
       setProgress(1, `${msg.state}${msg.error ? ': ' + msg.error : ''}`, 'failed');
@@ -265,7 +268,27 @@ function onSummary(s) {
   massPlot.set(s.fragment_masses || []);
   hook.fm = { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y };
   series.flush();
+  loadSeries(runId, s);
   loadRuns();
+}
+
+/**
+ * The whole time series of a finished run (GET /api/runs/{id}/series) replaces what the stream
+ * delivered (a replayed run sends a single frame, a live one a frame every 1/fps s). If the
+ * server has none (404, 409, an older server), the plots keep the stream's points.
+ */
+async function loadSeries(id, summary) {
+  if (!id) return;
+  try {
+    const r = await fetch(`/api/runs/${encodeURIComponent(id)}/series`);
+    if (!r.ok) return;
+    const j = await r.json();
+    if (id !== runId || !Array.isArray(j.columns) || !Array.isArray(j.rows)) return;
+    const transit = summary?.natural_units?.transit_time || topo?.transitTime;
+    if (series.setSeries(j.columns, j.rows, transit)) series.flush();
+  } catch (e) {
+    hook.errors.push(`series: ${e}`);
+  }
 }
 
 // ---------------------------------------------------------------- form
@@ -387,9 +410,9 @@ function describe(run) {
     const load = l.kind === 'pressure'
       ? (l.pressure_ratio != null ? `P0/P* ${l.pressure_ratio}` : `P0 ${l.pressure} Pa`)
       : (l.energy_ratio != null ? `E0/E* ${l.energy_ratio}` : `v0 ${l.velocity} m/s`);
-    bits.push(`${l.kind || ''} ${load}`, `N ${c.nodes}`, `seed ${c.seed}`);
+    bits.push(`${l.kind || ''} ${load}`, `${c.nodes} nodes`, `seed ${c.seed}`);
   } else if (run.nodes != null) {
-    bits.push(`N ${run.nodes}`);
+    bits.push(`${run.nodes} nodes`);
   }
   const r = run.result;
   if (r) bits.push(`${r.n_fragments} fragments`, `Mmax/M ${Number(r.m_max_over_m_tot).toFixed(3)}`);

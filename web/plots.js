@@ -67,6 +67,40 @@ export class SeriesPlots {
     this.cols = { t: [], kinetic: [], elastic: [], work: [], dissipated: [], released: [], frags: [], ratio: [] };
     this.lastT = -Infinity;
     this.dirty = true;
+    this.source = null; // 'stream' (frames as they arrived) or 'api' (GET /api/runs/{id}/series)
+  }
+
+  /** Points drawn in the energy plot (after the last flush). */
+  get points() {
+    return this.energy?.data?.[0]?.length ?? 0;
+  }
+
+  /**
+   * Replaces the data with a run's whole time series, `{columns, rows}` of
+   * GET /api/runs/{id}/series (t in s, divided by `transitTime` R/c for the axis).
+   * Returns false (and keeps the data) if a column is missing.
+   */
+  setSeries(columns, rows, transitTime) {
+    const at = Object.fromEntries(columns.map((c, i) => [c, i]));
+    const need = ['t', 'kinetic', 'elastic', 'work', 'dissipated', 'released', 'n_fragments', 'm_max_over_m_tot'];
+    if (!need.every((c) => c in at) || !(transitTime > 0)) return false;
+    this.reset();
+    const c = this.cols;
+    for (const r of rows) {
+      const tNat = r[at.t] / transitTime;
+      if (!(tNat > this.lastT)) continue;
+      this.lastT = tNat;
+      c.t.push(tNat);
+      c.kinetic.push(r[at.kinetic]);
+      c.elastic.push(r[at.elastic]);
+      c.work.push(r[at.work]);
+      c.dissipated.push(r[at.dissipated]);
+      c.released.push(r[at.released]);
+      c.frags.push(r[at.n_fragments]);
+      c.ratio.push(r[at.m_max_over_m_tot]);
+    }
+    this.source = 'api';
+    return true;
   }
 
   energyData() {
@@ -79,8 +113,9 @@ export class SeriesPlots {
 
   /** Adds one frame's scalars (time in R/c). Frames at an older time are ignored. */
   push(tNat, f) {
-    if (!(tNat > this.lastT)) return;
+    if (this.source === 'api' || !(tNat > this.lastT)) return;
     this.lastT = tNat;
+    this.source = 'stream';
     const c = this.cols;
     c.t.push(tNat);
     c.kinetic.push(f.kinetic);

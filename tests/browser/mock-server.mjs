@@ -264,7 +264,7 @@ const server = http.createServer((req, res) => {
   }
   if (p === '/api/runs') {
     return json(res, 200, { runs: [...runs.values()].map((r) => ({
-      id: r.id, state: r.state, nodes: r.n, created_at: r.created, progress: r.t / r.timeLimit,
+      id: r.id, state: r.state, nodes: r.n, created_at: r.created, progress: r.t / r.timeLimit, config: r.cfg,
       result: r.summary && { n_fragments: r.summary.n_fragments, m_max_over_m_tot: r.summary.m_max_over_m_tot, broken_bonds: r.summary.broken_bonds },
     })) });
   }

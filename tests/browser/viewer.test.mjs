@@ -131,13 +131,25 @@ test('a run started through the form streams, finishes and shows the REST summar
   await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-projected.png') });
   await page.uncheck('#project');
 
-  // The run is in the list of runs and opens again (replay of the final state).
+  // The run is in the list of runs, with its loading and node count from the list's `config`.
   await page.click('#refresh-runs');
   await page.waitForSelector(`#runs li[data-id="${runId}"]`);
+  const desc = (await page.textContent(`#runs li[data-id="${runId}"] .rdesc`)).trim();
+  assert.match(desc, new RegExp(`^${RUN.kind} E0/E\\* ${RUN.strength} · ${RUN.nodes} nodes`), `runs list: ${desc}`);
+
+  // It opens again (replay of the final state), and the time plots are drawn in full from
+  // GET /api/runs/{id}/series although the stream replays a single frame.
   await page.click(`#runs li[data-id="${runId}"]`);
   await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.lastSummary, null, { timeout: 30_000 });
   assert.equal((await page.textContent('#c-broken')).trim(), String(s.broken_bonds), 'replayed broken bonds');
   assert.equal(await page.evaluate(() => window.__shellfrag.keyFrames), 1, 'a finished run replays as one key frame');
+  await page.waitForFunction(() => window.__shellfrag.series.source === 'api', null, { timeout: 10_000 });
+  const plotted = await page.evaluate(() => window.__shellfrag.series);
+  const rest = await api(`/api/runs/${runId}/series`);
+  assert.equal(rest.status, 200);
+  assert.ok(plotted.points > 10, `the reopened run's energy plot has ${plotted.points} points`);
+  assert.equal(plotted.points, rest.body.rows.length, 'one point per row of the series');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-reopened.png') });
   assert.deepEqual(pageErrors, [], 'no uncaught errors on the page');
 });
 

@@ -193,18 +193,19 @@ fn queueing_past_k_and_cancel_within_100ms() {
 #[test]
 fn restart_keeps_runs_and_marks_interrupted_ones() {
     let dir = TempDir::new("restart");
-    let (done_id, killed_id, fragments) = {
+    let (done_id, killed_id, fragments, series) = {
         let mut s = Server::start(dir.path(), &["--max-concurrent", "1"]);
         let done_id = s.submit(&small_run(2000, 2.0, 1.0));
         assert_eq!(s.wait_done(&done_id, T)["state"], "completed");
         let fragments = get(s.addr, &format!("/api/runs/{done_id}/fragments")).json();
+        let series = get(s.addr, &format!("/api/runs/{done_id}/series")).json();
         let killed_id = s.submit(&endless_run(3000));
         s.wait_running(&killed_id, T);
         let queued_id = s.submit(&endless_run(3000));
         assert_eq!(s.run_status(&queued_id)["state"], "queued");
         // kill -9: no chance to clean up.
         s.signal_and_wait("KILL", T);
-        (done_id, killed_id, fragments)
+        (done_id, killed_id, fragments, series)
     };
     let s = Server::start(dir.path(), &[]);
     let list = get(s.addr, "/api/runs").json();
@@ -222,6 +223,15 @@ fn restart_keeps_runs_and_marks_interrupted_ones() {
     assert_eq!(k["error"], "server stopped");
     let f2 = get(s.addr, &format!("/api/runs/{done_id}/fragments")).json();
     assert_eq!(f2, fragments);
+    // The series of a persisted run is served from its series.csv.
+    assert_eq!(
+        get(s.addr, &format!("/api/runs/{done_id}/series")).json(),
+        series
+    );
+    assert_eq!(
+        get(s.addr, &format!("/api/runs/{killed_id}/series")).status,
+        404
+    );
     // The stream of a persisted run is replayed from disk.
     let log = watch(s.addr, &done_id, 30);
     log.assert_clean();
@@ -267,4 +277,166 @@ fn sigterm_cancels_runs_and_closes_streams() {
     assert_eq!(st["state"], "cancelled");
     assert_eq!(st["error"], "server shutting down");
     assert_eq!(st["summary"]["stop_reason"], "cancelled");
+}
+
+/// series.csv parsed as the endpoint should serve it (integers for the integer columns,
+/// null for a non-finite value).
+fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<serde_json::Value>>) {
+    let mut lines = text.lines();
+    let columns: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            l.split(',')
+                .zip(&columns)
+                .map(|(c, name)| match name.as_str() {
+                    "broken_bonds" | "n_fragments" | "step" => json!(c.parse::<u64>().unwrap()),
+                    _ => {
+                        let x: f64 = c.parse().unwrap();
+                        if x.is_finite() {
+                            json!(x)
+                        } else {
+                            serde_json::Value::Null
+                        }
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    (columns, rows)
+}
+
+#[test]
+fn series_endpoint_serves_series_csv() {
+    let dir = TempDir::new("series");
+    let s = Server::start(dir.path(), &["--max-concurrent", "1"]);
+    let id = s.submit(&small_run(2000, 3.0, 1.0));
+    let done = s.wait_done(&id, T);
+    assert_eq!(done["state"], "completed", "{done}");
+    assert_eq!(done["links"]["series"], format!("/api/runs/{id}/series"));
+
+    // Served from memory right after the end, from series.csv later: the same answer.
+    let early = get(s.addr, &format!("/api/runs/{id}/series"));
+    assert_eq!(early.status, 200, "{}", early.text());
+    assert!(early
+        .header("content-type")
+        .unwrap()
+        .starts_with("application/json"));
+    let rd = dir.path().join("runs").join(&id);
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(rd.join("state.json"))
+        .unwrap_or_default()
+        .contains("\"completed\"")
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "state.json not final"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let v = get(s.addr, &format!("/api/runs/{id}/series")).json();
+    assert_eq!(v, early.json());
+    let columns: Vec<&str> = v["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        columns,
+        [
+            "t",
+            "kinetic",
+            "elastic",
+            "work",
+            "dissipated",
+            "broken_bonds",
+            "n_fragments",
+            "m_max_over_m_tot",
+            "mean_radius",
+            "released",
+            "residual",
+            "step"
+        ]
+    );
+    let (csv_columns, csv) = csv_rows(&std::fs::read_to_string(rd.join("series.csv")).unwrap());
+    assert_eq!(csv_columns, columns);
+    let rows = v["rows"].as_array().unwrap();
+    assert!(rows.len() > 10, "{} rows", rows.len());
+    assert_eq!(rows.len(), csv.len());
+    // Integers exactly; floats to the last bit or two (the client's serde_json, without its
+    // `float_roundtrip` feature, may parse a number one ulp off).
+    for (k, (r, c)) in rows.iter().zip(&csv).enumerate() {
+        let r = r.as_array().unwrap();
+        assert_eq!(r.len(), c.len(), "row {k}");
+        for (j, (x, y)) in r.iter().zip(c).enumerate() {
+            if x.is_u64() || y.is_u64() || x.is_null() || y.is_null() {
+                assert_eq!(x, y, "row {k}, {}", columns[j]);
+            } else {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!(
+                    (x - y).abs() <= 4.0 * f64::EPSILON * y.abs(),
+                    "row {k}, {}: {x} vs {y}",
+                    columns[j]
+                );
+            }
+        }
+    }
+    // Time and step increase; the last row's counts are at most the summary's.
+    for w in rows.windows(2) {
+        assert!(w[1][0].as_f64().unwrap() > w[0][0].as_f64().unwrap());
+        assert!(w[1][11].as_u64().unwrap() > w[0][11].as_u64().unwrap());
+    }
+    let last = rows.last().unwrap();
+    assert!(last[5].as_u64().unwrap() <= done["summary"]["broken_bonds"].as_u64().unwrap());
+
+    // The list carries each run's config.
+    let list = get(s.addr, "/api/runs").json();
+    let item = &list["runs"][0];
+    assert_eq!(item["id"], id.as_str());
+    assert_eq!(item["config"], done["config"]);
+    assert_eq!(item["config"]["loading"]["energy_ratio"], 1.0);
+
+    // Not finished yet: 409 with the state; cancelled in the queue: no series (404);
+    // cancelled while running: the rows up to the cancel.
+    let a = s.submit(&endless_run(3000));
+    let b = s.submit(&endless_run(3000));
+    s.wait_running(&a, T);
+    let ra = get(s.addr, &format!("/api/runs/{a}/series"));
+    assert_eq!(ra.status, 409, "{}", ra.text());
+    assert_eq!(ra.json()["state"], "running");
+    assert!(ra.json()["error"].is_string());
+    let rb = get(s.addr, &format!("/api/runs/{b}/series"));
+    assert_eq!(rb.status, 409, "{}", rb.text());
+    assert_eq!(rb.json()["state"], "queued");
+    assert_eq!(
+        request(s.addr, "DELETE", &format!("/api/runs/{b}"), None).status,
+        200
+    );
+    let rb = get(s.addr, &format!("/api/runs/{b}/series"));
+    assert_eq!(rb.status, 404, "{}", rb.text());
+    assert!(rb.json()["error"].is_string());
+    assert_eq!(
+        request(s.addr, "DELETE", &format!("/api/runs/{a}"), None).status,
+        200
+    );
+    let ra = get(s.addr, &format!("/api/runs/{a}/series"));
+    assert_eq!(ra.status, 200, "{}", ra.text());
+    assert!(!ra.json()["rows"].as_array().unwrap().is_empty());
+
+    // Unknown and malformed ids: 404 JSON naming the id.
+    for bad in ["1797236445116-000000", "no%20such"] {
+        let r = get(s.addr, &format!("/api/runs/{bad}/series"));
+        assert_eq!(r.status, 404, "{bad}: {}", r.text());
+        assert_eq!(r.json()["field"], "id", "{bad}");
+    }
+    // Not a method of the endpoint.
+    let r = request(
+        s.addr,
+        "POST",
+        &format!("/api/runs/{id}/series"),
+        Some(b"{}"),
+    );
+    assert_eq!(r.status, 405);
+    s.assert_healthy();
 }

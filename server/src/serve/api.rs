@@ -3,6 +3,7 @@
 use super::state::{App, Run, RunState, SubmitError};
 use super::stream;
 use crate::config_input::check_memory;
+use crate::output::SERIES_COLUMNS;
 use axum::body::Body;
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
@@ -71,6 +72,7 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs", get(list_runs).post(create_run))
         .route("/runs/{id}", get(get_run).delete(delete_run))
         .route("/runs/{id}/fragments", get(get_fragments))
+        .route("/runs/{id}/series", get(get_series))
         .route("/runs/{id}/recording.rrd", get(get_recording))
         .route("/runs/{id}/stream", get(stream::handler))
         .fallback(api_not_found)
@@ -117,6 +119,7 @@ fn links(id: &str) -> Value {
         "self": format!("/api/runs/{id}"),
         "stream": format!("/api/runs/{id}/stream"),
         "fragments": format!("/api/runs/{id}/fragments"),
+        "series": format!("/api/runs/{id}/series"),
         "recording": format!("/api/runs/{id}/recording.rrd"),
     })
 }
@@ -153,11 +156,12 @@ fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
     v
 }
 
-/// summary.json or fragments.json: from memory until written, then from disk.
+/// summary.json, fragments.json or series.csv: from memory until written, then from disk.
 fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
     if let Some(a) = run.artifacts() {
         return Some(match name {
             "summary.json" => a.summary.clone(),
+            "series.csv" => a.series.clone(),
             _ => a.fragments.clone(),
         });
     }
@@ -175,7 +179,11 @@ async fn list_runs(State(app): State<Arc<App>>) -> Json<Value> {
     let runs: Vec<Value> = app
         .list()
         .iter()
-        .map(|r| status_json(&app, r, false))
+        .map(|r| {
+            let mut v = status_json(&app, r, false);
+            v["config"] = r.config.clone();
+            v
+        })
         .collect();
     Json(json!({"runs": runs}))
 }
@@ -200,15 +208,7 @@ async fn get_fragments(
     let run = find(&app, &id)?;
     let state = run.state();
     if !state.is_terminal() {
-        return Err(ApiError {
-            status: StatusCode::CONFLICT,
-            error: format!(
-                "run is {}; fragments are available once it has finished",
-                state.as_str()
-            ),
-            field: Some("state".into()),
-            extra: Some(json!({"state": state})),
-        });
+        return Err(not_finished(state, "fragments are"));
     }
     let bytes = tokio::task::spawn_blocking(move || read_artifact(&run, "fragments.json"))
         .await
@@ -222,6 +222,92 @@ async fn get_fragments(
             .field("id")
         })?;
     Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+}
+
+/// 409 `{"error", "field": "state", "state"}` for a run that has not finished yet.
+fn not_finished(state: RunState, what: &str) -> ApiError {
+    ApiError {
+        status: StatusCode::CONFLICT,
+        error: format!(
+            "run is {}; {what} available once it has finished",
+            state.as_str()
+        ),
+        field: Some("state".into()),
+        extra: Some(json!({"state": state})),
+    }
+}
+
+async fn get_series(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    let run = find(&app, &id)?;
+    let state = run.state();
+    if !state.is_terminal() {
+        // The rows live in the simulation thread until it stops.
+        return Err(not_finished(state, "its series is"));
+    }
+    let no_series = || {
+        ApiError::new(
+            StatusCode::NOT_FOUND,
+            format!("run {id} has no series (it ended before the simulation ran)"),
+        )
+        .field("id")
+    };
+    let bytes = tokio::task::spawn_blocking(move || read_artifact(&run, "series.csv"))
+        .await
+        .ok()
+        .flatten()
+        .ok_or_else(no_series)?;
+    let v = series_json(&bytes).map_err(|e| {
+        ApiError::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            format!("series.csv of run {id}: {e}"),
+        )
+    })?;
+    Ok(Json(v))
+}
+
+/// series.csv as `{"columns": [...], "rows": [[...], ...]}`: integer columns as integers, the
+/// others as numbers, a non-finite value (a diverged run) as null.
+fn series_json(csv: &[u8]) -> Result<Value, String> {
+    let text = std::str::from_utf8(csv).map_err(|e| e.to_string())?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    if header != SERIES_COLUMNS {
+        return Err(format!("unexpected header {header:?}"));
+    }
+    let integer: Vec<bool> = header
+        .iter()
+        .map(|c| matches!(*c, "broken_bonds" | "n_fragments" | "step"))
+        .collect();
+    let mut rows = Vec::new();
+    for (k, line) in lines.enumerate() {
+        if line.is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != header.len() {
+            return Err(format!("row {}: {} cells", k + 1, cells.len()));
+        }
+        let row: Result<Vec<Value>, String> = cells
+            .iter()
+            .zip(&integer)
+            .map(|(c, &int)| {
+                if int {
+                    c.parse::<u64>().map(Value::from).map_err(|e| e.to_string())
+                } else {
+                    c.parse::<f64>()
+                        .map(|x| serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number))
+                        .map_err(|e| e.to_string())
+                }
+            })
+            .collect();
+        rows.push(Value::Array(
+            row.map_err(|e| format!("row {}: {e}", k + 1))?,
+        ));
+    }
+    Ok(json!({"columns": SERIES_COLUMNS, "rows": rows}))
 }
 
 async fn get_recording(

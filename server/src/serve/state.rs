@@ -10,7 +10,7 @@
 use super::live::{Live, LiveSink};
 use super::protocol::encode_frame;
 use super::{lock, Settings};
-use crate::output::{write_atomic, write_run};
+use crate::output::{series_csv, write_atomic, write_run};
 use serde::{Deserialize, Serialize};
 use sim_core::{RunConfig, RunControl, Simulation, Sink, StopReason};
 use std::collections::{BTreeMap, VecDeque};
@@ -83,6 +83,8 @@ pub struct Status {
 pub struct Artifacts {
     pub summary: Vec<u8>,
     pub fragments: Vec<u8>,
+    /// series.csv text.
+    pub series: Vec<u8>,
 }
 
 pub struct Run {
@@ -552,6 +554,7 @@ impl App {
         *lock(&run.artifacts) = Some(Arc::new(Artifacts {
             summary: summary_json.clone(),
             fragments: fragments_json.clone(),
+            series: series_csv(sim.series()).into_bytes(),
         }));
         {
             let mut s = lock(&run.status);
