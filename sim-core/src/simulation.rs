@@ -7,6 +7,7 @@
 use crate::config::{Loading, PressureSplit, RunConfig};
 use crate::dynamics::bonds::{BondData, BondTable};
 use crate::dynamics::kernel::{self, ChunkOutput, KernelInputs, KernelParams, CHUNK};
+use crate::dynamics::lanes::LaneTable;
 use crate::dynamics::pressure::TriangleTable;
 use crate::events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
 use crate::fragments::{fragment_masses, label_fragments};
@@ -65,6 +66,9 @@ pub struct Simulation {
     pub cfg: RunConfig,
     pub model: Model,
     bonds: BondTable,
+    lanes: LaneTable,
+    /// Whether the kernel may use the vectorised lane path (results are the same either way).
+    vector_path: bool,
     triangles: TriangleTable,
     x: Vec<V3>,
     v: Vec<V3>,
@@ -79,6 +83,8 @@ pub struct Simulation {
     intact: Vec<bool>,
     intact_count: usize,
     broken_log: Vec<BrokenBond>,
+    /// Reused buffer of the bonds broken in one step.
+    broken_scratch: Vec<(u32, f64)>,
     labels: Vec<u32>,
     labels_dirty: bool,
     fragments_version: u64,
@@ -194,6 +200,8 @@ impl Simulation {
         let n_bonds = mesh.bonds.len();
         Ok(Simulation {
             cfg: cfg.clone(),
+            lanes: LaneTable::new(&bonds),
+            vector_path: true,
             bonds,
             triangles,
             x_prev: x.clone(),
@@ -209,6 +217,7 @@ impl Simulation {
             intact: vec![true; n_bonds],
             intact_count: n_bonds,
             broken_log: Vec::new(),
+            broken_scratch: Vec::new(),
             labels: vec![0; n],
             labels_dirty: false,
             fragments_version: 0,
@@ -270,6 +279,12 @@ impl Simulation {
         self.last
     }
 
+    /// Switches the vectorised (AVX2) force path on or off; a test hook, since both paths
+    /// give bit-identical results.
+    pub fn set_vector_path(&mut self, on: bool) {
+        self.vector_path = on;
+    }
+
     /// Energy-ledger residual at the last diagnostic step (J).
     pub fn residual(&self) -> f64 {
         self.last_residual
@@ -328,6 +343,7 @@ impl Simulation {
         };
         let inp = KernelInputs {
             bonds: &self.bonds,
+            lanes: self.vector_path.then_some(&self.lanes),
             triangles: &self.triangles,
             mass: &self.model.mass,
             inv_mass: &self.model.inv_mass,
@@ -361,6 +377,7 @@ impl Simulation {
         {
             let inp = KernelInputs {
                 bonds: &self.bonds,
+                lanes: self.vector_path.then_some(&self.lanes),
                 triangles: &self.triangles,
                 mass: &self.model.mass,
                 inv_mass: &self.model.inv_mass,
@@ -391,13 +408,20 @@ impl Simulation {
             n_broken += out.broken.len();
         }
         if n_broken > 0 {
-            for c in 0..self.outs.len() {
-                for k in 0..self.outs[c].broken.len() {
-                    let (bond, energy) = self.outs[c].broken[k];
-                    self.break_bond(bond, t_n);
-                    self.released += energy;
-                }
+            // Bonds that broke in the same step are applied in bond order: a canonical order,
+            // whichever path or chunk reported them (it fixes the order of the survivors in
+            // every node's list, and so the order in which later forces are summed).
+            let mut broken = std::mem::take(&mut self.broken_scratch);
+            broken.clear();
+            for out in &self.outs {
+                broken.extend_from_slice(&out.broken);
             }
+            broken.sort_unstable_by_key(|b| b.0);
+            for &(bond, energy) in &broken {
+                self.break_bond(bond, t_n);
+                self.released += energy;
+            }
+            self.broken_scratch = broken;
             self.labels_dirty = true;
             self.last_break_time = t_n;
             self.counters.breaking_s += t1.elapsed().as_secs_f64();
@@ -463,6 +487,8 @@ impl Simulation {
         let [i, j] = self.model.mesh.bonds[b];
         self.bonds.remove(i, bond);
         self.bonds.remove(j, bond);
+        self.lanes.remove(i, bond);
+        self.lanes.remove(j, bond);
         if self.pressure != 0.0 {
             for &t in &self.model.mesh.bond_triangles[b] {
                 for &c in &self.model.mesh.triangles[t as usize] {

@@ -380,3 +380,30 @@ fn strong_impact_shatters_and_weak_impact_does_not() {
     assert_eq!(s.broken_bonds, 0);
     assert_eq!(s.stop_reason, StopReason::Relaxed);
 }
+
+#[test]
+fn vector_and_scalar_force_paths_agree_bit_for_bit() {
+    for cfg in [impact(4003, 1.1), pressure(4003, 0.6)] {
+        let run = |vector: bool| {
+            let mut sim = Simulation::new(&cfg).unwrap();
+            sim.set_vector_path(vector);
+            for _ in 0..1500 {
+                sim.advance(false);
+            }
+            (sim.positions().to_vec(), sim.broken_log().to_vec())
+        };
+        let (xa, ba) = run(true);
+        let (xb, bb) = run(false);
+        assert!(
+            ba.len() > 100,
+            "{:?}: only {} bonds broke",
+            cfg.loading,
+            ba.len()
+        );
+        assert!(ba == bb, "{:?}: the broken-bond logs differ", cfg.loading);
+        assert!(xa
+            .iter()
+            .zip(&xb)
+            .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+    }
+}

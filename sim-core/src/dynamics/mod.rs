@@ -7,6 +7,7 @@
 
 pub mod bonds;
 pub mod kernel;
+pub mod lanes;
 pub mod pressure;
 pub mod stability;
 
