@@ -161,6 +161,17 @@ fn check(field: &str, x: f64, lo: f64, hi: f64, open_low: bool) -> Result<(), Co
     }
 }
 
+/// A serde error with the path of the field it happened at ("config" for the top level).
+fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> ConfigError {
+    let path = e.path().to_string();
+    let field = if path == "." {
+        "config".to_string()
+    } else {
+        path
+    };
+    err(&field, e.inner().to_string())
+}
+
 /// Natural units of a configuration (DESIGN section 2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NaturalUnits {
@@ -184,30 +195,14 @@ impl RunConfig {
     /// Parses JSON text, naming the offending field on failure.
     pub fn from_json(text: &str) -> Result<RunConfig, ConfigError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let cfg: RunConfig = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." {
-                "config".to_string()
-            } else {
-                path
-            };
-            err(&field, e.inner().to_string())
-        })?;
+        let cfg: RunConfig = serde_path_to_error::deserialize(de).map_err(path_error)?;
         cfg.validate()?;
         Ok(cfg)
     }
 
     /// Parses a JSON value (for example after `--set` overrides), naming the field on failure.
     pub fn from_value(value: serde_json::Value) -> Result<RunConfig, ConfigError> {
-        let cfg: RunConfig = serde_path_to_error::deserialize(value).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." {
-                "config".to_string()
-            } else {
-                path
-            };
-            err(&field, e.inner().to_string())
-        })?;
+        let cfg: RunConfig = serde_path_to_error::deserialize(value).map_err(path_error)?;
         cfg.validate()?;
         Ok(cfg)
     }

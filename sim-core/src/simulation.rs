@@ -331,16 +331,8 @@ impl Simulation {
         self.counters.labelling_s += t0.elapsed().as_secs_f64();
     }
 
-    /// Starts the integrator: v_{-1/2} = v_0 - F_0 dt / (2m).
-    fn prime(&mut self) {
-        let p = KernelParams {
-            kick: -0.5 * self.dt,
-            drift: 0.0,
-            dt: 0.0,
-            pressure: self.pressure,
-            damping: self.cfg.damping > 0.0,
-            diagnostics: false,
-        };
+    /// One kernel call: reads (x, v), writes (x_prev, v_prev).
+    fn run_kernel(&mut self, p: KernelParams) {
         let inp = KernelInputs {
             bonds: &self.bonds,
             lanes: self.vector_path.then_some(&self.lanes),
@@ -351,6 +343,19 @@ impl Simulation {
             v: &self.v,
         };
         kernel::run(&inp, &mut self.x_prev, &mut self.v_prev, &mut self.outs, p);
+    }
+
+    /// Starts the integrator: v_{-1/2} = v_0 - F_0 dt / (2m).
+    fn prime(&mut self) {
+        let p = KernelParams {
+            kick: -0.5 * self.dt,
+            drift: 0.0,
+            dt: 0.0,
+            pressure: self.pressure,
+            damping: self.cfg.damping > 0.0,
+            diagnostics: false,
+        };
+        self.run_kernel(p);
         std::mem::swap(&mut self.v, &mut self.v_prev);
         self.x_prev.copy_from_slice(&self.x);
         self.primed = true;
@@ -374,18 +379,7 @@ impl Simulation {
             damping: self.cfg.damping > 0.0,
             diagnostics: diag,
         };
-        {
-            let inp = KernelInputs {
-                bonds: &self.bonds,
-                lanes: self.vector_path.then_some(&self.lanes),
-                triangles: &self.triangles,
-                mass: &self.model.mass,
-                inv_mass: &self.model.inv_mass,
-                x: &self.x,
-                v: &self.v,
-            };
-            kernel::run(&inp, &mut self.x_prev, &mut self.v_prev, &mut self.outs, p);
-        }
+        self.run_kernel(p);
         // Now x_prev holds x_{n+1}; swap so that x = x_{n+1} and x_prev = x_n.
         std::mem::swap(&mut self.x, &mut self.x_prev);
         std::mem::swap(&mut self.v, &mut self.v_prev);
