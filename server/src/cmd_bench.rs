@@ -41,6 +41,9 @@ pub enum BenchWhat {
     Throughput,
     /// Wall time of mesh generation (placement, Hilbert sort, triangulation, Voronoi), 1 thread.
     Mesh,
+    /// Wall time of a whole run (impact at E0/E* = 1.2 over a fixed 5 R/c) against N, with the
+    /// fitted exponent of wall ~ N^x (steps grow like sqrt N, work per step like N: expect 1.5).
+    Scaling,
 }
 
 /// The scenes measured by `bench throughput`.
@@ -142,6 +145,7 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
                 }
             }
         }
+        BenchWhat::Scaling => {}
         BenchWhat::Mesh => {
             println!("| nodes | placement | wall s (best of {}) |", a.repeat);
             println!("|---|---|---|");
@@ -167,6 +171,57 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
                     println!("| {n} | {placement:?} | {best:.3} |");
                     csv.push_str(&format!("{n},{placement:?},{best:.4}\n"));
                 }
+            }
+        }
+    }
+    if a.what == BenchWhat::Scaling {
+        println!("| nodes | threads | steps | wall s | wall / (N steps) ns |");
+        println!("|---|---|---|---|---|");
+        csv.push_str("nodes,threads,steps,wall_s,ns_per_node_step\n");
+        for &t in &a.threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| CliError::failure(e.to_string()))?;
+            let mut points = Vec::new();
+            for &n in &a.nodes {
+                let cfg = RunConfig {
+                    nodes: n,
+                    loading: Loading::Impact {
+                        velocity: None,
+                        energy_ratio: Some(1.2),
+                    },
+                    max_time: 5.0,
+                    quiet_time: 1e5,
+                    ..RunConfig::default()
+                };
+                let mut best = f64::INFINITY;
+                let mut steps = 0;
+                for _ in 0..a.repeat.max(1) {
+                    let mut sim =
+                        Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
+                    let t0 = Instant::now();
+                    let s = pool.install(|| sim.run(&mut [], &Default::default()));
+                    best = best.min(t0.elapsed().as_secs_f64());
+                    steps = s.steps;
+                }
+                let per = best / (n as f64 * steps as f64) * 1e9;
+                println!("| {n} | {t} | {steps} | {best:.3} | {per:.2} |");
+                csv.push_str(&format!("{n},{t},{steps},{best:.4},{per:.3}\n"));
+                points.push(((n as f64).ln(), best.ln()));
+            }
+            if points.len() >= 2 {
+                let k = points.len() as f64;
+                let (sx, sy) = points
+                    .iter()
+                    .fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+                let (mx, my) = (sx / k, sy / k);
+                let cov: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+                let var: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+                println!(
+                    "threads {t}: wall ~ N^{:.2} (least squares on log-log)",
+                    cov / var
+                );
             }
         }
     }
