@@ -438,7 +438,7 @@ fn report(
         p.name, runs, ran, skipped, wall_s, wall_s / 60.0, jobs, cpu_s
     );
     let _ = writeln!(s, "## Parameters\n");
-    let _ = writeln!(s, "Every sweep starts from the default run configuration (README, "Run configuration") with `{}`; realization r uses seed 1 + r (the same tessellations at every load).\n", p.base.join("`, `"));
+    let _ = writeln!(s, "Every sweep starts from the default run configuration (README: Run configuration) with `{}`; realization r uses seed 1 + r (the same tessellations at every load).\n", p.base.join("`, `"));
     let _ = writeln!(
         s,
         "| sweep | kind | N | loads | realizations | extra settings |"
