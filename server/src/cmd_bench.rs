@@ -44,6 +44,10 @@ pub enum BenchWhat {
     /// Wall time of a whole run (impact at E0/E* = 1.2 over a fixed 5 R/c) against N, with the
     /// fitted exponent of wall ~ N^x (steps grow like sqrt N, work per step like N: expect 1.5).
     Scaling,
+    /// Run time against error for the time step: breathing period against 2 pi R sqrt(rho/2E),
+    /// energy residual, and M_max/M_tot and fragment count over seeds (mean, 95 % interval)
+    /// against the smallest dt, for dt_fraction 0.05 .. 0.4.
+    Accuracy,
 }
 
 /// The scenes measured by `bench throughput`.
@@ -145,7 +149,7 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
                 }
             }
         }
-        BenchWhat::Scaling => {}
+        BenchWhat::Scaling | BenchWhat::Accuracy => {}
         BenchWhat::Mesh => {
             println!("| nodes | placement | wall s (best of {}) |", a.repeat);
             println!("|---|---|---|");
@@ -225,9 +229,92 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
             }
         }
     }
+    if a.what == BenchWhat::Accuracy {
+        accuracy(&a, &mut csv)?;
+    }
     if let Some(p) = &a.csv {
         write_atomic(p, csv.as_bytes())
             .map_err(|e| CliError::failure(format!("--csv {}: {e}", p.display())))?;
+    }
+    Ok(())
+}
+
+/// Mean and half-width of the 95 % interval (1.96 standard errors) of `x`.
+fn mean_ci(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (m, 1.96 * (var / n).sqrt())
+}
+
+/// `bench accuracy`: one table row per dt_fraction.
+fn accuracy(a: &BenchArgs, csv: &mut String) -> Result<(), CliError> {
+    let n = a.nodes.first().copied().unwrap_or(5000);
+    let seeds = a.repeat.max(2) as u64;
+    println!("| dt_fraction | breathing period error | max residual / imparted | M_max/M_tot (95 %) | fragments (95 %) | wall s per run |");
+    println!("|---|---|---|---|---|---|");
+    csv.push_str("dt_fraction,period_error,residual,m_max_mean,m_max_ci,fragments_mean,fragments_ci,wall_s\n");
+    for dtf in [0.05, 0.1, 0.2, 0.3, 0.4] {
+        // Breathing period: tiny impact, no breaking, zero crossings of r - R.
+        let cfg = RunConfig {
+            nodes: n,
+            dt_fraction: dtf,
+            max_time: 20.0,
+            quiet_time: 1e5,
+            sample_interval: Some(0.01),
+            loading: Loading::Impact {
+                velocity: None,
+                energy_ratio: Some(1e-6),
+            },
+            ..RunConfig::default()
+        };
+        let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
+        sim.run(&mut [], &Default::default());
+        let r0 = cfg.radius;
+        let mut crossings = Vec::new();
+        for w in sim.series().windows(2) {
+            let (p, q) = (w[0].mean_radius - r0, w[1].mean_radius - r0);
+            if (p > 0.0) != (q > 0.0) {
+                crossings.push(w[0].t + (w[1].t - w[0].t) * p / (p - q));
+            }
+        }
+        let theory = cfg.natural_units().breathing_period;
+        let period = if crossings.len() > 3 {
+            2.0 * (crossings[crossings.len() - 1] - crossings[1]) / (crossings.len() - 2) as f64
+        } else {
+            f64::NAN
+        };
+        // Fragmentation statistics over seeds.
+        let (mut m_max, mut frags, mut resid, mut wall) = (Vec::new(), Vec::new(), 0.0f64, 0.0);
+        for seed in 1..=seeds {
+            let c = RunConfig {
+                nodes: n,
+                seed,
+                dt_fraction: dtf,
+                max_time: 20.0,
+                loading: Loading::Impact {
+                    velocity: None,
+                    energy_ratio: Some(1.0),
+                },
+                ..RunConfig::default()
+            };
+            let t0 = Instant::now();
+            let s = Simulation::new(&c)
+                .map_err(|e| CliError::bad_input(e.to_string()))?
+                .run(&mut [], &Default::default());
+            wall += t0.elapsed().as_secs_f64();
+            m_max.push(s.m_max_over_m_tot);
+            frags.push(s.n_fragments as f64);
+            resid = resid.max(s.energy.relative_residual);
+        }
+        let (mm, mc) = mean_ci(&m_max);
+        let (fm, fc) = mean_ci(&frags);
+        let perr = (period - theory) / theory;
+        let w = wall / seeds as f64;
+        println!("| {dtf} | {perr:+.2e} | {resid:.2e} | {mm:.4} +- {mc:.4} | {fm:.0} +- {fc:.0} | {w:.2} |");
+        csv.push_str(&format!(
+            "{dtf},{perr:.4e},{resid:.4e},{mm:.6},{mc:.6},{fm:.2},{fc:.2},{w:.4}\n"
+        ));
     }
     Ok(())
 }
