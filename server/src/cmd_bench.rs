@@ -4,10 +4,12 @@
 //! steps, breaking and labelling included. Figures are printed as a markdown table and written
 //! as CSV; on a shared machine compare ratios measured in one run, not absolute numbers.
 
+use crate::analysis::stats::{fit_line, mean_err};
 use crate::output::write_atomic;
 use crate::CliError;
 use sim_core::config::{Loading, RunConfig};
 use sim_core::geometry::Mesh;
+use sim_core::observables::oscillation_period;
 use sim_core::Simulation;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -214,17 +216,10 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
                 csv.push_str(&format!("{n},{t},{steps},{best:.4},{per:.3}\n"));
                 points.push(((n as f64).ln(), best.ln()));
             }
-            if points.len() >= 2 {
-                let k = points.len() as f64;
-                let (sx, sy) = points
-                    .iter()
-                    .fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
-                let (mx, my) = (sx / k, sy / k);
-                let cov: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-                let var: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+            if let Some(line) = fit_line(&points) {
                 println!(
                     "threads {t}: wall ~ N^{:.2} (least squares on log-log)",
-                    cov / var
+                    line.slope
                 );
             }
         }
@@ -241,10 +236,9 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
 
 /// Mean and half-width of the 95 % interval (1.96 standard errors) of `x`.
 fn mean_ci(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let m = x.iter().sum::<f64>() / n;
-    let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (m, 1.96 * (var / n).sqrt())
+    let weighted: Vec<(f64, f64)> = x.iter().map(|&v| (v, 1.0)).collect();
+    let (m, se) = mean_err(&weighted);
+    (m, 1.96 * se)
 }
 
 /// `bench accuracy`: one table row per dt_fraction.
@@ -270,20 +264,13 @@ fn accuracy(a: &BenchArgs, csv: &mut String) -> Result<(), CliError> {
         };
         let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
         sim.run(&mut [], &Default::default());
-        let r0 = cfg.radius;
-        let mut crossings = Vec::new();
-        for w in sim.series().windows(2) {
-            let (p, q) = (w[0].mean_radius - r0, w[1].mean_radius - r0);
-            if (p > 0.0) != (q > 0.0) {
-                crossings.push(w[0].t + (w[1].t - w[0].t) * p / (p - q));
-            }
-        }
+        let samples: Vec<(f64, f64)> = sim
+            .series()
+            .iter()
+            .map(|r| (r.t, r.mean_radius - cfg.radius))
+            .collect();
         let theory = cfg.natural_units().breathing_period;
-        let period = if crossings.len() > 3 {
-            2.0 * (crossings[crossings.len() - 1] - crossings[1]) / (crossings.len() - 2) as f64
-        } else {
-            f64::NAN
-        };
+        let period = oscillation_period(&samples).map_or(f64::NAN, |(p, _)| p);
         // Fragmentation statistics over seeds.
         let (mut m_max, mut frags, mut resid, mut wall) = (Vec::new(), Vec::new(), 0.0f64, 0.0);
         for seed in 1..=seeds {

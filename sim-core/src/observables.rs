@@ -77,8 +77,34 @@ pub fn mass_histogram(
     }
 }
 
+/// Period of an oscillation sampled as (t, y) about y = 0, from its zero crossings (linearly
+/// interpolated; consecutive crossings are half a period apart). The first crossing is skipped
+/// (the start transient). Returns the period and the number of crossings, or None with fewer
+/// than four.
+pub fn oscillation_period(samples: &[(f64, f64)]) -> Option<(f64, usize)> {
+    let mut crossings = Vec::new();
+    for w in samples.windows(2) {
+        let ((t0, a), (t1, b)) = (w[0], w[1]);
+        if a > 0.0 && b <= 0.0 || a < 0.0 && b >= 0.0 {
+            crossings.push(t0 + (t1 - t0) * a / (a - b));
+        }
+    }
+    let n = crossings.len();
+    (n >= 4).then(|| (2.0 * (crossings[n - 1] - crossings[1]) / (n - 2) as f64, n))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn period_of_a_sampled_sine() {
+        let s: Vec<(f64, f64)> = (0..1000)
+            .map(|k| (k as f64 * 0.01, (k as f64 * 0.01 * 2.0).sin()))
+            .collect();
+        let (p, n) = super::oscillation_period(&s).unwrap();
+        assert!((p - std::f64::consts::PI).abs() < 1e-4, "{p}");
+        assert!(n >= 6);
+    }
+
     use super::*;
 
     #[test]

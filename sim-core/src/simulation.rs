@@ -4,7 +4,7 @@
 //! loop, book their energy) -> optional diagnostics and labelling -> sinks. Each stage's wall time
 //! is counted in [`StageCounters`].
 
-use crate::config::{Loading, PressureSplit, RunConfig};
+use crate::config::{Loading, NaturalUnits, PressureSplit, RunConfig};
 use crate::dynamics::bonds::{BondData, BondTable};
 use crate::dynamics::kernel::{self, ChunkOutput, KernelInputs, KernelParams, CHUNK};
 use crate::dynamics::lanes::LaneTable;
@@ -64,6 +64,8 @@ pub struct RunControl {
 /// A running shell simulation.
 pub struct Simulation {
     pub cfg: RunConfig,
+    /// Natural units of `cfg`, computed once.
+    units: NaturalUnits,
     pub model: Model,
     bonds: BondTable,
     lanes: LaneTable,
@@ -200,6 +202,7 @@ impl Simulation {
         let n_bonds = mesh.bonds.len();
         Ok(Simulation {
             cfg: cfg.clone(),
+            units: units.clone(),
             lanes: LaneTable::new(&bonds),
             vector_path: true,
             bonds,
@@ -508,7 +511,7 @@ impl Simulation {
 
     /// Why the run should stop now, if it should (checked after a step).
     fn stop_reason(&self, control: &RunControl) -> Option<StopReason> {
-        let units = self.cfg.natural_units();
+        let units = &self.units;
         let t = self.time();
         if control.cancel.load(Ordering::Relaxed) {
             return Some(StopReason::Cancelled);
@@ -547,20 +550,19 @@ impl Simulation {
         progress: &mut dyn FnMut(f64),
     ) -> RunSummary {
         let wall = Instant::now();
-        let topo_mass = self.model.mass.clone();
         {
             let topo = Topology {
                 mesh: &self.model.mesh,
-                mass: &topo_mass,
+                mass: &self.model.mass,
                 dt: self.dt,
-                max_time: self.cfg.max_time * self.cfg.natural_units().transit_time,
-                transit_time: self.cfg.natural_units().transit_time,
+                max_time: self.cfg.max_time * self.units.transit_time,
+                transit_time: self.units.transit_time,
             };
             for s in sinks.iter_mut() {
                 s.start(&topo);
             }
         }
-        let t_max = self.cfg.max_time * self.cfg.natural_units().transit_time;
+        let t_max = self.cfg.max_time * self.units.transit_time;
         let mut needs: Vec<FrameNeed> = vec![FrameNeed::NONE; sinks.len()];
         let reason = loop {
             let t_n = self.time();
@@ -628,7 +630,7 @@ impl Simulation {
     /// The summary of the run so far.
     pub fn summary(&mut self, reason: StopReason, wall_s: f64) -> RunSummary {
         self.relabel_if_needed();
-        let units = self.cfg.natural_units();
+        let units = self.units.clone();
         let masses: Vec<f64> = fragment_masses(&self.labels, &self.model.mass)
             .iter()
             .map(|f| f.1)

@@ -3,6 +3,7 @@
 use sim_core::config::{Loading, RunConfig};
 use sim_core::fragments::label_fragments;
 use sim_core::geometry::Mesh;
+use sim_core::observables::oscillation_period;
 use sim_core::{RunControl, Simulation, StopReason};
 use std::sync::Arc;
 
@@ -53,19 +54,14 @@ fn breathing_period_matches_theory() {
     let mut sim = Simulation::new(&cfg).unwrap();
     let s = sim.run(&mut [], &RunControl::default());
     assert_eq!(s.broken_bonds, 0);
-    let rows = sim.series();
     let r0 = cfg.radius;
-    // Zero crossings of r - R, linearly interpolated; consecutive crossings are half a period apart.
-    let mut crossings = Vec::new();
-    for w in rows.windows(2) {
-        let (a, b) = (w[0].mean_radius - r0, w[1].mean_radius - r0);
-        if a > 0.0 && b <= 0.0 || a < 0.0 && b >= 0.0 {
-            crossings.push(w[0].t + (w[1].t - w[0].t) * a / (a - b));
-        }
-    }
-    assert!(crossings.len() >= 8, "only {} crossings", crossings.len());
-    let n = crossings.len() - 1;
-    let period = 2.0 * (crossings[n] - crossings[1]) / (n - 1) as f64;
+    let samples: Vec<(f64, f64)> = sim
+        .series()
+        .iter()
+        .map(|r| (r.t, r.mean_radius - r0))
+        .collect();
+    let (period, crossings) = oscillation_period(&samples).expect("an oscillation");
+    assert!(crossings >= 8, "only {crossings} crossings");
     let theory = 2.0 * std::f64::consts::PI * r0 * (cfg.density / (2.0 * cfg.young)).sqrt();
     let err = (period - theory).abs() / theory;
     assert!(
