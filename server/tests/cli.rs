@@ -14,6 +14,20 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// `shellfrag run --config cfg --set seed=3 --out out -q` plus `extra`.
+fn run_seed3(
+    cfg: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::ExitStatus {
+    bin()
+        .args(["run", "--config", cfg.to_str().unwrap(), "--set", "seed=3"])
+        .args(["--out", out.to_str().unwrap(), "-q"])
+        .args(extra)
+        .status()
+        .unwrap()
+}
+
 #[test]
 fn run_writes_summary_and_series() {
     let dir = temp_dir("run");
@@ -24,19 +38,7 @@ fn run_writes_summary_and_series() {
     )
     .unwrap();
     let out = dir.join("out");
-    let st = bin()
-        .args([
-            "run",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--set",
-            "seed=3",
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ])
-        .status()
-        .unwrap();
+    let st = run_seed3(&cfg, &out, &[]);
     assert!(st.success());
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -94,21 +96,7 @@ fn run_writes_summary_and_series() {
     assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]));
     // The same config gives the same summary (but for wall times).
     let out2 = dir.join("out2");
-    let st = bin()
-        .args([
-            "run",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--set",
-            "seed=3",
-            "--out",
-            out2.to_str().unwrap(),
-            "-q",
-            "--threads",
-            "1",
-        ])
-        .status()
-        .unwrap();
+    let st = run_seed3(&cfg, &out2, &["--threads", "1"]);
     assert!(st.success());
     let mut a = s.clone();
     let mut b: serde_json::Value =
