@@ -37,7 +37,7 @@ pub fn check_memory(cfg: &RunConfig) -> Result<(), ConfigError> {
     let need = cfg.estimated_memory_bytes();
     if let Some(avail) = available_memory() {
         if need > avail {
-            let max_nodes = (avail.saturating_sub(64 << 20)) / 1600;
+            let max_nodes = RunConfig::max_nodes_for_memory(avail);
             return Err(ConfigError {
                 field: "nodes".into(),
                 message: format!(
