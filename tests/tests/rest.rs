@@ -69,17 +69,7 @@ fn rest_life_cycle() {
 
     // Files on disk (state.json is written last, just after the run turned terminal).
     let rd = dir.path().join("runs").join(&id);
-    let t0 = Instant::now();
-    while !std::fs::read_to_string(rd.join("state.json"))
-        .unwrap_or_default()
-        .contains("\"completed\"")
-    {
-        assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "state.json not final"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_until_completed_on_disk(&rd);
     for name in [
         "config.json",
         "state.json",
@@ -323,17 +313,7 @@ fn series_endpoint_serves_series_csv() {
         .unwrap()
         .starts_with("application/json"));
     let rd = dir.path().join("runs").join(&id);
-    let t0 = Instant::now();
-    while !std::fs::read_to_string(rd.join("state.json"))
-        .unwrap_or_default()
-        .contains("\"completed\"")
-    {
-        assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "state.json not final"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_until_completed_on_disk(&rd);
     let v = get(s.addr, &format!("/api/runs/{id}/series")).json();
     assert_eq!(v, early.json());
     let columns: Vec<&str> = v["columns"]
@@ -439,4 +419,20 @@ fn series_endpoint_serves_series_csv() {
     );
     assert_eq!(r.status, 405);
     s.assert_healthy();
+}
+
+/// Waits (10 s at most) until the run's state.json says completed: it is written last, just
+/// after the run turned terminal.
+fn wait_until_completed_on_disk(rd: &std::path::Path) {
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(rd.join("state.json"))
+        .unwrap_or_default()
+        .contains("\"completed\"")
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "state.json not final"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
