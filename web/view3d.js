@@ -208,7 +208,10 @@ export class ShellView {
     this.renderer.domElement.style.height = '100%';
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
-    this.dirty = true;
+    // Resizing the canvas clears it: draw again now, not at the next animation frame, or the
+    // page shows a blank frame (a visible blink whenever the dynamic resolution changes).
+    if (this.scene) this.render(true);
+    else this.dirty = true;
   }
 
   /** Renders at `scale` x the device pixel ratio (dynamic resolution while streaming). */

@@ -95,6 +95,25 @@ test('a run started through the form streams, finishes and shows the REST summar
   const px = await canvasPixels('viewer-final-canvas.png');
   assert.ok(px.differing > 0.02 * px.total, `canvas not blank: ${px.differing} of ${px.total} pixels differ from the background`);
 
+  // A change of the dynamic resolution (what the frame loop does under load) resizes the canvas,
+  // which clears it: the shell must be drawn again in the same task, or the page shows a blank
+  // frame. Read back synchronously (the drawing buffer before compositing) to see what is shown.
+  for (const scale of [0.8, 0.64, 1]) {
+    const shown = await page.evaluate((sc) => {
+      window.__shellfrag.setResolutionScale(sc);
+      const gl = document.querySelector('#viewport canvas');
+      const c = document.createElement('canvas');
+      c.width = gl.width; c.height = gl.height;
+      const ctx = c.getContext('2d');
+      ctx.drawImage(gl, 0, 0);
+      const d = ctx.getImageData(0, 0, c.width, c.height).data;
+      let drawn = 0;
+      for (let k = 3; k < d.length; k += 4) if (d[k] > 0) drawn++;
+      return { drawn, total: c.width * c.height };
+    }, scale);
+    assert.ok(shown.drawn > 0.5 * shown.total, `canvas cleared and not redrawn after a change of resolution to ${scale}: ${shown.drawn} of ${shown.total} pixels drawn`);
+  }
+
   // The counters shown equal the REST summary of the same run.
   const run = await api(`/api/runs/${runId}`);
   assert.equal(run.status, 200);
