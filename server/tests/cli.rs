@@ -208,3 +208,54 @@ fn mesh_export_is_consistent() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--nodes"));
 }
+
+#[test]
+fn bench_accuracy_writes_table_csv_and_figure() {
+    let dir = temp_dir("bench");
+    let out = bin()
+        .args(["bench", "accuracy", "--nodes", "300", "--repeat", "2"])
+        .args(["--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("accuracy.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    // Both integrators at five time steps, every number finite; the reference row (Gear at the
+    // smallest dt) differs from itself by exactly zero.
+    assert_eq!(rows.len(), 10);
+    for r in &rows {
+        assert!(
+            r[1..]
+                .iter()
+                .all(|x| x.parse::<f64>().is_ok_and(f64::is_finite)),
+            "{r:?}"
+        );
+    }
+    assert_eq!(rows.iter().filter(|r| r[0] == "gear").count(), 5);
+    let reference = rows
+        .iter()
+        .find(|r| r[0] == "gear" && r[1] == "0.05")
+        .unwrap();
+    assert_eq!(reference[9].parse::<f64>().unwrap(), 0.0);
+    // Smooth motion: Gear's energy error at dt_fraction 0.2 is far below Verlet's.
+    let smooth = |name: &str| -> f64 {
+        let r = rows.iter().find(|r| r[0] == name && r[1] == "0.2").unwrap();
+        r[3].parse().unwrap()
+    };
+    assert!(smooth("gear") < 1e-2 * smooth("velocity_verlet"));
+    let md = std::fs::read_to_string(dir.join("accuracy.md")).unwrap();
+    assert_eq!(md.lines().filter(|l| l.starts_with("| gear")).count(), 5);
+    let svg = std::fs::read_to_string(dir.join("accuracy.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("velocity_verlet") && svg.contains("gear"));
+    // What went to stdout is the markdown table.
+    assert_eq!(String::from_utf8_lossy(&out.stdout), md);
+}

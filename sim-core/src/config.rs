@@ -52,6 +52,19 @@ impl Default for Loading {
     }
 }
 
+/// The time integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Velocity Verlet (kick-drift): second order, symplectic, one force evaluation per step.
+    #[default]
+    VelocityVerlet,
+    /// Gear's fifth-order predictor-corrector (six values per node, one force evaluation per
+    /// step), the scheme the model's authors used: more accurate per step for smooth motion,
+    /// not symplectic, and a smaller stable step (see the README's accuracy table).
+    Gear,
+}
+
 /// Split of each triangle's pressure force among its three nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -94,6 +107,8 @@ pub struct RunConfig {
     pub damping: f64,
     /// Time step as a fraction of the stable step 2 / omega_max, (0, 2].
     pub dt_fraction: f64,
+    /// Time integrator: "velocity_verlet" (default) or "gear".
+    pub integrator: Integrator,
     /// Time limit, in R/c, (0, 100000].
     pub max_time: f64,
     /// Stop when no bond broke for this long, in R/c, (0, 100000].
@@ -123,6 +138,7 @@ impl Default for RunConfig {
             breaking_strain_spread: 0.0,
             damping: 0.0,
             dt_fraction: 0.2,
+            integrator: Integrator::VelocityVerlet,
             max_time: 40.0,
             quiet_time: 6.0,
             sample_interval: None,

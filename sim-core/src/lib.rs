@@ -16,8 +16,8 @@ pub mod observables;
 pub mod simulation;
 pub mod summary;
 
-pub use config::{Loading, PressureSplit, RunConfig};
+pub use config::{Integrator, Loading, PressureSplit, RunConfig};
 pub use events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
 pub use geometry::{Mesh, Placement};
-pub use simulation::{RunControl, SeriesRow, Simulation};
+pub use simulation::{RunControl, SeriesRow, Simulation, Skips};
 pub use summary::{RunSummary, StopReason};

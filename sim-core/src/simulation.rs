@@ -4,13 +4,14 @@
 //! loop, book their energy) -> optional diagnostics and labelling -> sinks. Each stage's wall time
 //! is counted in [`StageCounters`].
 
-use crate::config::{Loading, NaturalUnits, PressureSplit, RunConfig};
+use crate::config::{Integrator, Loading, NaturalUnits, PressureSplit, RunConfig};
 use crate::dynamics::bonds::{BondData, BondTable};
+use crate::dynamics::gear::GearState;
 use crate::dynamics::kernel::{self, ChunkOutput, KernelInputs, KernelParams, CHUNK};
 use crate::dynamics::lanes::LaneTable;
 use crate::dynamics::pressure::TriangleTable;
 use crate::events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
-use crate::fragments::{fragment_masses, label_fragments};
+use crate::fragments::{fragment_masses, fragment_stats, label_fragments_into};
 use crate::geometry::voronoi::V3;
 use crate::geometry::{Mesh, MeshError};
 use crate::model::Model;
@@ -61,6 +62,30 @@ pub struct RunControl {
     pub cancel: Arc<AtomicBool>,
 }
 
+/// Work the pipeline skips when a scene does not need it, all on by default. Switching one off
+/// only costs time (results stay correct); `shellfrag bench skips` measures what each is worth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Skips {
+    /// Broken bonds leave the force loop (off: they stay as force-free entries), so a node
+    /// with no intact bond left does no bond work at all (it moves ballistically).
+    pub drop_broken_bonds: bool,
+    /// Fragments are relabelled only when bonds broke since the last labelling (off: at every
+    /// diagnostic step and frame).
+    pub relabel_only_after_breaks: bool,
+    /// Stop once every bond is broken or none broke for `quiet_time` (off: run to `max_time`).
+    pub early_stop: bool,
+}
+
+impl Default for Skips {
+    fn default() -> Self {
+        Skips {
+            drop_broken_bonds: true,
+            relabel_only_after_breaks: true,
+            early_stop: true,
+        }
+    }
+}
+
 /// A running shell simulation.
 pub struct Simulation {
     pub cfg: RunConfig,
@@ -71,12 +96,15 @@ pub struct Simulation {
     lanes: LaneTable,
     /// Whether the kernel may use the vectorised lane path (results are the same either way).
     vector_path: bool,
+    skips: Skips,
     triangles: TriangleTable,
     x: Vec<V3>,
     v: Vec<V3>,
     x_prev: Vec<V3>,
     v_prev: Vec<V3>,
     outs: Vec<ChunkOutput>,
+    /// The higher derivatives of Gear's predictor-corrector (None: velocity Verlet).
+    gear: Option<GearState>,
     pub dt: f64,
     pressure: f64,
     vent: bool,
@@ -88,6 +116,8 @@ pub struct Simulation {
     /// Reused buffer of the bonds broken in one step.
     broken_scratch: Vec<(u32, f64)>,
     labels: Vec<u32>,
+    /// Reused buffer of the fragment masses by root, for the statistics.
+    mass_scratch: Vec<f64>,
     labels_dirty: bool,
     fragments_version: u64,
     stats: FragmentStats,
@@ -205,6 +235,7 @@ impl Simulation {
             units: units.clone(),
             lanes: LaneTable::new(&bonds),
             vector_path: true,
+            skips: Skips::default(),
             bonds,
             triangles,
             x_prev: x.clone(),
@@ -212,6 +243,7 @@ impl Simulation {
             x,
             v,
             outs: vec![ChunkOutput::default(); n.div_ceil(CHUNK)],
+            gear: None,
             dt,
             pressure,
             vent,
@@ -222,6 +254,7 @@ impl Simulation {
             broken_log: Vec::new(),
             broken_scratch: Vec::new(),
             labels: vec![0; n],
+            mass_scratch: Vec::new(),
             labels_dirty: false,
             fragments_version: 0,
             stats: FragmentStats {
@@ -288,6 +321,11 @@ impl Simulation {
         self.vector_path = on;
     }
 
+    /// Switches skipped work back on, to measure what skipping it is worth (bench hook).
+    pub fn set_skips(&mut self, skips: Skips) {
+        self.skips = skips;
+    }
+
     /// Energy-ledger residual at the last diagnostic step (J).
     pub fn residual(&self) -> f64 {
         self.last_residual
@@ -317,17 +355,14 @@ impl Simulation {
     }
 
     fn relabel_if_needed(&mut self) {
-        if !self.labels_dirty && self.fragments_version > 0 {
+        let needed = self.labels_dirty || !self.skips.relabel_only_after_breaks;
+        if !needed && self.fragments_version > 0 {
             return;
         }
         let t0 = Instant::now();
         let n = self.model.mesh.n_nodes();
-        self.labels = label_fragments(n, &self.model.mesh.bonds, &self.intact);
-        let masses: Vec<f64> = fragment_masses(&self.labels, &self.model.mass)
-            .iter()
-            .map(|f| f.1)
-            .collect();
-        self.stats = FragmentStats::from_masses(&masses);
+        label_fragments_into(&mut self.labels, n, &self.model.mesh.bonds, &self.intact);
+        self.stats = fragment_stats(&self.labels, &self.model.mass, &mut self.mass_scratch);
         self.labels_dirty = false;
         self.fragments_version += 1;
         self.counters.labellings += 1;
@@ -348,20 +383,69 @@ impl Simulation {
         kernel::run(&inp, &mut self.x_prev, &mut self.v_prev, &mut self.outs, p);
     }
 
-    /// Starts the integrator: v_{-1/2} = v_0 - F_0 dt / (2m).
+    /// Starts the integrator. Velocity Verlet: v_{-1/2} = v_0 - F_0 dt / (2m). Gear: the
+    /// acceleration a_0 = F_0 / m is the second derivative, the higher ones start at zero.
     fn prime(&mut self) {
+        let gear = self.cfg.integrator == Integrator::Gear;
+        let damping = self.cfg.damping > 0.0;
         let p = KernelParams {
             kick: -0.5 * self.dt,
             drift: 0.0,
             dt: 0.0,
+            half: 0.0,
+            accel_out: gear,
             pressure: self.pressure,
-            damping: self.cfg.damping > 0.0,
+            damping,
             diagnostics: false,
         };
         self.run_kernel(p);
-        std::mem::swap(&mut self.v, &mut self.v_prev);
+        if gear {
+            self.gear = Some(self.gear_start(p));
+        } else {
+            std::mem::swap(&mut self.v, &mut self.v_prev);
+        }
         self.x_prev.copy_from_slice(&self.x);
         self.primed = true;
+    }
+
+    /// Gear's derivatives at t_0, so that the first steps carry no start-up error (zero higher
+    /// derivatives would leave an energy offset of order dt^2). With a_0 in `v_prev`, the jerk
+    /// and snap are central differences of the acceleration at t_0 +- dt along the Taylor
+    /// trajectory (x_0 + s v_0 + s^2/2 a_0 + s^3/6 j, v_0 + s a_0 + s^2/2 j), evaluated twice:
+    /// the second pass includes the jerk of the first. Errors: O(dt^2) in the jerk and snap,
+    /// so O(dt^5) in the scaled values the predictor uses.
+    fn gear_start(&mut self, p: KernelParams) -> GearState {
+        let (x0, v0, a0) = (self.x.clone(), self.v.clone(), self.v_prev.clone());
+        let n = x0.len();
+        let h = self.dt;
+        let mut jerk = vec![[0.0; 3]; n];
+        let mut snap = vec![[0.0; 3]; n];
+        let mut a_at = [vec![[0.0; 3]; n], vec![[0.0; 3]; n]];
+        for _pass in 0..2 {
+            for (k, s) in [h, -h].into_iter().enumerate() {
+                for i in 0..n {
+                    for d in 0..3 {
+                        self.x[i][d] = x0[i][d]
+                            + s * v0[i][d]
+                            + s * s / 2.0 * a0[i][d]
+                            + s * s * s / 6.0 * jerk[i][d];
+                        self.v[i][d] = v0[i][d] + s * a0[i][d] + s * s / 2.0 * jerk[i][d];
+                    }
+                }
+                self.run_kernel(p);
+                a_at[k].copy_from_slice(&self.v_prev);
+            }
+            for i in 0..n {
+                for d in 0..3 {
+                    let (ap, am) = (a_at[0][i][d], a_at[1][i][d]);
+                    jerk[i][d] = (ap - am) / (2.0 * h);
+                    snap[i][d] = (ap - 2.0 * a0[i][d] + am) / (h * h);
+                }
+            }
+        }
+        self.x.copy_from_slice(&x0);
+        self.v.copy_from_slice(&v0);
+        GearState::new(&a0, &jerk, &snap, h, p.damping)
     }
 
     /// Advances one step. With `diagnostics`, energies at t_n are computed and a series row is
@@ -378,14 +462,36 @@ impl Simulation {
             kick: self.dt,
             drift: self.dt,
             dt: self.dt,
+            half: if self.gear.is_some() {
+                0.0
+            } else {
+                0.5 * self.dt
+            },
+            accel_out: self.gear.is_some(),
             pressure: self.pressure,
             damping: self.cfg.damping > 0.0,
             diagnostics: diag,
         };
         self.run_kernel(p);
-        // Now x_prev holds x_{n+1}; swap so that x = x_{n+1} and x_prev = x_n.
-        std::mem::swap(&mut self.x, &mut self.x_prev);
-        std::mem::swap(&mut self.v, &mut self.v_prev);
+        if let Some(gear) = &mut self.gear {
+            // v_prev holds a_n. Nodes of bonds that broke now restart with the force jump.
+            for out in &self.outs {
+                for &(bond, _) in &out.broken {
+                    let b = bond as usize;
+                    let [i, j] = self.model.mesh.bonds[b].map(|k| k as usize);
+                    let f = bond_force(&self.model, b, self.x[i], self.x[j], self.v[i], self.v[j]);
+                    let im = &self.model.inv_mass;
+                    gear.add_jump(i, self.v_prev[i], f.map(|c| c * im[i]));
+                    gear.add_jump(j, self.v_prev[j], f.map(|c| -c * im[j]));
+                }
+            }
+            // Correct x_n into x_prev, predict t_{n+1} into x and v.
+            gear.correct_predict(&mut self.x, &mut self.v, &self.v_prev, &mut self.x_prev);
+        } else {
+            // Now x_prev holds x_{n+1}; swap so that x = x_{n+1} and x_prev = x_n.
+            std::mem::swap(&mut self.x, &mut self.x_prev);
+            std::mem::swap(&mut self.v, &mut self.v_prev);
+        }
         let t1 = Instant::now();
         self.counters.kernel_s += (t1 - t0).as_secs_f64();
 
@@ -482,10 +588,17 @@ impl Simulation {
         self.intact[b] = false;
         self.intact_count -= 1;
         let [i, j] = self.model.mesh.bonds[b];
-        self.bonds.remove(i, bond);
-        self.bonds.remove(j, bond);
-        self.lanes.remove(i, bond);
-        self.lanes.remove(j, bond);
+        if self.skips.drop_broken_bonds {
+            self.bonds.remove(i, bond);
+            self.bonds.remove(j, bond);
+            self.lanes.remove(i, bond);
+            self.lanes.remove(j, bond);
+        } else {
+            for node in [i, j] {
+                self.bonds.neutralize(node, bond);
+                self.lanes.neutralize(node, bond);
+            }
+        }
         if self.pressure != 0.0 {
             for &t in &self.model.mesh.bond_triangles[b] {
                 for &c in &self.model.mesh.triangles[t as usize] {
@@ -525,10 +638,11 @@ impl Simulation {
         if self.step > 1 && self.last_residual.abs() > 0.05 * scale {
             return Some(StopReason::Diverged);
         }
-        if self.intact_count == 0 {
+        if self.intact_count == 0 && self.skips.early_stop {
             return Some(StopReason::AllBondsBroken);
         }
-        if t - self.last_break_time >= self.cfg.quiet_time * units.transit_time {
+        let quiet = t - self.last_break_time >= self.cfg.quiet_time * units.transit_time;
+        if quiet && self.skips.early_stop {
             return Some(StopReason::Relaxed);
         }
         if t >= self.cfg.max_time * units.transit_time {
@@ -691,4 +805,17 @@ impl Simulation {
             warnings: self.warnings.clone(),
         }
     }
+}
+
+/// Force of bond `b` (spring and dashpot) on its first node at the given states, as the kernel
+/// computes it.
+fn bond_force(model: &Model, b: usize, xi: V3, xj: V3, vi: V3, vj: V3) -> V3 {
+    let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let inv_r = 1.0 / r2.sqrt();
+    let k = model.stiffness[b];
+    let fs = k - k * model.rest_length[b] * inv_r;
+    let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
+    let c = model.damping[b] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
+    d.map(|x| (fs + c) * x)
 }

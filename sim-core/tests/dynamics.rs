@@ -1,6 +1,9 @@
 //! Validation of the dynamics against analytic results and invariants.
 
-use sim_core::config::{Loading, RunConfig};
+mod common;
+
+use common::on_threads;
+use sim_core::config::{Integrator, Loading, RunConfig};
 use sim_core::fragments::label_fragments;
 use sim_core::geometry::Mesh;
 use sim_core::observables::oscillation_period;
@@ -152,19 +155,22 @@ fn ledger_balances_with_breaking_and_damping() {
     ] {
         cfg.damping = 0.1;
         cfg.max_time = 10.0;
-        let mut sim = Simulation::new(&cfg).unwrap();
-        let s = sim.run(&mut [], &RunControl::default());
-        assert!(
-            s.broken_bonds > 100,
-            "{what}: only {} bonds broke",
-            s.broken_bonds
-        );
-        assert!(s.energy.dissipated > 0.0);
-        assert!(
-            s.energy.relative_residual < 1e-3,
-            "{what}: residual {:e}",
-            s.energy.relative_residual
-        );
+        for integrator in [Integrator::VelocityVerlet, Integrator::Gear] {
+            cfg.integrator = integrator;
+            let mut sim = Simulation::new(&cfg).unwrap();
+            let s = sim.run(&mut [], &RunControl::default());
+            assert!(
+                s.broken_bonds > 100,
+                "{what}, {integrator:?}: only {} bonds broke",
+                s.broken_bonds
+            );
+            assert!(s.energy.dissipated > 0.0);
+            assert!(
+                s.energy.relative_residual < 1e-3,
+                "{what}, {integrator:?}: residual {:e}",
+                s.energy.relative_residual
+            );
+        }
     }
 }
 
@@ -281,11 +287,7 @@ fn comparable(mut s: sim_core::RunSummary) -> sim_core::RunSummary {
 fn same_seed_same_result_and_thread_count_does_not_matter() {
     let cfg = impact(6000, 1.1);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut sim = Simulation::new(&cfg).unwrap();
             let s = sim.run(&mut [], &RunControl::default());
             (
@@ -402,4 +404,44 @@ fn vector_and_scalar_force_paths_agree_bit_for_bit() {
             .zip(&xb)
             .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
     }
+}
+
+#[test]
+fn skipped_work_changes_the_cost_not_the_result() {
+    use sim_core::Skips;
+    let mut cfg = impact(3000, 1.2);
+    cfg.max_time = 3.0;
+    let run = |skips: Skips| {
+        let mut sim = Simulation::new(&cfg).unwrap();
+        sim.set_skips(skips);
+        let s = sim.run(&mut [], &RunControl::default());
+        (comparable(s), sim.counters.labellings)
+    };
+    let (on, labellings_on) = run(Skips::default());
+    assert!(on.broken_bonds > 1000);
+    // Relabelling at every diagnostic step gives the same run, with more labellings.
+    let (always, labellings_always) = run(Skips {
+        relabel_only_after_breaks: false,
+        ..Skips::default()
+    });
+    assert_eq!(
+        comparable(always.clone()).fragment_masses,
+        on.fragment_masses
+    );
+    assert_eq!(always.broken_bonds, on.broken_bonds);
+    assert!(labellings_always > labellings_on);
+    // Broken bonds kept as force-free entries: the force sums run in another order, so the
+    // trajectories part by round-off only; over 3 R/c the break-up is the same to 1 %.
+    let (kept, _) = run(Skips {
+        drop_broken_bonds: false,
+        ..Skips::default()
+    });
+    let rel = (kept.broken_bonds as f64 - on.broken_bonds as f64).abs() / on.broken_bonds as f64;
+    assert!(
+        rel < 0.01,
+        "{} against {}",
+        kept.broken_bonds,
+        on.broken_bonds
+    );
+    assert!(kept.energy.relative_residual < 1e-3);
 }

@@ -1,5 +1,7 @@
 //! Numerical stability under stress: too large a time step, extreme loads, tiny meshes, long runs.
 
+mod common;
+
 use sim_core::config::{Loading, RunConfig};
 use sim_core::geometry::Placement;
 use sim_core::{RunControl, Simulation, StopReason};
@@ -11,20 +13,7 @@ fn cfg(nodes: usize, loading: Loading) -> RunConfig {
         ..RunConfig::default()
     }
 }
-fn impact(e: f64) -> Loading {
-    Loading::Impact {
-        velocity: None,
-        energy_ratio: Some(e),
-    }
-}
-fn pressure(p: f64) -> Loading {
-    Loading::Pressure {
-        pressure: None,
-        pressure_ratio: Some(p),
-        pressure_split: Default::default(),
-        vent: false,
-    }
-}
+use common::{impact_load as impact, pressure_load as pressure};
 
 fn finite(s: &sim_core::RunSummary) -> bool {
     let e = &s.energy;

@@ -94,6 +94,27 @@ impl BondTable {
         }
     }
 
+    /// Leaves a broken bond in the loop as a force-free entry instead of removing it: only for
+    /// `shellfrag bench skips`, to measure what removing it is worth. (A stiffness of 1e-200
+    /// rather than 0 keeps the elastic-energy term k dl^2 / k finite; its force, ~1e-201 N, is
+    /// far below the round-off of any real force.)
+    pub fn neutralize(&mut self, node: u32, bond: u32) {
+        let n = node as usize;
+        let s = self.start[n] as usize;
+        let live = self.live[n] as usize;
+        if let Some(e) = self.entries[s..s + live]
+            .iter_mut()
+            .find(|e| e.bond == bond)
+        {
+            *e = Entry {
+                break_len2: f64::INFINITY,
+                k: 1e-200,
+                k_l0: 0.0,
+                ..*e
+            };
+        }
+    }
+
     /// Number of live entries / 2 = number of intact bonds.
     pub fn intact_bonds(&self) -> usize {
         self.live.iter().map(|&l| l as usize).sum::<usize>() / 2

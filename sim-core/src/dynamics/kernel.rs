@@ -28,6 +28,12 @@ pub struct KernelParams {
     pub drift: f64,
     /// The time step, for the work and dissipation of this step.
     pub dt: f64,
+    /// Time from the velocities read to the positions read: dt / 2 for velocity Verlet
+    /// (v_{n-1/2} against x_n), 0 for Gear (both predicted for t_n).
+    pub half: f64,
+    /// Write the acceleration F / m into the velocity output and leave the position output
+    /// alone, instead of the Verlet update (Gear's corrector does the rest).
+    pub accel_out: bool,
     /// Internal pressure P0 (0: no pressure forces).
     pub pressure: f64,
     /// Whether dashpots act.
@@ -155,7 +161,15 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
                     let i0 = first + local;
                     // SAFETY: AVX2 was detected; i0 starts a full group of the lane table.
                     let f4 = unsafe {
-                        group_forces::<DIAG>(lanes, inp.x, inp.v, i0, p.dt, &mut sums.elastic, out)
+                        group_forces::<DIAG>(
+                            lanes,
+                            inp.x,
+                            inp.v,
+                            i0,
+                            p.half,
+                            &mut sums.elastic,
+                            out,
+                        )
                     };
                     for (l, f) in f4.into_iter().enumerate() {
                         let k = local + l;
@@ -222,7 +236,7 @@ fn node_bonds<const DAMP: bool, const DIAG: bool>(
         let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if r2 > en.break_len2 {
             if i < j {
-                report_broken(en, d, vi, v[j], p.dt, out);
+                report_broken(en, d, vi, v[j], p.half, out);
             }
             continue;
         }
@@ -259,7 +273,7 @@ unsafe fn group_forces<const DIAG: bool>(
     x: &[V3],
     v: &[V3],
     i0: usize,
-    dt: f64,
+    half: f64,
     elastic: &mut f64,
     out: &mut ChunkOutput,
 ) -> [V3; LANES] {
@@ -315,7 +329,7 @@ unsafe fn group_forces<const DIAG: bool>(
                         [dl[0][lane], dl[1][lane], dl[2][lane]],
                         v[i],
                         v[j],
-                        dt,
+                        half,
                         out,
                     );
                 }
@@ -400,7 +414,7 @@ fn finish_node<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         (f[2] + fd[2] + fp[2]) * im,
     ];
     if PRESS || DAMP || DIAG {
-        let h = 0.5 * p.dt;
+        let h = p.half;
         let vs = [vi[0] + a[0] * h, vi[1] + a[1] * h, vi[2] + a[2] * h];
         if PRESS {
             sums.work += (fp[0] * vs[0] + fp[1] * vs[1] + fp[2] * vs[2]) * p.dt;
@@ -412,6 +426,13 @@ fn finish_node<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
             sums.kinetic += 0.5 * inp.mass[i] * (vs[0] * vs[0] + vs[1] * vs[1] + vs[2] * vs[2]);
             sums.radius_sum += (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]).sqrt();
         }
+    }
+    if p.accel_out {
+        if DIAG {
+            sums.finite &= a.iter().chain(xi.iter()).all(|c| c.is_finite());
+        }
+        *vo = a;
+        return;
     }
     let vn = [
         vi[0] + a[0] * p.kick,
@@ -430,12 +451,11 @@ fn finish_node<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
     *xo = xn;
 }
 
-/// Books a bond that broke at x_n with its energy at x_{n-1/2} = x_n - v_{n-1/2} dt / 2: the
-/// centred work sum of velocity Verlet has accounted for its force up to there.
+/// Books a bond that broke at x_n with its energy at x_n - v h (velocity Verlet, h = dt / 2:
+/// x_{n-1/2}, up to where its centred work sum has accounted for the force; Gear: h = 0).
 #[cold]
 #[inline(never)]
-fn report_broken(en: &Entry, d: V3, vi: V3, vj: V3, dt: f64, out: &mut ChunkOutput) {
-    let h = 0.5 * dt;
+fn report_broken(en: &Entry, d: V3, vi: V3, vj: V3, h: f64, out: &mut ChunkOutput) {
     let dm = [0, 1, 2].map(|c| d[c] - (vj[c] - vi[c]) * h);
     let r = (dm[0] * dm[0] + dm[1] * dm[1] + dm[2] * dm[2]).sqrt();
     let dl = en.k * r - en.k_l0;

@@ -81,6 +81,21 @@ impl LaneTable {
 
     /// Removes bond `bond` of node `node` the way [`BondTable::remove`] does: the last live slot
     /// takes its place and becomes empty.
+    /// As [`super::BondTable::neutralize`]: the slot stays, with no force (bench only).
+    pub fn neutralize(&mut self, node: u32, bond: u32) {
+        let i = node as usize;
+        if i >= self.full_nodes {
+            return;
+        }
+        let base = self.start[i / LANES] as usize + i % LANES;
+        if let Some(s) = (0..self.live[i] as usize).find(|&s| self.bond[base + LANES * s] == bond) {
+            let a = base + LANES * s;
+            self.k[a] = 1e-200;
+            self.k_l0[a] = 0.0;
+            self.break_len2[a] = f64::INFINITY;
+        }
+    }
+
     pub fn remove(&mut self, node: u32, bond: u32) {
         let i = node as usize;
         if i >= self.full_nodes {

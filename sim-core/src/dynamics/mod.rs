@@ -6,11 +6,13 @@
 //! atomics and no order-dependent reduction: results are bit-identical for any thread count.
 
 pub mod bonds;
+pub mod gear;
 pub mod kernel;
 pub mod lanes;
 pub mod pressure;
 pub mod stability;
 
 pub use bonds::BondTable;
+pub use gear::GearState;
 pub use kernel::{ChunkOutput, KernelParams, CHUNK};
 pub use pressure::TriangleTable;
