@@ -9,6 +9,7 @@ use crate::analysis::svg::{render, Panel, Series, Style};
 use crate::output::write_atomic;
 use crate::CliError;
 use sim_core::config::{Integrator, Loading, RunConfig};
+use sim_core::fragments::{fragment_stats, label_fragments_into};
 use sim_core::geometry::Mesh;
 use sim_core::observables::oscillation_period;
 use sim_core::{Frame, FrameNeed, RunSummary, Simulation, Sink, Skips};
@@ -111,8 +112,24 @@ fn scenes(nodes: usize) -> Vec<(&'static str, RunConfig)> {
     ]
 }
 
-/// Steps `steps` times after skipping to the interesting part; returns bond-updates per second.
-fn measure(cfg: &RunConfig, steps: usize, threads: usize) -> Result<f64, CliError> {
+/// Wall time of one fragment labelling (union-find over the intact bonds and the statistics)
+/// of the simulation's current state, best of 3.
+fn labelling_time(sim: &Simulation) -> f64 {
+    let mesh = sim.mesh();
+    let (mut labels, mut scratch) = (Vec::new(), Vec::new());
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t0 = Instant::now();
+        label_fragments_into(&mut labels, mesh.n_nodes(), &mesh.bonds, sim.intact());
+        std::hint::black_box(fragment_stats(&labels, &sim.model.mass, &mut scratch));
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    best
+}
+
+/// Steps `steps` times after skipping to the interesting part; returns bond-updates per second
+/// and the time of one fragment labelling at the state reached.
+fn measure(cfg: &RunConfig, steps: usize, threads: usize) -> Result<(f64, f64), CliError> {
     pool(threads)?.install(|| {
         let mut sim = Simulation::new(cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
         // Fragmenting scenes: start measuring when bonds begin to break.
@@ -131,7 +148,8 @@ fn measure(cfg: &RunConfig, steps: usize, threads: usize) -> Result<f64, CliErro
             bond_steps += sim.intact_bonds() as u64;
             sim.advance(false);
         }
-        Ok(bond_steps as f64 / t0.elapsed().as_secs_f64())
+        let rate = bond_steps as f64 / t0.elapsed().as_secs_f64();
+        Ok((rate, labelling_time(&sim)))
     })
 }
 
@@ -178,23 +196,31 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
 
 /// `bench throughput`: every scene at every N and thread count, best of `repeat`.
 fn throughput(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
-    out.md("| scene | nodes | threads | bond-updates/s | vs 1 thread |");
-    out.md("|---|---|---|---|---|");
-    out.csv("scene,nodes,threads,bond_updates_per_s,speedup\n");
+    out.md(
+        "| scene | nodes | threads | bond-updates/s | vs 1 thread | one fragment labelling, ms |",
+    );
+    out.md("|---|---|---|---|---|---|");
+    out.csv("scene,nodes,threads,bond_updates_per_s,speedup,labelling_ms\n");
     for &n in &a.nodes {
         for (name, cfg) in scenes(n) {
             let mut one = None;
             for &t in &a.threads {
-                let mut best = 0.0f64;
+                let (mut best, mut label) = (0.0f64, f64::INFINITY);
                 for _ in 0..a.repeat.max(1) {
-                    best = best.max(measure(&cfg, a.steps, t)?);
+                    let (rate, l) = measure(&cfg, a.steps, t)?;
+                    best = best.max(rate);
+                    label = label.min(l);
                 }
                 let base = *one.get_or_insert(best);
+                let ms = 1e3 * label;
                 out.md(&format!(
-                    "| {name} | {n} | {t} | {best:.3e} | {:.2} |",
+                    "| {name} | {n} | {t} | {best:.3e} | {:.2} | {ms:.2} |",
                     best / base
                 ));
-                out.csv(&format!("{name},{n},{t},{best:.6e},{:.4}\n", best / base));
+                out.csv(&format!(
+                    "{name},{n},{t},{best:.6e},{:.4},{ms:.4}\n",
+                    best / base
+                ));
             }
         }
     }
