@@ -1,10 +1,11 @@
 // The 3D view: the shell's triangles coloured by fragment, cracks as line segments.
 //
-// Everything that changes per frame lives in one RGBA32F texture with one texel per node
-// (x, y, z, fragment id). The triangle and crack geometry is static and allocated once per
-// topology; the vertex shaders look up their nodes in the texture. A frame therefore costs one
-// copy of 4N floats into a preallocated array and one texture upload, independent of the
-// number of triangles, and no buffers are allocated per frame.
+// The whole triangles read their node positions from a vertex attribute, the corner tiles of the
+// triangles spanning fragments and the cracks from one RGBA32F texture with one texel per node
+// (x, y, z). The tile and crack geometry is static per fragment change and allocated once per
+// topology; their vertex shaders look up their nodes in the texture. A frame therefore costs a
+// copy of the positions into preallocated arrays and their upload, independent of the number of
+// triangles, and no buffers are allocated per frame.
 //
 // Each triangle is drawn as its three Voronoi corner regions: the fragment shader picks the
 // corner nearest (in the initial configuration) to the pixel, so colour boundaries run exactly
@@ -25,7 +26,7 @@ const PALETTE = [
 const GREY = new THREE.Color('#b9bec7');
 
 const STATE_GLSL = /* glsl */ `
-  uniform highp sampler2D uState;   // per node: current x, y, z, fragment id
+  uniform highp sampler2D uState;   // per node: current x, y, z
   uniform int uTexWidth;
   uniform float uProject;           // 1: project onto the initial sphere
   uniform float uRadius;
@@ -149,6 +150,18 @@ function circumcentres(topo) {
   return out;
 }
 
+/**
+ * Mean distance of the nodes from the centre, from at most about 4096 of them (it only sets how
+ * far the camera backs off as the fragments fly apart).
+ */
+function meanDistance(p) {
+  const n = p.length / 3;
+  const stride = Math.max(1, Math.floor(n / 4096));
+  let sum = 0, m = 0;
+  for (let j = 0; j < p.length; j += 3 * stride, m++) sum += Math.hypot(p[j], p[j + 1], p[j + 2]);
+  return sum / Math.max(1, m);
+}
+
 export class ShellView {
   constructor(container) {
     this.container = container;
@@ -245,7 +258,7 @@ export class ShellView {
     this.topo = topo;
     const { n, b, t, radius } = topo;
 
-    // Per-node state for the split triangles and the cracks: x, y, z, fragment id.
+    // Per-node positions for the split triangles and the cracks.
     const w = Math.min(2048, Math.max(1, n));
     const h = Math.ceil(n / w);
     this.stateData = new Float32Array(w * h * 4);
@@ -421,7 +434,6 @@ export class ShellView {
   setFragments(ids, largestId) {
     const topo = this.topo;
     const n = topo.n, t = topo.t;
-    const d = this.stateData;
     const pb = this.paletteBytes;
     const grey = 3 * PALETTE.length;
     // Damage counts the broken bonds inside a fragment (those between fragments are its border).
@@ -433,7 +445,6 @@ export class ShellView {
     }
     for (let i = 0; i < n; i++) {
       const id = ids[i];
-      d[4 * i + 3] = id;
       const k = id === largestId ? grey : 3 * paletteIndex(id);
       this.baseCol[3 * i] = pb[k]; this.baseCol[3 * i + 1] = pb[k + 1]; this.baseCol[3 * i + 2] = pb[k + 2];
       this.shadeNode(i);
@@ -594,6 +605,7 @@ export class ShellView {
       s++;
     }
     this.nSplit = s;
+    this.updateCulling();
     if (s) {
       for (const [attr, per] of [[this.splitOffset, 36], [this.splitNode, 12], [this.splitColor, 36], [this.splitIndex, 18]]) {
         attr.clearUpdateRanges();
@@ -616,9 +628,7 @@ export class ShellView {
       this.uniforms.uProject.value = on ? 1 : 0;
       this.uniforms.uColor.value.set(on ? 0x000000 : 0x2a2f36);
       this.split.visible = !this.debug.noshell;
-      // On the sphere (closed surface) back faces are never seen: cull them, half the raster work.
-      const side = on || this.debug.front ? THREE.FrontSide : THREE.DoubleSide;
-      this.main.material.side = side;
+      this.updateCulling();
       this.main.visible = !this.debug.noshell;
       this.crackLines.visible = !this.debug.nocracks;
       if (this.follow && !this.userMoved) {
@@ -626,6 +636,17 @@ export class ShellView {
       }
     }
     this.dirty = true;
+  }
+
+  /**
+   * Back faces of the whole triangles are culled wherever the surface is closed: on the sphere
+   * (the projected view) and while the shell is one piece (no triangle spans fragments). Only a
+   * broken shell in the real view shows insides. SwiftShader rasterises a hidden back face at
+   * about the cost of a visible one, so this halves the frame time of an intact shell.
+   */
+  updateCulling() {
+    const closed = this.project || this.debug.front || this.nSplit === 0;
+    this.main.material.side = closed ? THREE.FrontSide : THREE.DoubleSide;
   }
 
   /** Renders if anything changed (or always when `force`). */
@@ -637,26 +658,22 @@ export class ShellView {
       if (p) {
         this.posAttr.array.set(p);
         this.posAttr.needsUpdate = true;
-        const d = this.stateData;
-        const n = this.topo.n;
-        let sumR = 0;
-        for (let i = 0, j = 0, k = 0; i < n; i++, j += 3, k += 4) {
-          const x = p[j], y = p[j + 1], z = p[j + 2];
-          d[k] = x; d[k + 1] = y; d[k + 2] = z;
-          sumR += Math.sqrt(x * x + y * y + z * z);
-        }
         this.stateDirty = true;
         this.pendingPositions = null;
-        // Mean distance from the centre: the camera backs off as the fragments fly apart.
-        this.meanRadius = sumR / Math.max(1, n);
+        this.meanRadius = meanDistance(p);
         if (this.follow && !this.project && this.meanRadius > 0) {
           const r = Math.max(this.meanRadius, this.topo.radius);
           const dist = this.camera.position.distanceTo(this.controls.target);
           if (3.9 * r > dist * 1.02) this.frameCamera(r);
         }
       }
-      // The texture is read by the split triangles' tiles and the cracks only.
+      // The texture is read by the split triangles' tiles and the cracks only: until there are
+      // any, positions are neither copied into it nor uploaded.
       if (this.stateDirty && (this.nCracks > 0 || this.nSplit > 0)) {
+        const d = this.stateData, q = this.posAttr.array, n = this.topo.n;
+        for (let i = 0, j = 0, k = 0; i < n; i++, j += 3, k += 4) {
+          d[k] = q[j]; d[k + 1] = q[j + 1]; d[k + 2] = q[j + 2];
+        }
         this.stateTex.needsUpdate = true;
         this.stateDirty = false;
       }
