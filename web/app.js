@@ -25,6 +25,8 @@ const hook = {
   forceRender: params.has('bench'),
   // The time plots: where their data came from and how many points the energy plot draws.
   get series() { return { source: series.source, points: series.points }; },
+  // Whether the shell's back faces are culled (a closed surface) or drawn (insides of fragments).
+  get backFacesCulled() { return view.backFacesCulled; },
 };
 window.__shellfrag = hook;
 // For the browser test: the dynamic-resolution step the frame loop takes under load.

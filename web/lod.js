@@ -2,9 +2,9 @@
 // nodes (about one in eight), so it deforms and flies with the same position buffer.
 //
 // A coarse triangle is drawn instead of the fine triangles under it when all of those lie in one
-// fragment, and so do those under its three neighbours (so coarse triangles only border fine
-// ones that are whole). Every fine triangle is listed under each coarse triangle that contains
-// its centroid or one of its corners, so a region drawn fine is covered without holes.
+// fragment. Every fine triangle is listed under each coarse triangle that contains its centroid
+// or one of its corners, so a region drawn fine is covered without holes, and the fine triangles
+// that straddle the edge between a coarse and a fine region are drawn by the fine one.
 
 import { ConvexHull } from 'three/addons/math/ConvexHull.js';
 import { Vector3 } from 'three';
@@ -145,10 +145,9 @@ export function buildCoarse(topo) {
     sum += Math.hypot(P[3 * i] - P[3 * j], P[3 * i + 1] - P[3 * j + 1], P[3 * i + 2] - P[3 * j + 2]);
   }
   return {
-    tc, tri: ctri, nb, listOff, list, nodes: picked.length,
+    tc, tri: ctri, listOff, list, nodes: picked.length,
     bondLength: sum / Math.max(1, nbSample),
     buildMs: performance.now() - t0,
-    clean: new Uint8Array(tc),
     stamp: new Uint32Array(t),
     epoch: 0,
   };

@@ -460,7 +460,7 @@ export class ShellView {
 
   /**
    * The index buffer of the whole triangles: fine ones, or, with the coarse level of detail on,
-   * coarse triangles wherever they and their neighbours cover a single fragment. Returns the
+   * coarse triangles wherever the fine triangles under them lie in a single fragment. Returns the
    * number of fine triangles that span fragments.
    */
   buildIndex(ids) {
@@ -469,22 +469,17 @@ export class ShellView {
     let m = 0, nSplit = 0;
     const lod = this.lod;
     if (lod && this.useCoarse) {
-      const { tc, tri, nb, listOff, list, clean, stamp } = lod;
-      for (let c = 0; c < tc; c++) {
-        const f = ids[tri[3 * c]];
-        let ok = ids[tri[3 * c + 1]] === f && ids[tri[3 * c + 2]] === f;
-        for (let e = listOff[c]; ok && e < listOff[c + 1]; e++) {
-          const k = list[e];
-          ok = ids[T[3 * k]] === f && ids[T[3 * k + 1]] === f && ids[T[3 * k + 2]] === f;
-        }
-        clean[c] = ok ? 1 : 0;
-      }
+      const { tc, tri, listOff, list, stamp } = lod;
       const epoch = ++lod.epoch;
       let coarse = 0;
       for (let c = 0; c < tc; c++) {
-        const on = clean[c] && (nb[3 * c] < 0 || clean[nb[3 * c]]) && (nb[3 * c + 1] < 0 || clean[nb[3 * c + 1]])
-          && (nb[3 * c + 2] < 0 || clean[nb[3 * c + 2]]);
-        if (on) {
+        const f = ids[tri[3 * c]];
+        let clean = ids[tri[3 * c + 1]] === f && ids[tri[3 * c + 2]] === f;
+        for (let e = listOff[c]; clean && e < listOff[c + 1]; e++) {
+          const k = list[e];
+          clean = ids[T[3 * k]] === f && ids[T[3 * k + 1]] === f && ids[T[3 * k + 2]] === f;
+        }
+        if (clean) {
           idx[m] = tri[3 * c]; idx[m + 1] = tri[3 * c + 1]; idx[m + 2] = tri[3 * c + 2];
           m += 3;
           coarse++;
@@ -645,8 +640,8 @@ export class ShellView {
    * about the cost of a visible one, so this halves the frame time of an intact shell.
    */
   updateCulling() {
-    const closed = this.project || this.debug.front || this.nSplit === 0;
-    this.main.material.side = closed ? THREE.FrontSide : THREE.DoubleSide;
+    this.backFacesCulled = this.project || this.debug.front || this.nSplit === 0;
+    this.main.material.side = this.backFacesCulled ? THREE.FrontSide : THREE.DoubleSide;
   }
 
   /** Renders if anything changed (or always when `force`). */

@@ -39,9 +39,21 @@ async function api(p, init) {
   return { status: r.status, body: await r.json() };
 }
 
-async function canvasPixels(name) {
-  const png = await page.locator('#viewport canvas').screenshot({ path: path.join(ARTIFACTS, name) });
+async function canvasPixels(name, on = page) {
+  const png = await on.locator('#viewport canvas').screenshot({ path: path.join(ARTIFACTS, name) });
   return countNonBackground(png, BACKGROUND);
+}
+
+/** A finished run's final state (through the API, no page involved). */
+async function finishedRun(config) {
+  const { body } = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(config) });
+  for (let k = 0; k < 600; k++) {
+    const run = await api(`/api/runs/${body.id}`);
+    if (run.body.state === 'completed') return body.id;
+    assert.ok(['queued', 'running'].includes(run.body.state), `run ${body.id}: ${run.body.state}`);
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`run ${body.id} did not finish`);
 }
 
 test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, async () => {
@@ -94,6 +106,8 @@ test('a run started through the form streams, finishes and shows the REST summar
 
   const px = await canvasPixels('viewer-final-canvas.png');
   assert.ok(px.differing > 0.02 * px.total, `canvas not blank: ${px.differing} of ${px.total} pixels differ from the background`);
+  // The broken shell shows the insides of its fragments.
+  assert.equal(await page.evaluate(() => window.__shellfrag.backFacesCulled), false, 'back faces drawn once the shell is broken');
 
   // A change of the dynamic resolution (what the frame loop does under load) resizes the canvas,
   // which clears it: the shell must be drawn again in the same task, or the page shows a blank
@@ -148,6 +162,7 @@ test('a run started through the form streams, finishes and shows the REST summar
   const pj = await canvasPixels('viewer-projected-canvas.png');
   assert.ok(pj.differing > 0.05 * pj.total, `projected view not blank: ${pj.differing} of ${pj.total}`);
   await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-projected.png') });
+  assert.equal(await page.evaluate(() => window.__shellfrag.backFacesCulled), true, 'back faces culled on the sphere');
   await page.uncheck('#project');
 
   // The run is in the list of runs, with its loading and node count from the list's `config`.
@@ -170,6 +185,48 @@ test('a run started through the form streams, finishes and shows the REST summar
   assert.equal(plotted.points, rest.body.rows.length, 'one point per row of the series');
   await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-reopened.png') });
   assert.deepEqual(pageErrors, [], 'no uncaught errors on the page');
+});
+
+test('the coarse level of detail draws the whole shell, with fewer triangles', { timeout: 120_000 }, async () => {
+  // An intact 20 000-node shell (the run stops before it breaks), seen from the same distances
+  // with the level of detail and without it (?nolod): zoomed out until the page switches to the
+  // coarse triangles, it must cover the same pixels (no holes, nothing missing).
+  const id = await finishedRun({ nodes: 20000, seed: 1, max_time: 0.2, loading: { kind: 'impact', energy_ratio: 0.9 } });
+  const open = async (query) => {
+    const p = await browser.context.newPage();
+    await p.goto(`${BASE}/?fullres&run=${id}${query}`);
+    await p.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.frames > 0, null, { timeout: 30_000 });
+    const box = await p.locator('#viewport canvas').boundingBox();
+    await p.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    return p;
+  };
+  const lodPage = await open('');
+  const finePage = await open('&nolod');
+  try {
+    await lodPage.waitForFunction(() => window.__stats.lod, null, { timeout: 10_000 });
+    assert.equal(await lodPage.evaluate(() => window.__stats.lod.coarse), false, 'fine triangles at the default view of 20 000 nodes');
+    let steps = 0;
+    const zoomOut = async (p) => { await p.mouse.wheel(0, 300); await p.waitForTimeout(100); };
+    for (; steps < 12; steps++) {
+      await zoomOut(lodPage);
+      await lodPage.waitForTimeout(1100); // window.__stats refreshes once per second
+      if (await lodPage.evaluate(() => window.__stats.lod.coarse)) break;
+    }
+    for (let k = 0; k <= steps; k++) await zoomOut(finePage);
+    const lod = await lodPage.evaluate(() => ({ ...window.__stats.lod, t: window.__shellfrag.topology.t, culled: window.__shellfrag.backFacesCulled }));
+    assert.ok(lod.coarse, `the coarse level is on after zooming out (fine edge ${lod.fineEdgePx} px)`);
+    assert.ok(lod.drawn < lod.t / 3, `coarse level draws ${lod.drawn} of ${lod.t} triangles`);
+    assert.ok(lod.culled, 'back faces culled while the shell is one piece');
+    await lodPage.waitForTimeout(300);
+    const coarse = await canvasPixels('viewer-lod-coarse.png', lodPage);
+    const fine = await canvasPixels('viewer-lod-fine.png', finePage);
+    assert.ok(fine.differing > 0.05 * fine.total, `shell drawn: ${fine.differing} of ${fine.total}`);
+    assert.ok(Math.abs(coarse.differing - fine.differing) < 0.005 * fine.differing,
+      `coarse and fine levels cover the same pixels: ${coarse.differing} against ${fine.differing}`);
+  } finally {
+    await lodPage.close();
+    await finePage.close();
+  }
 });
 
 for (const [label, fill, field, kind] of [
