@@ -1,5 +1,5 @@
 // Shared helpers of the browser test and the frame-rate measurement: start the Debian Chromium
-// headless through playwright-core, count non-background pixels of a PNG.
+// headless through playwright-core, count non-background pixels of a PNG, find holes.
 
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
@@ -30,13 +30,43 @@ export async function launch({ width = 1400, height = 860 } = {}) {
   return { context, close };
 }
 
+/** Per pixel of a PNG: 1 where its colour differs from `bg` ([r, g, b]) by more than `tol`. */
+function drawnMask(pngBuffer, bg, tol) {
+  const png = PNG.sync.read(pngBuffer);
+  const d = png.data;
+  const mask = new Uint8Array(png.width * png.height);
+  for (let p = 0, i = 0; p < mask.length; p++, i += 4) {
+    mask[p] = Math.abs(d[i] - bg[0]) > tol || Math.abs(d[i + 1] - bg[1]) > tol || Math.abs(d[i + 2] - bg[2]) > tol ? 1 : 0;
+  }
+  return { mask, width: png.width, height: png.height };
+}
+
 /** Number of pixels of a PNG whose colour differs from `bg` ([r, g, b]) by more than `tol`. */
 export function countNonBackground(pngBuffer, bg, tol = 12) {
-  const png = PNG.sync.read(pngBuffer);
+  const { mask } = drawnMask(pngBuffer, bg, tol);
   let n = 0;
-  const d = png.data;
-  for (let i = 0; i < d.length; i += 4) {
-    if (Math.abs(d[i] - bg[0]) > tol || Math.abs(d[i + 1] - bg[1]) > tol || Math.abs(d[i + 2] - bg[2]) > tol) n++;
+  for (let p = 0; p < mask.length; p++) n += mask[p];
+  return { differing: n, total: mask.length };
+}
+
+/**
+ * Holes: pixels showing the background in `pngBuffer` that lie inside what `referencePng` (same
+ * size) draws, at least `margin` pixels away from any background pixel of the reference (so a
+ * silhouette a pixel off does not count).
+ */
+export function countHoles(pngBuffer, referencePng, bg, margin = 4, tol = 12) {
+  const a = drawnMask(pngBuffer, bg, tol), ref = drawnMask(referencePng, bg, tol);
+  const { width: w, height: h } = ref;
+  let holes = 0;
+  for (let y = margin; y < h - margin; y++) {
+    for (let x = margin; x < w - margin; x++) {
+      if (a.mask[y * w + x] || !ref.mask[y * w + x]) continue;
+      let inside = true;
+      for (let dy = -margin; inside && dy <= margin; dy++) {
+        for (let dx = -margin; dx <= margin; dx++) if (!ref.mask[(y + dy) * w + x + dx]) { inside = false; break; }
+      }
+      if (inside) holes++;
+    }
   }
-  return { differing: n, total: png.width * png.height };
+  return holes;
 }

@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { launch, countNonBackground } from './lib.mjs';
+import { launch, countNonBackground, countHoles } from './lib.mjs';
 
 const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -41,7 +41,7 @@ async function api(p, init) {
 
 async function canvasPixels(name, on = page) {
   const png = await on.locator('#viewport canvas').screenshot({ path: path.join(ARTIFACTS, name) });
-  return countNonBackground(png, BACKGROUND);
+  return { ...countNonBackground(png, BACKGROUND), png };
 }
 
 /** A finished run's final state (through the API, no page involved). */
@@ -223,6 +223,8 @@ test('the coarse level of detail draws the whole shell, with fewer triangles', {
     assert.ok(fine.differing > 0.05 * fine.total, `shell drawn: ${fine.differing} of ${fine.total}`);
     assert.ok(Math.abs(coarse.differing - fine.differing) < 0.005 * fine.differing,
       `coarse and fine levels cover the same pixels: ${coarse.differing} against ${fine.differing}`);
+    const holes = countHoles(coarse.png, fine.png, BACKGROUND);
+    assert.equal(holes, 0, `${holes} background pixels inside the shell at the coarse level`);
   } finally {
     await lodPage.close();
     await finePage.close();
