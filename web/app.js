@@ -513,8 +513,8 @@ function loop(now) {
     lastStatT = now;
     adaptResolution();
     stats.resolutionScale = view.resolutionScale;
-    stats.lod = view.lod ? { coarse: view.useCoarse, coarseTriangles: view.nCoarse, drawn: view.nWhole, split: view.nSplit,
-      coarseNodes: view.lod.nodes, buildMs: Math.round(view.lod.buildMs), fineEdgePx: view.fineEdgePx } : null;
+    stats.lod = view.lod ? { coarse: view.lodLevel > 0, level: view.lodLevel, coarseTriangles: view.nCoarse, drawn: view.nWhole,
+      split: view.nSplit, coarseNodes: view.lod.levels.map((l) => l.nodes), buildMs: Math.round(view.lod.buildMs), fineEdgePx: view.fineEdgePx } : null;
     const res = view.resolutionScale < 1 ? ` · ${Math.round(100 * view.resolutionScale)} % res` : '';
     $('fps').textContent = `${stats.renderFps.toFixed(0)} fps · ${stats.framesPerSec.toFixed(0)} frames/s · ${stats.renderMs.toFixed(1)} ms${res}`;
   }

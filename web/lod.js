@@ -1,10 +1,12 @@
-// Level of detail for large shells: a coarse triangulation whose vertices are a subset of the
-// nodes (about one in eight), so it deforms and flies with the same position buffer.
+// Level of detail for large shells: two coarse triangulations whose vertices are subsets of the
+// nodes (about one in ten and one in twenty), so they deform and fly with the same position
+// buffer. The coarser one is drawn where its triangles are small enough on screen.
 //
-// A coarse triangle is drawn instead of the fine triangles under it when all of those lie in one
-// fragment. Every fine triangle is listed under each coarse triangle that contains its centroid
-// or one of its corners, so a region drawn fine is covered without holes, and the fine triangles
-// that straddle the edge between a coarse and a fine region are drawn by the fine one.
+// A triangle of a level is drawn instead of the triangles of the next finer level under it when
+// all the fine triangles under those lie in one fragment. Every triangle is listed under each
+// triangle of the next coarser level that contains its centroid or one of its corners, so a
+// region drawn finer is covered without holes, and the triangles that straddle the edge between
+// a coarse and a finer region are drawn by the finer one.
 
 import { ConvexHull } from 'three/addons/math/ConvexHull.js';
 import { Vector3 } from 'three';
@@ -53,12 +55,12 @@ function subsample(n, adj, hops) {
   return picked;
 }
 
-export function buildCoarse(topo) {
-  const { n, t, positions: P, triangles: T, bonds } = topo;
-  if (n < LOD_MIN_NODES) return null;
-  const t0 = performance.now();
-  const adj = adjacency(n, bonds);
-  const picked = subsample(n, adj, Number(new URLSearchParams(location.search).get("lodhops")) || 2);
+/**
+ * One level: the convex hull of a subsample (no two nodes within `hops` bonds), oriented like the
+ * fine triangles, with the triangles `finer` (node triples) listed under each of its triangles.
+ */
+function buildLevel(n, P, adj, hops, finer) {
+  const picked = subsample(n, adj, hops);
   const pts = picked.map((i) => {
     const v = new Vector3(P[3 * i], P[3 * i + 1], P[3 * i + 2]);
     v.node = i;
@@ -113,11 +115,12 @@ export function buildCoarse(topo) {
   };
   const nodeOwner = new Int32Array(n);
   for (let i = 0; i < n; i++) nodeOwner[i] = locate(P[3 * i], P[3 * i + 1], P[3 * i + 2]);
-  // Lists of fine triangles per coarse triangle (centroid owner and corner owners, distinct).
+  // Lists of finer triangles per triangle of this level (centroid owner and corner owners, distinct).
+  const t = finer.length / 3;
   const owners = new Int32Array(4 * t);
   const count = new Uint32Array(tc + 1);
   for (let k = 0; k < t; k++) {
-    const a = T[3 * k], b = T[3 * k + 1], d = T[3 * k + 2];
+    const a = finer[3 * k], b = finer[3 * k + 1], d = finer[3 * k + 2];
     const cx = P[3 * a] + P[3 * b] + P[3 * d], cy = P[3 * a + 1] + P[3 * b + 1] + P[3 * d + 1], cz = P[3 * a + 2] + P[3 * b + 2] + P[3 * d + 2];
     const o = [locate(cx, cy, cz), nodeOwner[a], nodeOwner[b], nodeOwner[d]];
     for (let q = 0; q < 4; q++) {
@@ -137,6 +140,21 @@ export function buildCoarse(topo) {
       if (c >= 0) list[fill[c]++] = k;
     }
   }
+  return { tc, tri: ctri, listOff, list, nodes: picked.length, clean: new Uint8Array(tc), stamp: new Uint32Array(t) };
+}
+
+/**
+ * The two coarse levels of a topology (null under LOD_MIN_NODES nodes): `levels[0]` over the fine
+ * triangles, `levels[1]` over those of `levels[0]`.
+ */
+export function buildCoarse(topo) {
+  const { n, positions: P, triangles: T, bonds } = topo;
+  if (n < LOD_MIN_NODES) return null;
+  const t0 = performance.now();
+  const adj = adjacency(n, bonds);
+  const hops = Number(new URLSearchParams(location.search).get('lodhops')) || 2;
+  const mid = buildLevel(n, P, adj, hops, T);
+  const top = buildLevel(n, P, adj, hops + 1, mid.tri);
   // Mean bond length (for the on-screen size test).
   let sum = 0;
   const nbSample = Math.min(bonds.length / 2, 5000);
@@ -145,10 +163,9 @@ export function buildCoarse(topo) {
     sum += Math.hypot(P[3 * i] - P[3 * j], P[3 * i + 1] - P[3 * j + 1], P[3 * i + 2] - P[3 * j + 2]);
   }
   return {
-    tc, tri: ctri, listOff, list, nodes: picked.length,
+    levels: [mid, top],
     bondLength: sum / Math.max(1, nbSample),
     buildMs: performance.now() - t0,
-    stamp: new Uint32Array(t),
     epoch: 0,
   };
 }

@@ -24,6 +24,8 @@ const PALETTE = [
   '#f7a1c4', '#ffb870', '#8e5bd0', '#1f77b4', '#2ca02c', '#d62728', '#9467bd', '#17becf',
 ];
 const GREY = new THREE.Color('#b9bec7');
+// A coarse level of detail is drawn while its triangles' edges are under this many pixels.
+const LOD_EDGE_PX = 25;
 
 const STATE_GLSL = /* glsl */ `
   uniform highp sampler2D uState;   // per node: current x, y, z
@@ -284,8 +286,9 @@ export class ShellView {
     this.posAttr = new THREE.BufferAttribute(new Float32Array(topo.positions), 3).setUsage(THREE.DynamicDrawUsage);
     this.colAttr = new THREE.BufferAttribute(new Uint8Array(3 * n), 3, true).setUsage(THREE.DynamicDrawUsage);
     this.lod = this.debug.nolod ? null : buildCoarse(topo);
-    this.useCoarse = false;
-    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * (t + (this.lod ? this.lod.tc : 0))), 1)
+    this.lodLevel = 0; // 0: fine triangles, 1 and 2: the coarse levels
+    const coarseTriangles = this.lod ? this.lod.levels.reduce((sum, l) => sum + l.tc, 0) : 0;
+    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * (t + coarseTriangles)), 1)
       .setUsage(THREE.DynamicDrawUsage);
     mg.setAttribute('position', this.posAttr);
     mg.setAttribute('fcolor', this.colAttr);
@@ -454,45 +457,68 @@ export class ShellView {
     const nSplit = this.buildIndex(ids);
     this.colAttr.needsUpdate = true;
     this.fillSplit(ids, nSplit);
+    if (this.nSplit > 0 && this.lodLevel === 2) this.updateLod(); // broken: level 2 is off
     this.stateDirty = true;
     this.dirty = true;
   }
 
   /**
-   * The index buffer of the whole triangles: fine ones, or, with the coarse level of detail on,
-   * coarse triangles wherever the fine triangles under them lie in a single fragment. Returns the
-   * number of fine triangles that span fragments.
+   * The index buffer of the whole triangles: fine ones, or, with a coarse level of detail on,
+   * coarse triangles wherever the fine triangles under them lie in a single fragment (level 2
+   * falls back to level 1, level 1 to the fine triangles). Returns the number of fine triangles
+   * that span fragments.
    */
   buildIndex(ids) {
     const topo = this.topo, T = topo.triangles, t = topo.t;
     const idx = this.indexAttr.array;
     let m = 0, nSplit = 0;
     const lod = this.lod;
-    if (lod && this.useCoarse) {
-      const { tc, tri, listOff, list, stamp } = lod;
+    if (lod && this.lodLevel > 0) {
+      const [mid, top] = lod.levels;
       const epoch = ++lod.epoch;
       let coarse = 0;
-      for (let c = 0; c < tc; c++) {
-        const f = ids[tri[3 * c]];
-        let clean = ids[tri[3 * c + 1]] === f && ids[tri[3 * c + 2]] === f;
-        for (let e = listOff[c]; clean && e < listOff[c + 1]; e++) {
-          const k = list[e];
+      const emit = (tri, c) => {
+        idx[m] = tri[3 * c]; idx[m + 1] = tri[3 * c + 1]; idx[m + 2] = tri[3 * c + 2];
+        m += 3;
+      };
+      // A level-1 triangle is clean when its corners and the fine triangles under it lie in one fragment.
+      for (let c = 0; c < mid.tc; c++) {
+        const f = ids[mid.tri[3 * c]];
+        let clean = ids[mid.tri[3 * c + 1]] === f && ids[mid.tri[3 * c + 2]] === f;
+        for (let e = mid.listOff[c]; clean && e < mid.listOff[c + 1]; e++) {
+          const k = mid.list[e];
           clean = ids[T[3 * k]] === f && ids[T[3 * k + 1]] === f && ids[T[3 * k + 2]] === f;
         }
-        if (clean) {
-          idx[m] = tri[3 * c]; idx[m + 1] = tri[3 * c + 1]; idx[m + 2] = tri[3 * c + 2];
-          m += 3;
-          coarse++;
-          continue;
+        mid.clean[c] = clean ? 1 : 0;
+      }
+      // A level-1 triangle if clean, else the whole fine triangles under it (each once).
+      const drawMid = (c) => {
+        if (mid.clean[c]) { emit(mid.tri, c); coarse++; return; }
+        for (let e = mid.listOff[c]; e < mid.listOff[c + 1]; e++) {
+          const k = mid.list[e];
+          if (mid.stamp[k] === epoch) continue;
+          mid.stamp[k] = epoch;
+          const fa = ids[T[3 * k]];
+          if (fa === ids[T[3 * k + 1]] && fa === ids[T[3 * k + 2]]) emit(T, k);
         }
-        for (let e = listOff[c]; e < listOff[c + 1]; e++) {
-          const k = list[e];
-          if (stamp[k] === epoch) continue;
-          stamp[k] = epoch;
-          const a = T[3 * k], b = T[3 * k + 1], d = T[3 * k + 2];
-          if (ids[a] === ids[b] && ids[a] === ids[d]) {
-            idx[m] = a; idx[m + 1] = b; idx[m + 2] = d;
-            m += 3;
+      };
+      if (this.lodLevel === 1) {
+        for (let c = 0; c < mid.tc; c++) drawMid(c);
+      } else {
+        // A level-2 triangle where the clean level-1 triangles under it are all of its fragment.
+        for (let c = 0; c < top.tc; c++) {
+          const f = ids[top.tri[3 * c]];
+          let clean = ids[top.tri[3 * c + 1]] === f && ids[top.tri[3 * c + 2]] === f;
+          for (let e = top.listOff[c]; clean && e < top.listOff[c + 1]; e++) {
+            const q = top.list[e];
+            clean = mid.clean[q] === 1 && ids[mid.tri[3 * q]] === f;
+          }
+          if (clean) { emit(top.tri, c); coarse++; continue; }
+          for (let e = top.listOff[c]; e < top.listOff[c + 1]; e++) {
+            const q = top.list[e];
+            if (top.stamp[q] === epoch) continue;
+            top.stamp[q] = epoch;
+            drawMid(q);
           }
         }
       }
@@ -523,20 +549,32 @@ export class ShellView {
     return nSplit;
   }
 
-  /** Turns the coarse level of detail on when fine triangle edges are under about 8 pixels. */
+  /**
+   * Picks the coarsest level of detail whose triangle edges are under LOD_EDGE_PX on screen (for
+   * level 1 that is a fine edge under about 8 pixels). A level's edge is the fine one times the
+   * square root of the share of nodes it leaves out; the margin on the way back avoids flicker.
+   * Level 2 only while the shell is one piece: once it breaks, the surface around the cracks
+   * crumples and the larger flat triangles would pass in front of small fragments and cracks.
+   */
   updateLod() {
     const lod = this.lod;
     if (!lod) return;
     const dist = Math.max(1e-6, this.camera.position.distanceTo(this.controls.target) - this.topo.radius);
     const px = lod.bondLength / dist * this.renderer.domElement.height / (2 * Math.tan((this.camera.fov * Math.PI) / 360));
     this.fineEdgePx = px;
-    const want = this.useCoarse ? px < 9.5 : px < 8;
-    if (want !== this.useCoarse) {
-      this.useCoarse = want;
-      this.buildIndex(this.fragIds);
+    const fits = (level) => {
+      const edge = px * Math.sqrt(this.topo.n / lod.levels[level - 1].nodes);
+      return edge < (this.lodLevel >= level ? 1.19 * LOD_EDGE_PX : LOD_EDGE_PX);
+    };
+    const want = this.nSplit === 0 && fits(2) ? 2 : fits(1) ? 1 : 0;
+    if (want === this.lodLevel) return;
+    const wasCoarse = this.lodLevel > 0;
+    this.lodLevel = want;
+    this.buildIndex(this.fragIds);
+    if (wasCoarse !== want > 0) {
       // Every crack as a 1-pixel line would be noise at this size (the damage shading shows it):
       // draw the ones between fragments.
-      this.crackBoundaryOnly = want;
+      this.crackBoundaryOnly = want > 0;
       this.rebuildCrackIndex();
     }
   }

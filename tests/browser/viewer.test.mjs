@@ -187,10 +187,10 @@ test('a run started through the form streams, finishes and shows the REST summar
   assert.deepEqual(pageErrors, [], 'no uncaught errors on the page');
 });
 
-test('the coarse level of detail draws the whole shell, with fewer triangles', { timeout: 120_000 }, async () => {
+test('each coarse level of detail draws the whole shell, with fewer triangles', { timeout: 150_000 }, async () => {
   // An intact 20 000-node shell (the run stops before it breaks), seen from the same distances
-  // with the level of detail and without it (?nolod): zoomed out until the page switches to the
-  // coarse triangles, it must cover the same pixels (no holes, nothing missing).
+  // with the level of detail and without it (?nolod): zoomed out until the page switches to
+  // level 1 and then to level 2, each must cover the same pixels (no holes, nothing missing).
   const id = await finishedRun({ nodes: 20000, seed: 1, max_time: 0.2, loading: { kind: 'impact', energy_ratio: 0.9 } });
   const open = async (query) => {
     const p = await browser.context.newPage();
@@ -202,29 +202,33 @@ test('the coarse level of detail draws the whole shell, with fewer triangles', {
   };
   const lodPage = await open('');
   const finePage = await open('&nolod');
+  const zoomOut = async (p) => { await p.mouse.wheel(0, 300); await p.waitForTimeout(100); };
+  const lodStats = () => lodPage.evaluate(() => ({ ...window.__stats.lod, t: window.__shellfrag.topology.t, culled: window.__shellfrag.backFacesCulled }));
   try {
     await lodPage.waitForFunction(() => window.__stats.lod, null, { timeout: 10_000 });
-    assert.equal(await lodPage.evaluate(() => window.__stats.lod.coarse), false, 'fine triangles at the default view of 20 000 nodes');
-    let steps = 0;
-    const zoomOut = async (p) => { await p.mouse.wheel(0, 300); await p.waitForTimeout(100); };
-    for (; steps < 12; steps++) {
-      await zoomOut(lodPage);
-      await lodPage.waitForTimeout(1100); // window.__stats refreshes once per second
-      if (await lodPage.evaluate(() => window.__stats.lod.coarse)) break;
+    assert.equal((await lodStats()).level, 0, 'fine triangles at the default view of 20 000 nodes');
+    let drawnBefore = Infinity;
+    for (const level of [1, 2]) {
+      for (let steps = 0; (await lodStats()).level < level; steps++) {
+        assert.ok(steps < 12, `level ${level} after zooming out`);
+        await zoomOut(lodPage);
+        await zoomOut(finePage);
+        await lodPage.waitForTimeout(1100); // window.__stats refreshes once per second
+      }
+      const lod = await lodStats();
+      assert.equal(lod.level, level, `zoomed out by one step at a time: level ${level}, not ${lod.level}`);
+      assert.ok(lod.drawn < Math.min(lod.t / 3, drawnBefore), `level ${level} draws ${lod.drawn} of ${lod.t} triangles`);
+      drawnBefore = lod.drawn;
+      assert.ok(lod.culled, 'back faces culled while the shell is one piece');
+      await lodPage.waitForTimeout(300);
+      const coarse = await canvasPixels(`viewer-lod-${level}.png`, lodPage);
+      const fine = await canvasPixels(`viewer-lod-${level}-fine.png`, finePage);
+      assert.ok(fine.differing > 0.02 * fine.total, `shell drawn: ${fine.differing} of ${fine.total}`);
+      assert.ok(Math.abs(coarse.differing - fine.differing) < 0.005 * fine.differing,
+        `level ${level} and the fine triangles cover the same pixels: ${coarse.differing} against ${fine.differing}`);
+      const holes = countHoles(coarse.png, fine.png, BACKGROUND);
+      assert.equal(holes, 0, `${holes} background pixels inside the shell at level ${level}`);
     }
-    for (let k = 0; k <= steps; k++) await zoomOut(finePage);
-    const lod = await lodPage.evaluate(() => ({ ...window.__stats.lod, t: window.__shellfrag.topology.t, culled: window.__shellfrag.backFacesCulled }));
-    assert.ok(lod.coarse, `the coarse level is on after zooming out (fine edge ${lod.fineEdgePx} px)`);
-    assert.ok(lod.drawn < lod.t / 3, `coarse level draws ${lod.drawn} of ${lod.t} triangles`);
-    assert.ok(lod.culled, 'back faces culled while the shell is one piece');
-    await lodPage.waitForTimeout(300);
-    const coarse = await canvasPixels('viewer-lod-coarse.png', lodPage);
-    const fine = await canvasPixels('viewer-lod-fine.png', finePage);
-    assert.ok(fine.differing > 0.05 * fine.total, `shell drawn: ${fine.differing} of ${fine.total}`);
-    assert.ok(Math.abs(coarse.differing - fine.differing) < 0.005 * fine.differing,
-      `coarse and fine levels cover the same pixels: ${coarse.differing} against ${fine.differing}`);
-    const holes = countHoles(coarse.png, fine.png, BACKGROUND);
-    assert.equal(holes, 0, `${holes} background pixels inside the shell at the coarse level`);
   } finally {
     await lodPage.close();
     await finePage.close();
