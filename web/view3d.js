@@ -7,9 +7,9 @@
 // copy of the positions into preallocated arrays and their upload, independent of the number of
 // triangles, and no buffers are allocated per frame.
 //
-// Each triangle is drawn as its three Voronoi corner regions: the fragment shader picks the
-// corner nearest (in the initial configuration) to the pixel, so colour boundaries run exactly
-// along the dual Voronoi edges, where the cracks are drawn.
+// A triangle spanning fragments is drawn as its three Voronoi corner tiles, each moving with its
+// node, so colour boundaries run exactly along the dual Voronoi edges, where the cracks are
+// drawn. Large shells draw coarse triangulations where they look the same (lod.js).
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
