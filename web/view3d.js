@@ -1,14 +1,15 @@
 // The 3D view: the shell's triangles coloured by fragment, cracks as line segments.
 //
-// Everything that changes per frame lives in one RGBA32F texture with one texel per node
-// (x, y, z, fragment id). The triangle and crack geometry is static and allocated once per
-// topology; the vertex shaders look up their nodes in the texture. A frame therefore costs one
-// copy of 4N floats into a preallocated array and one texture upload, independent of the
-// number of triangles, and no buffers are allocated per frame.
+// The whole triangles read their node positions from a vertex attribute, the corner tiles of the
+// triangles spanning fragments and the cracks from one RGBA32F texture with one texel per node
+// (x, y, z). The tile and crack geometry is static per fragment change and allocated once per
+// topology; their vertex shaders look up their nodes in the texture. A frame therefore costs a
+// copy of the positions into preallocated arrays and their upload, independent of the number of
+// triangles, and no buffers are allocated per frame.
 //
-// Each triangle is drawn as its three Voronoi corner regions: the fragment shader picks the
-// corner nearest (in the initial configuration) to the pixel, so colour boundaries run exactly
-// along the dual Voronoi edges, where the cracks are drawn.
+// A triangle spanning fragments is drawn as its three Voronoi corner tiles, each moving with its
+// node, so colour boundaries run exactly along the dual Voronoi edges, where the cracks are
+// drawn. Large shells draw coarse triangulations where they look the same (lod.js).
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -23,9 +24,11 @@ const PALETTE = [
   '#f7a1c4', '#ffb870', '#8e5bd0', '#1f77b4', '#2ca02c', '#d62728', '#9467bd', '#17becf',
 ];
 const GREY = new THREE.Color('#b9bec7');
+// A coarse level of detail is drawn while its triangles' edges are under this many pixels.
+const LOD_EDGE_PX = 25;
 
 const STATE_GLSL = /* glsl */ `
-  uniform highp sampler2D uState;   // per node: current x, y, z, fragment id
+  uniform highp sampler2D uState;   // per node: current x, y, z
   uniform int uTexWidth;
   uniform float uProject;           // 1: project onto the initial sphere
   uniform float uRadius;
@@ -149,6 +152,18 @@ function circumcentres(topo) {
   return out;
 }
 
+/**
+ * Mean distance of the nodes from the centre, from at most about 4096 of them (it only sets how
+ * far the camera backs off as the fragments fly apart).
+ */
+function meanDistance(p) {
+  const n = p.length / 3;
+  const stride = Math.max(1, Math.floor(n / 4096));
+  let sum = 0, m = 0;
+  for (let j = 0; j < p.length; j += 3 * stride, m++) sum += Math.hypot(p[j], p[j + 1], p[j + 2]);
+  return sum / Math.max(1, m);
+}
+
 export class ShellView {
   constructor(container) {
     this.container = container;
@@ -245,7 +260,7 @@ export class ShellView {
     this.topo = topo;
     const { n, b, t, radius } = topo;
 
-    // Per-node state for the split triangles and the cracks: x, y, z, fragment id.
+    // Per-node positions for the split triangles and the cracks.
     const w = Math.min(2048, Math.max(1, n));
     const h = Math.ceil(n / w);
     this.stateData = new Float32Array(w * h * 4);
@@ -271,8 +286,9 @@ export class ShellView {
     this.posAttr = new THREE.BufferAttribute(new Float32Array(topo.positions), 3).setUsage(THREE.DynamicDrawUsage);
     this.colAttr = new THREE.BufferAttribute(new Uint8Array(3 * n), 3, true).setUsage(THREE.DynamicDrawUsage);
     this.lod = this.debug.nolod ? null : buildCoarse(topo);
-    this.useCoarse = false;
-    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * (t + (this.lod ? this.lod.tc : 0))), 1)
+    this.lodLevel = 0; // 0: fine triangles, 1 and 2: the coarse levels
+    const coarseTriangles = this.lod ? this.lod.levels.reduce((sum, l) => sum + l.tc, 0) : 0;
+    this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * (t + coarseTriangles)), 1)
       .setUsage(THREE.DynamicDrawUsage);
     mg.setAttribute('position', this.posAttr);
     mg.setAttribute('fcolor', this.colAttr);
@@ -421,7 +437,6 @@ export class ShellView {
   setFragments(ids, largestId) {
     const topo = this.topo;
     const n = topo.n, t = topo.t;
-    const d = this.stateData;
     const pb = this.paletteBytes;
     const grey = 3 * PALETTE.length;
     // Damage counts the broken bonds inside a fragment (those between fragments are its border).
@@ -433,7 +448,6 @@ export class ShellView {
     }
     for (let i = 0; i < n; i++) {
       const id = ids[i];
-      d[4 * i + 3] = id;
       const k = id === largestId ? grey : 3 * paletteIndex(id);
       this.baseCol[3 * i] = pb[k]; this.baseCol[3 * i + 1] = pb[k + 1]; this.baseCol[3 * i + 2] = pb[k + 2];
       this.shadeNode(i);
@@ -443,50 +457,68 @@ export class ShellView {
     const nSplit = this.buildIndex(ids);
     this.colAttr.needsUpdate = true;
     this.fillSplit(ids, nSplit);
+    if (this.nSplit > 0 && this.lodLevel === 2) this.updateLod(); // broken: level 2 is off
     this.stateDirty = true;
     this.dirty = true;
   }
 
   /**
-   * The index buffer of the whole triangles: fine ones, or, with the coarse level of detail on,
-   * coarse triangles wherever they and their neighbours cover a single fragment. Returns the
-   * number of fine triangles that span fragments.
+   * The index buffer of the whole triangles: fine ones, or, with a coarse level of detail on,
+   * coarse triangles wherever the fine triangles under them lie in a single fragment (level 2
+   * falls back to level 1, level 1 to the fine triangles). Returns the number of fine triangles
+   * that span fragments.
    */
   buildIndex(ids) {
     const topo = this.topo, T = topo.triangles, t = topo.t;
     const idx = this.indexAttr.array;
     let m = 0, nSplit = 0;
     const lod = this.lod;
-    if (lod && this.useCoarse) {
-      const { tc, tri, nb, listOff, list, clean, stamp } = lod;
-      for (let c = 0; c < tc; c++) {
-        const f = ids[tri[3 * c]];
-        let ok = ids[tri[3 * c + 1]] === f && ids[tri[3 * c + 2]] === f;
-        for (let e = listOff[c]; ok && e < listOff[c + 1]; e++) {
-          const k = list[e];
-          ok = ids[T[3 * k]] === f && ids[T[3 * k + 1]] === f && ids[T[3 * k + 2]] === f;
-        }
-        clean[c] = ok ? 1 : 0;
-      }
+    if (lod && this.lodLevel > 0) {
+      const [mid, top] = lod.levels;
       const epoch = ++lod.epoch;
       let coarse = 0;
-      for (let c = 0; c < tc; c++) {
-        const on = clean[c] && (nb[3 * c] < 0 || clean[nb[3 * c]]) && (nb[3 * c + 1] < 0 || clean[nb[3 * c + 1]])
-          && (nb[3 * c + 2] < 0 || clean[nb[3 * c + 2]]);
-        if (on) {
-          idx[m] = tri[3 * c]; idx[m + 1] = tri[3 * c + 1]; idx[m + 2] = tri[3 * c + 2];
-          m += 3;
-          coarse++;
-          continue;
+      const emit = (tri, c) => {
+        idx[m] = tri[3 * c]; idx[m + 1] = tri[3 * c + 1]; idx[m + 2] = tri[3 * c + 2];
+        m += 3;
+      };
+      // A level-1 triangle is clean when its corners and the fine triangles under it lie in one fragment.
+      for (let c = 0; c < mid.tc; c++) {
+        const f = ids[mid.tri[3 * c]];
+        let clean = ids[mid.tri[3 * c + 1]] === f && ids[mid.tri[3 * c + 2]] === f;
+        for (let e = mid.listOff[c]; clean && e < mid.listOff[c + 1]; e++) {
+          const k = mid.list[e];
+          clean = ids[T[3 * k]] === f && ids[T[3 * k + 1]] === f && ids[T[3 * k + 2]] === f;
         }
-        for (let e = listOff[c]; e < listOff[c + 1]; e++) {
-          const k = list[e];
-          if (stamp[k] === epoch) continue;
-          stamp[k] = epoch;
-          const a = T[3 * k], b = T[3 * k + 1], d = T[3 * k + 2];
-          if (ids[a] === ids[b] && ids[a] === ids[d]) {
-            idx[m] = a; idx[m + 1] = b; idx[m + 2] = d;
-            m += 3;
+        mid.clean[c] = clean ? 1 : 0;
+      }
+      // A level-1 triangle if clean, else the whole fine triangles under it (each once).
+      const drawMid = (c) => {
+        if (mid.clean[c]) { emit(mid.tri, c); coarse++; return; }
+        for (let e = mid.listOff[c]; e < mid.listOff[c + 1]; e++) {
+          const k = mid.list[e];
+          if (mid.stamp[k] === epoch) continue;
+          mid.stamp[k] = epoch;
+          const fa = ids[T[3 * k]];
+          if (fa === ids[T[3 * k + 1]] && fa === ids[T[3 * k + 2]]) emit(T, k);
+        }
+      };
+      if (this.lodLevel === 1) {
+        for (let c = 0; c < mid.tc; c++) drawMid(c);
+      } else {
+        // A level-2 triangle where the clean level-1 triangles under it are all of its fragment.
+        for (let c = 0; c < top.tc; c++) {
+          const f = ids[top.tri[3 * c]];
+          let clean = ids[top.tri[3 * c + 1]] === f && ids[top.tri[3 * c + 2]] === f;
+          for (let e = top.listOff[c]; clean && e < top.listOff[c + 1]; e++) {
+            const q = top.list[e];
+            clean = mid.clean[q] === 1 && ids[mid.tri[3 * q]] === f;
+          }
+          if (clean) { emit(top.tri, c); coarse++; continue; }
+          for (let e = top.listOff[c]; e < top.listOff[c + 1]; e++) {
+            const q = top.list[e];
+            if (top.stamp[q] === epoch) continue;
+            top.stamp[q] = epoch;
+            drawMid(q);
           }
         }
       }
@@ -517,20 +549,32 @@ export class ShellView {
     return nSplit;
   }
 
-  /** Turns the coarse level of detail on when fine triangle edges are under about 8 pixels. */
+  /**
+   * Picks the coarsest level of detail whose triangle edges are under LOD_EDGE_PX on screen (for
+   * level 1 that is a fine edge under about 8 pixels). A level's edge is the fine one times the
+   * square root of the share of nodes it leaves out; the margin on the way back avoids flicker.
+   * Level 2 only while the shell is one piece: once it breaks, the surface around the cracks
+   * crumples and the larger flat triangles would pass in front of small fragments and cracks.
+   */
   updateLod() {
     const lod = this.lod;
     if (!lod) return;
     const dist = Math.max(1e-6, this.camera.position.distanceTo(this.controls.target) - this.topo.radius);
     const px = lod.bondLength / dist * this.renderer.domElement.height / (2 * Math.tan((this.camera.fov * Math.PI) / 360));
     this.fineEdgePx = px;
-    const want = this.useCoarse ? px < 9.5 : px < 8;
-    if (want !== this.useCoarse) {
-      this.useCoarse = want;
-      this.buildIndex(this.fragIds);
+    const fits = (level) => {
+      const edge = px * Math.sqrt(this.topo.n / lod.levels[level - 1].nodes);
+      return edge < (this.lodLevel >= level ? 1.19 * LOD_EDGE_PX : LOD_EDGE_PX);
+    };
+    const want = this.nSplit === 0 && fits(2) ? 2 : fits(1) ? 1 : 0;
+    if (want === this.lodLevel) return;
+    const wasCoarse = this.lodLevel > 0;
+    this.lodLevel = want;
+    this.buildIndex(this.fragIds);
+    if (wasCoarse !== want > 0) {
       // Every crack as a 1-pixel line would be noise at this size (the damage shading shows it):
       // draw the ones between fragments.
-      this.crackBoundaryOnly = want;
+      this.crackBoundaryOnly = want > 0;
       this.rebuildCrackIndex();
     }
   }
@@ -594,6 +638,7 @@ export class ShellView {
       s++;
     }
     this.nSplit = s;
+    this.updateCulling();
     if (s) {
       for (const [attr, per] of [[this.splitOffset, 36], [this.splitNode, 12], [this.splitColor, 36], [this.splitIndex, 18]]) {
         attr.clearUpdateRanges();
@@ -616,9 +661,7 @@ export class ShellView {
       this.uniforms.uProject.value = on ? 1 : 0;
       this.uniforms.uColor.value.set(on ? 0x000000 : 0x2a2f36);
       this.split.visible = !this.debug.noshell;
-      // On the sphere (closed surface) back faces are never seen: cull them, half the raster work.
-      const side = on || this.debug.front ? THREE.FrontSide : THREE.DoubleSide;
-      this.main.material.side = side;
+      this.updateCulling();
       this.main.visible = !this.debug.noshell;
       this.crackLines.visible = !this.debug.nocracks;
       if (this.follow && !this.userMoved) {
@@ -626,6 +669,17 @@ export class ShellView {
       }
     }
     this.dirty = true;
+  }
+
+  /**
+   * Back faces of the whole triangles are culled wherever the surface is closed: on the sphere
+   * (the projected view) and while the shell is one piece (no triangle spans fragments). Only a
+   * broken shell in the real view shows insides. SwiftShader rasterises a hidden back face at
+   * about the cost of a visible one, so this halves the frame time of an intact shell.
+   */
+  updateCulling() {
+    this.backFacesCulled = this.project || this.debug.front || this.nSplit === 0;
+    this.main.material.side = this.backFacesCulled ? THREE.FrontSide : THREE.DoubleSide;
   }
 
   /** Renders if anything changed (or always when `force`). */
@@ -637,26 +691,22 @@ export class ShellView {
       if (p) {
         this.posAttr.array.set(p);
         this.posAttr.needsUpdate = true;
-        const d = this.stateData;
-        const n = this.topo.n;
-        let sumR = 0;
-        for (let i = 0, j = 0, k = 0; i < n; i++, j += 3, k += 4) {
-          const x = p[j], y = p[j + 1], z = p[j + 2];
-          d[k] = x; d[k + 1] = y; d[k + 2] = z;
-          sumR += Math.sqrt(x * x + y * y + z * z);
-        }
         this.stateDirty = true;
         this.pendingPositions = null;
-        // Mean distance from the centre: the camera backs off as the fragments fly apart.
-        this.meanRadius = sumR / Math.max(1, n);
+        this.meanRadius = meanDistance(p);
         if (this.follow && !this.project && this.meanRadius > 0) {
           const r = Math.max(this.meanRadius, this.topo.radius);
           const dist = this.camera.position.distanceTo(this.controls.target);
           if (3.9 * r > dist * 1.02) this.frameCamera(r);
         }
       }
-      // The texture is read by the split triangles' tiles and the cracks only.
+      // The texture is read by the split triangles' tiles and the cracks only: until there are
+      // any, positions are neither copied into it nor uploaded.
       if (this.stateDirty && (this.nCracks > 0 || this.nSplit > 0)) {
+        const d = this.stateData, q = this.posAttr.array, n = this.topo.n;
+        for (let i = 0, j = 0, k = 0; i < n; i++, j += 3, k += 4) {
+          d[k] = q[j]; d[k + 1] = q[j + 1]; d[k + 2] = q[j + 2];
+        }
         this.stateTex.needsUpdate = true;
         this.stateDirty = false;
       }
