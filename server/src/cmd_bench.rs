@@ -319,7 +319,7 @@ struct AccuracyRow {
     dt_fraction: f64,
     /// Breathing period against 2 pi R sqrt(rho / 2E), relative.
     period_error: f64,
-    /// Largest |energy-ledger residual| / imparted energy of breathing at 0.05 E* (no breaking).
+    /// Largest |energy-ledger residual| / imparted energy of breathing at 0.05 E* over 5 R/c.
     smooth_residual: f64,
     /// The same for the fragmenting runs (largest over seeds).
     residual: f64,
@@ -373,9 +373,10 @@ fn accuracy_row(
     let theory = cfg.natural_units().breathing_period;
     let period = oscillation_period(&samples).map_or(f64::NAN, |(p, _)| p);
     // The energy error of smooth motion, at an amplitude where round-off does not dominate
-    // (a strain of 0.22 eps_c, far from breaking), over 10 R/c.
+    // (a strain of 0.22 eps_c, far from breaking), over 5 R/c (later the compressed half of
+    // the breathing buckles the membrane, which has no bending stiffness, and bonds break).
     let cfg = RunConfig {
-        max_time: 10.0,
+        max_time: 5.0,
         loading: Loading::Impact {
             velocity: None,
             energy_ratio: Some(0.05),
