@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """shellfrag against LAMMPS on the same spring network and the same impact loading.
 
-Outside CI. For each node count N and scene (intact shell, breaking shell):
+Outside CI. For each node count N:
 
 1. `shellfrag mesh` exports the tessellation; a LAMMPS data file is written from it with the
    same positions, masses (per atom), bonds (one bond type per bond, so that every bond has its
@@ -9,16 +9,21 @@ Outside CI. For each node count N and scene (intact shell, breaking shell):
    velocities v0 x/|x| minus the centre-of-mass velocity (as sim-core's impact loading does).
 2. LAMMPS (the PyPI `lammps` wheel, installed in a venv by `--setup`) runs bond_style
    bpm/spring (smooth no, gamma 0, eps_c as ours) with `fix nve` on 1 MPI rank and 1 OpenMP
-   thread, with the time step shellfrag derives for this mesh; its run-loop wall time is the
-   "Loop time" line of its log.
-3. `shellfrag run --threads 1` runs the same steps; its wall time is `wall_s` of summary.json
-   (the time loop only, mesh and model setup excluded).
-4. The two are run interleaved A/B/A/B..., best of `--repeat` each. Both sample the energies and
-   the mean radius every `--sample-every` steps; the samples of the two codes are compared (the
-   same network, dt and integrator give the same trajectory up to round-off at early times).
+   thread, with the time step shellfrag derives for this mesh; its wall time is the "Loop time"
+   of the timed run in its log.
+3. shellfrag's time is that of `shellfrag bench throughput --threads 1`, whose scenes
+   "impact, intact" (E0/E* = 0.1, the first --steps steps) and "impact, fragmenting"
+   (E0/E* = 1, the --steps steps after the first bond broke) are the two scenes measured here;
+   LAMMPS runs the same steps (the fragmenting scene: an untimed run up to the step in which
+   shellfrag's first bond breaks, then the timed run).
+4. The two are run interleaved A/B/A/B..., best of `--repeat` each.
+5. Physics: `shellfrag run` (untimed) and one untimed LAMMPS run of the same steps sample the
+   kinetic and elastic energy, the mean radius and the broken bonds every --check-every steps;
+   the two are compared (same network, dt and integrator: the same trajectory up to round-off,
+   until LAMMPS breaks bonds in compression, which shellfrag's model does not).
 
-Bond-updates per second = live bonds summed over the steps / wall time, for both codes (the
-live-bond count between two samples is interpolated linearly).
+Bond-updates per second = live bonds summed over the timed steps / wall time (LAMMPS's live
+bonds are interpolated linearly between its thermo samples).
 """
 
 import argparse
@@ -26,8 +31,8 @@ import datetime
 import json
 import math
 import os
-import platform
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -44,13 +49,13 @@ DENSITY = 1.0
 EPS_C = 0.02
 RADIUS = 1.0
 
-# scene name -> (E0/E*, how the step count is chosen)
+# scene -> (E0/E*, the scene of `shellfrag bench throughput` with this load)
 SCENES = {
-    # Far below breaking: peak strain sqrt(0.1) eps_c = 0.32 eps_c.
-    "intact": 0.1,
-    # v0 = 2 v*: the ideal shell reaches eps_c at T/12 (T the breathing period); running to T/6
-    # covers the intact start, the break-up (most bonds break) and flying fragments.
-    "breaking": 4.0,
+    # Far below breaking: peak strain sqrt(0.1) eps_c = 0.32 eps_c; from t = 0.
+    "intact": (0.1, "impact, intact"),
+    # The critical load: the break-up comes near a quarter breathing period and breaks about
+    # 3/4 of the bonds within a few hundred steps; timed from the first broken bond on.
+    "fragmenting": (1.0, "impact, fragmenting"),
 }
 
 
@@ -178,17 +183,22 @@ def write_lammps_data(path, mesh, v0):
     path.with_suffix(".coeffs").write_text("\n".join(coeffs) + "\n")
 
 
-def lammps_input(data, dt, steps, every, l_mean):
+def lammps_input(data, dt, warm, end, every, l_mean):
+    """Input script: run `warm` steps (not timed), then `end - warm` steps (timed: the last Loop
+    time of the log). warm = 0 is one run."""
     # No pair forces in the model; bpm/spring needs a pair style, so `zero` with a cutoff far
     # below the shortest bond (poisson-disk placement: >= 0.5 sqrt(4 pi R^2 / N)). The skin is
     # half a bond length, so neighbour lists (and with them the bond list) are rebuilt only
     # every ~100 steps; bins of two bond lengths keep the bin count small on a hollow shell.
     # Atom sorting is off: the atoms keep shellfrag's Hilbert order, which is local already.
+    # One rank and a non-periodic box: no ghost atoms, so the communication cutoff (set to
+    # LAMMPS's bond-length estimate to silence its warning) costs nothing.
+    runs = (f"run {warm}\n" if warm else "") + f"run {end - warm}\n"
     return f"""units si
 atom_style bpm/sphere
 boundary s s s
 newton on off
-comm_modify vel yes
+comm_modify vel yes cutoff {8.0 * l_mean!r}
 atom_modify map array sort 0 0.0
 special_bonds lj 0 1 1 coul 1 1 1
 read_data {data}.data
@@ -207,11 +217,11 @@ compute nbsum all reduce sum c_nb
 thermo_style custom step ke pe c_rmean c_nbsum
 thermo_modify format float %.17g norm no lost error
 thermo {every}
-run {steps}
-"""
+{runs}"""
 
 
 def run_lammps(lmp, env, workdir, infile, logname):
+    """Runs LAMMPS; returns the last run's Loop time and step count and the thermo samples."""
     logf = workdir / logname
     subprocess.run(
         [str(lmp), "-in", str(infile), "-log", str(logf), "-screen", "none"],
@@ -220,197 +230,271 @@ def run_lammps(lmp, env, workdir, infile, logname):
         cwd=workdir,
     )
     text = logf.read_text()
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", text)
-    if not m:
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", text)
+    if not loops:
         sys.exit(f"no Loop time in {logf}")
-    loop, procs, steps = float(m.group(1)), int(m.group(2)), int(m.group(3))
+    loop, procs, steps = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2])
     if procs != 1:
         sys.exit(f"LAMMPS ran on {procs} procs")
-    omp = re.search(r"using (\d+) OpenMP thread", text)
-    if omp and int(omp.group(1)) != 1:
-        sys.exit(f"LAMMPS used {omp.group(1)} OpenMP threads")
-    rows = []
-    block = text[: m.start()].rsplit("   Step", 1)[-1].splitlines()[1:]
-    for line in block:
+    omp = re.findall(r"([0-9.]+)% CPU use with (\d+) MPI tasks x (\d+) OpenMP threads", text)
+    if not omp or omp[-1][1:] != ("1", "1"):
+        sys.exit(f"LAMMPS did not run on 1 MPI task x 1 OpenMP thread: {omp}")
+    # The share of the loop in the bond forces, and LAMMPS's own CPU use (below 100 % when the
+    # machine is shared).
+    bond = re.findall(r"^Bond +\|.*\| +([0-9.]+)$", text, re.M)
+    info = {"cpu_use_percent": float(omp[-1][0]),
+            "bond_percent": float(bond[-1]) if bond else None}
+    rows = {}
+    for line in text.splitlines():
         f = line.split()
-        if len(f) != 5:
+        if len(f) != 5 or not f[0].isdigit():
             continue
-        rows.append(
-            {
-                "step": int(f[0]),
-                "kinetic": float(f[1]),
-                "elastic": float(f[2]),
-                "mean_radius": float(f[3]),
-                "live": int(round(float(f[4]))) // 2,
-            }
-        )
-    return loop, steps, rows
+        try:
+            vals = [float(x) for x in f[1:]]
+        except ValueError:
+            continue
+        rows[int(f[0])] = {
+            "step": int(f[0]),
+            "kinetic": vals[0],
+            "elastic": vals[1],
+            "mean_radius": vals[2],
+            "live": int(round(vals[3])) // 2,
+        }
+    return loop, steps, [rows[k] for k in sorted(rows)], info
 
 
-def bond_steps(samples, steps):
-    """Live bonds summed over steps 0..steps-1, interpolating linearly between samples
-    [(step, live)]."""
-    total = 0.0
+def bond_steps(samples, start, stop):
+    """Live bonds summed over the steps start .. stop-1, interpolated linearly between samples
+    [(step, live)] (held constant after the last one)."""
+    total = 0
     for (s0, l0), (s1, l1) in zip(samples, samples[1:]):
-        if s0 >= steps:
-            break
-        s1c = min(s1, steps)
-        # sum over s in [s0, s1c) of l0 + (l1 - l0) (s - s0) / (s1 - s0)
-        k = s1c - s0
-        total += k * l0 + (l1 - l0) * (k * (k - 1) / 2) / (s1 - s0)
+        for s in range(max(s0, start), min(s1, stop)):
+            total += l0 + (l1 - l0) * (s - s0) / (s1 - s0)
     last_s, last_l = samples[-1]
-    if last_s < steps:
-        total += (steps - last_s) * last_l
+    total += max(0, stop - max(last_s, start)) * last_l
     return total
 
 
 def compare_samples(ours, theirs, n_bonds):
-    """Largest deviations over the common sample steps."""
+    """Deviations at the common sample steps: the largest over all of them, and the largest over
+    the steps up to the last one at which both codes have the same broken bonds (`same_until`).
+    KE and elastic energy relative to shellfrag's largest value, the mean radius relative to R."""
     by_step = {r["step"]: r for r in theirs}
-    worst = {"kinetic": 0.0, "elastic": 0.0, "mean_radius": 0.0, "broken": 0, "steps": 0}
-    scale_ke = max(r["kinetic"] for r in ours)
-    scale_el = max(max(r["elastic"] for r in ours), 1e-300)
+    scale = {"kinetic": max(r["kinetic"] for r in ours),
+             "elastic": max(max(r["elastic"] for r in ours), 1e-300), "mean_radius": RADIUS}
+    every = {k: 0.0 for k in scale}
+    agreeing = {k: 0.0 for k in scale}
+    same_until, diverged, samples = None, False, 0
     for r in ours:
         t = by_step.get(r["step"])
         if t is None:
             continue
-        worst["steps"] += 1
-        worst["kinetic"] = max(worst["kinetic"], abs(r["kinetic"] - t["kinetic"]) / scale_ke)
-        worst["elastic"] = max(worst["elastic"], abs(r["elastic"] - t["elastic"]) / scale_el)
-        worst["mean_radius"] = max(
-            worst["mean_radius"], abs(r["mean_radius"] - t["mean_radius"]) / RADIUS
-        )
-        worst["broken"] = max(worst["broken"], abs(r["broken"] - (n_bonds - t["live"])))
-    return worst
+        samples += 1
+        diverged |= r["broken"] != n_bonds - t["live"]
+        for k in scale:
+            d = abs(r[k] - t[k]) / scale[k]
+            every[k] = max(every[k], d)
+            if not diverged:
+                agreeing[k] = max(agreeing[k], d)
+        if not diverged:
+            same_until = r["step"]
+    return {"all": every, "agreeing": agreeing, "same_until": same_until, "samples": samples}
+
+
+def ours_settings(nodes, seed, ratio_e, stop, every, dt, transit):
+    return base_settings(nodes, seed) + [
+        f"loading.energy_ratio={ratio_e!r}",
+        # stop - 1/2 so that the loop ends after `stop` steps; shellfrag then runs one more (the
+        # final diagnostic step), which its wall time and bond-updates include.
+        f"max_time={(stop - 0.5) * dt / transit!r}",
+        # A hair under `every` steps, so that the samples land on the multiples of it.
+        f"sample_interval={(every - 1e-3) * dt / transit!r}",
+    ]
+
+
+def bench_ours(exe, nodes, steps, csv_path):
+    """One `shellfrag bench throughput` on 1 thread; returns {scene name: bond-updates/s}."""
+    subprocess.run([str(exe), "bench", "throughput", "--nodes", str(nodes), "--threads", "1",
+                    "--steps", str(steps), "--repeat", "1", "--csv", str(csv_path)],
+                   check=True, stdout=subprocess.DEVNULL, env=dict(os.environ, RAYON_NUM_THREADS="1"))
+    rates = {}
+    for line in csv_path.read_text().splitlines()[1:]:
+        name, _nodes, _threads, rate, _speedup = line.rsplit(",", 4)
+        rates[name] = float(rate)
+    return rates
+
+
+def measure_nodes(a, exe, lmp, lenv, wd, mesh, dt, units):
+    """Both scenes at one node count: physics runs, then the interleaved timing."""
+    n_bonds = len(mesh["bonds"])
+    nodes = mesh["nodes"]
+    l_mean = sum(mesh["rest_lengths"]) / n_bonds
+    every, steps = a.sample_every, a.steps
+    transit = units["transit_time"]
+    scenes = {}
+    for scene in a.scenes.split(","):
+        ratio_e, bench_name = SCENES[scene]
+        v0 = units["v_star"] * math.sqrt(ratio_e)
+        if scene == "intact":
+            warm, stop, sample = 0, steps, math.gcd(every, a.check_every)
+        else:
+            # Samples every step locate the step in which the first bond breaks (the break-up
+            # of E0/E* = 1 comes near a quarter breathing period T/4); then the timed steps.
+            stop = math.ceil(0.3 * units["breathing_period"] / dt) + steps
+            sample = 1
+        s, rows = run_shellfrag(exe, ours_settings(nodes, a.seed, ratio_e, stop, sample, dt,
+                                                   transit), wd / f"ours-{scene}")
+        if abs(s["load"]["velocity"] - v0) > 1e-12 * v0 or s["dt"] != dt:
+            sys.exit("shellfrag's v0 or dt differ from the LAMMPS input")
+        if scene != "intact":
+            k = next((k for k, r in enumerate(rows) if r["broken"] > 0), None)
+            if k is None or k == 0 or rows[k - 1]["step"] != rows[k]["step"] - 1:
+                sys.exit(f"{scene}: could not locate the step of the first broken bond")
+            warm = rows[k]["step"]
+            if warm + steps > stop:
+                sys.exit(f"{scene}: the first bond broke at step {warm}, too late for {stop} steps")
+        write_lammps_data(wd / f"{scene}.data", mesh, v0)
+        infile = wd / f"in.{scene}"
+        infile.write_text(lammps_input(scene, dt, warm, warm + steps, every, l_mean))
+        # The physics check: one untimed LAMMPS run of the same steps with samples every
+        # --check-every steps (shellfrag's run above samples every step, or every `every`).
+        check = wd / f"in.{scene}.check"
+        check.write_text(lammps_input(scene, dt, warm, warm + steps, a.check_every, l_mean))
+        _, _, rows_check, _ = run_lammps(lmp, lenv, wd, check, f"log.{scene}.check")
+        log(f"N={nodes} {scene}: {n_bonds} bonds, dt={dt:.6g}, v0={v0:.6g}, "
+            f"timed steps {warm + 1} .. {warm + steps}")
+        scenes[scene] = {"ratio_e": ratio_e, "bench": bench_name, "v0": v0, "warm": warm,
+                         "infile": infile, "rows_ours": rows, "rows_check": rows_check,
+                         "ours": [], "lammps": [],
+                         "info": []}
+    for rep in range(a.repeat):
+        rates = bench_ours(exe, nodes, steps, wd / "bench.csv")
+        for scene, sc in scenes.items():
+            sc["ours"].append(rates[sc["bench"]])
+            loop, lsteps, rows, info = run_lammps(lmp, lenv, wd, sc["infile"], f"log.{scene}")
+            if lsteps != steps:
+                sys.exit(f"LAMMPS timed {lsteps} steps, expected {steps}")
+            live = bond_steps([(r["step"], r["live"]) for r in rows], sc["warm"] + 1,
+                              sc["warm"] + steps + 1)
+            sc["lammps"].append(live / loop)
+            sc["info"].append(info)
+            sc["rows_lammps"], sc["live"] = rows, live / steps
+            log(f"  rep {rep + 1} {scene}: shellfrag {sc['ours'][-1]:.3e}/s, LAMMPS "
+                f"{sc['lammps'][-1]:.3e}/s ({loop:.3f} s, {info['cpu_use_percent']:.0f} % CPU "
+                f"use, {info['bond_percent']:.0f} % in Bond)")
+    out = []
+    for scene, sc in scenes.items():
+        rows_ours = sc["rows_ours"]
+        dev = compare_samples(rows_ours, sc["rows_check"], n_bonds)
+        last = sc["rows_check"][-1]["step"]
+        broken_ours = [r["broken"] for r in rows_ours if r["step"] <= last][-1]
+        out.append({
+            "nodes": nodes, "bonds": n_bonds, "scene": scene, "energy_ratio": sc["ratio_e"],
+            "dt": dt, "v0": sc["v0"], "timed_steps": [sc["warm"] + 1, sc["warm"] + steps],
+            "ours_rate": max(sc["ours"]), "ours_rates": sc["ours"],
+            "lammps_rate": max(sc["lammps"]), "lammps_rates": sc["lammps"],
+            "lammps_info": sc["info"],
+            "ratio": max(sc["ours"]) / max(sc["lammps"]),
+            "mean_live_bonds_lammps": sc["live"],
+            "broken_ours": broken_ours, "broken_lammps": n_bonds - sc["rows_check"][-1]["live"],
+            "last_step": last,
+            "deviation": dev,
+            "samples": {"ours": rows_ours, "lammps": sc["rows_check"]},
+        })
+    return out
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--nodes", default="100000", help="comma-separated node counts")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--scenes", default="intact,breaking")
-    ap.add_argument("--steps", type=int, default=400, help="steps of the intact scene")
-    ap.add_argument("--sample-every", type=int, default=50, help="steps between samples")
+    ap.add_argument("--seed", type=int, default=1, help="(shellfrag bench uses seed 1)")
+    ap.add_argument("--scenes", default="intact,fragmenting")
+    ap.add_argument("--steps", type=int, default=300, help="timed steps of each scene")
+    ap.add_argument("--sample-every", type=int, default=50,
+                    help="steps between LAMMPS's thermo samples")
+    ap.add_argument("--check-every", type=int, default=5,
+                    help="steps between the samples of the physics check")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each code, best is reported")
     ap.add_argument("--shellfrag", type=Path,
-                    default=Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "release" / "shellfrag")
+                    help="the shellfrag binary to measure (default: cargo build --release in this "
+                    "checkout, then a copy of the binary in the workdir)")
     ap.add_argument("--venv", type=Path, default=HERE / ".venv")
-    ap.add_argument("--setup", action="store_true", help="create the venv and pip install lammps first")
+    ap.add_argument("--setup", action="store_true",
+                    help="create the venv and pip install lammps first")
     ap.add_argument("--workdir", type=Path, default=HERE / "work")
-    ap.add_argument("--json", type=Path, help="write all results here")
-    ap.add_argument("--tolerance", type=float, default=1e-6,
-                    help="largest relative deviation of the intact samples accepted as 'same physics'")
+    ap.add_argument("--json", type=Path, help="write all results (and the samples) here")
+    ap.add_argument("--tolerance", type=float, default=1e-9,
+                    help="largest deviation accepted as the same physics, over the samples "
+                    "up to the last one with the same broken bonds (all of them, intact)")
     a = ap.parse_args()
+    if a.seed != 1:
+        sys.exit("shellfrag bench throughput measures seed 1")
 
     if a.setup:
         setup_venv(a.venv)
     lmp, lenv = lammps_binary(a.venv)
-    if not a.shellfrag.exists():
-        sys.exit(f"{a.shellfrag} not found: cargo build --release --bin shellfrag (or --shellfrag PATH)")
     a.workdir.mkdir(parents=True, exist_ok=True)
+    if a.shellfrag is None:
+        # A target dir may be shared with other checkouts, whose builds replace the binary:
+        # build this checkout's and measure a private copy.
+        subprocess.run(["cargo", "build", "--release", "--bin", "shellfrag"], check=True, cwd=REPO)
+        target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+        a.shellfrag = a.workdir / "shellfrag"
+        shutil.copy2(target / "release" / "shellfrag", a.shellfrag)
+    if not a.shellfrag.exists():
+        sys.exit(f"{a.shellfrag} not found")
     started = datetime.datetime.now(datetime.timezone.utc)
     load0 = os.getloadavg()
+    t0 = time.time()
     results = []
     for nodes in [int(x) for x in a.nodes.split(",")]:
         wd = a.workdir / f"n{nodes}"
         wd.mkdir(exist_ok=True)
         mesh_file = wd / "mesh.json"
         subprocess.run([str(a.shellfrag), "mesh", "--nodes", str(nodes), "--seed", str(a.seed),
-                        "--radius", str(RADIUS), "--areal-density", repr(DENSITY * THICKNESS),
+                        "--radius", repr(RADIUS), "--areal-density", repr(DENSITY * THICKNESS),
                         "--out", str(mesh_file)], check=True)
         mesh = json.loads(mesh_file.read_text())
-        n_bonds = len(mesh["bonds"])
-        l_mean = sum(mesh["rest_lengths"]) / n_bonds
         # dt and the natural units from a shellfrag run of (almost) no time.
-        probe, _ = run_shellfrag(a.shellfrag, base_settings(nodes, a.seed) + ["max_time=1e-12"], wd / "probe")
-        dt = probe["dt"]
-        units = probe["natural_units"]
-        if probe["n_bonds"] != n_bonds or probe["n_nodes"] != len(mesh["positions"]):
+        probe, _ = run_shellfrag(a.shellfrag, base_settings(nodes, a.seed) + ["max_time=1e-12"],
+                                 wd / "probe")
+        if probe["n_bonds"] != len(mesh["bonds"]) or probe["n_nodes"] != len(mesh["positions"]):
             sys.exit("shellfrag run and shellfrag mesh built different networks")
-        for scene in a.scenes.split(","):
-            ratio_e = SCENES[scene]
-            v0 = units["v_star"] * math.sqrt(ratio_e)
-            if scene == "intact":
-                steps = a.steps
-            else:
-                steps = math.ceil(units["breathing_period"] / 6.0 / dt)
-            steps = max(a.sample_every, steps // a.sample_every * a.sample_every)
-            data = wd / f"{scene}.data"
-            write_lammps_data(data, mesh, v0)
-            infile = wd / f"in.{scene}"
-            infile.write_text(lammps_input(scene, dt, steps, a.sample_every, l_mean))
-            t = units["transit_time"]
-            ours_set = base_settings(nodes, a.seed) + [
-                f"loading.energy_ratio={ratio_e!r}",
-                # steps - 1/2 so the loop stops after `steps` steps; shellfrag then runs one more
-                # (the final diagnostic step), counted in its bond-updates.
-                f"max_time={(steps - 0.5) * dt / t!r}",
-                # A hair under `every` steps so that samples land on multiples of it.
-                f"sample_interval={(a.sample_every - 1e-3) * dt / t!r}",
-            ]
-            best = {"ours": None, "lammps": None}
-            log(f"N={nodes} {scene}: {n_bonds} bonds, dt={dt:.6g}, v0={v0:.6g}, {steps} steps")
-            for rep in range(a.repeat):
-                s, ours_rows = run_shellfrag(a.shellfrag, ours_set, wd / f"ours-{scene}")
-                if abs(s["load"]["velocity"] - v0) > 1e-12 * v0 or s["dt"] != dt:
-                    sys.exit("shellfrag's v0 or dt differ from the LAMMPS input")
-                samples = [(r["step"], n_bonds - r["broken"]) for r in ours_rows]
-                ours_bs = bond_steps(samples, s["steps"])
-                ours_rate = ours_bs / s["wall_s"]
-                loop, lsteps, lrows = run_lammps(lmp, lenv, wd, infile, f"log.{scene}")
-                lam_bs = bond_steps([(r["step"], r["live"]) for r in lrows], lsteps)
-                lam_rate = lam_bs / loop
-                log(f"  rep {rep + 1}: ours {s['wall_s']:.3f} s ({ours_rate:.3e}/s), "
-                    f"LAMMPS {loop:.3f} s ({lam_rate:.3e}/s)")
-                if best["ours"] is None or ours_rate > best["ours"]["rate"]:
-                    best["ours"] = {"rate": ours_rate, "wall_s": s["wall_s"], "steps": s["steps"],
-                                    "bond_steps": ours_bs, "rows": ours_rows,
-                                    "broken": s["broken_bonds"]}
-                if best["lammps"] is None or lam_rate > best["lammps"]["rate"]:
-                    best["lammps"] = {"rate": lam_rate, "wall_s": loop, "steps": lsteps,
-                                      "bond_steps": lam_bs, "rows": lrows}
-            dev = compare_samples(best["ours"]["rows"], best["lammps"]["rows"], n_bonds)
-            res = {
-                "nodes": nodes, "bonds": n_bonds, "scene": scene, "energy_ratio": ratio_e,
-                "dt": dt, "v0": v0, "steps": steps,
-                "ours_rate": best["ours"]["rate"], "ours_wall_s": best["ours"]["wall_s"],
-                "ours_steps": best["ours"]["steps"],
-                "lammps_rate": best["lammps"]["rate"], "lammps_wall_s": best["lammps"]["wall_s"],
-                "lammps_steps": best["lammps"]["steps"],
-                "ratio": best["ours"]["rate"] / best["lammps"]["rate"],
-                "mean_live_bonds": best["ours"]["bond_steps"] / best["ours"]["steps"],
-                "broken_ours": best["ours"]["rows"][-1]["broken"],
-                "broken_lammps": n_bonds - best["lammps"]["rows"][-1]["live"],
-                "deviation": dev,
-                "samples": {"ours": best["ours"]["rows"], "lammps": best["lammps"]["rows"]},
-            }
-            results.append(res)
+        results += measure_nodes(a, a.shellfrag, lmp, lenv, wd, mesh, probe["dt"],
+                                 probe["natural_units"])
     load1 = os.getloadavg()
-    print(f"shellfrag vs LAMMPS {LAMMPS_VERSION} (PyPI wheel, bond_style bpm/spring, fix nve), "
-          f"1 thread / 1 MPI rank each, best of {a.repeat}, interleaved")
-    print(f"{started:%Y-%m-%d %H:%M} UTC, {platform.processor() or platform.machine()}, "
-          f"load average {load0[0]:.2f} at start, {load1[0]:.2f} at end")
+    print(f"shellfrag (bench throughput) vs LAMMPS {LAMMPS_VERSION} (PyPI wheel; bond_style "
+          f"bpm/spring, fix nve), 1 thread / 1 MPI rank each, best of {a.repeat}, interleaved")
+    print(f"{started:%Y-%m-%d %H:%M} UTC, {os.cpu_count()} cores, load average {load0[0]:.2f} "
+          f"at start, {load1[0]:.2f} at end, {time.time() - t0:.0f} s")
     print()
-    print("| N | scene | steps | mean live bonds | ours bond-updates/s | LAMMPS bond-updates/s | ratio |"
-          " max dev. KE | max dev. elastic | max dev. mean radius | broken ours / LAMMPS |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| N | scene | timed steps | LAMMPS mean live bonds | shellfrag bond-updates/s | "
+          "LAMMPS bond-updates/s | ratio | max dev. KE / elastic / mean radius | "
+          "same broken bonds up to step: max dev. there | broken at the end: shellfrag / LAMMPS |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     ok = True
     for r in results:
         d = r["deviation"]
-        print(f"| {r['nodes']} | {r['scene']} (E0/E* = {r['energy_ratio']:g}) | {r['steps']} | "
-              f"{r['mean_live_bonds']:.4g} | {r['ours_rate']:.3e} | {r['lammps_rate']:.3e} | "
-              f"**{r['ratio']:.2f}** | {d['kinetic']:.1e} | {d['elastic']:.1e} | {d['mean_radius']:.1e} | "
-              f"{r['broken_ours']} / {r['broken_lammps']} |")
-        if r["scene"] == "intact" and max(d["kinetic"], d["elastic"], d["mean_radius"]) > a.tolerance:
+        lo, hi = r["timed_steps"]
+        dev = " / ".join(f"{d['all'][k]:.1e}" for k in ("kinetic", "elastic", "mean_radius"))
+        agree = max(d["agreeing"].values())
+        print(f"| {r['nodes']} | {r['scene']} (E0/E* = {r['energy_ratio']:g}) | {lo} .. {hi} | "
+              f"{r['mean_live_bonds_lammps']:.4g} | {r['ours_rate']:.3e} | "
+              f"{r['lammps_rate']:.3e} | **{r['ratio']:.2f}** | {dev} | "
+              f"{d['same_until']}: {agree:.1e} | {r['broken_ours']} / {r['broken_lammps']} |")
+        if agree > a.tolerance or (r["scene"] == "intact" and d["same_until"] != r["last_step"]):
             ok = False
     print()
-    print("max dev.: largest difference over the common samples, relative to the largest value of "
-          "ours (KE, elastic) or to R (mean radius).")
+    print(f"max dev.: largest difference over the samples (every {a.check_every} steps and at "
+          "the ends of LAMMPS's runs), relative to shellfrag's largest value (KE, elastic) "
+          "or to R (mean radius); 'there': the largest of the three over the samples up to the "
+          "last one at which both codes have broken the same number of bonds.")
     if a.json:
         a.json.write_text(json.dumps({"started": started.isoformat(), "load": [load0, load1],
                                       "results": results}, indent=1))
     if not ok:
-        print(f"FAIL: intact samples differ by more than {a.tolerance:g}")
+        print(f"FAIL: the intact samples differ by more than {a.tolerance:g}")
         sys.exit(1)
 
 
