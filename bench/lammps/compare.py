@@ -32,6 +32,7 @@ import json
 import math
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -89,6 +90,16 @@ def lammps_binary(venv):
     )
     env["OMP_NUM_THREADS"] = "1"
     return hits[-1], env
+
+
+def run_measured(cmd, **kw):
+    """subprocess.run, returning the share of one core the child got: its CPU time (user +
+    system) over its wall time (below 1 when the machine is busy)."""
+    r0, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
+    subprocess.run(cmd, check=True, **kw)
+    r1, t1 = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return cpu / (t1 - t0)
 
 
 def run_shellfrag(exe, args, out):
@@ -223,12 +234,8 @@ thermo {every}
 def run_lammps(lmp, env, workdir, infile, logname):
     """Runs LAMMPS; returns the last run's Loop time and step count and the thermo samples."""
     logf = workdir / logname
-    subprocess.run(
-        [str(lmp), "-in", str(infile), "-log", str(logf), "-screen", "none"],
-        check=True,
-        env=env,
-        cwd=workdir,
-    )
+    share = run_measured([str(lmp), "-in", str(infile), "-log", str(logf), "-screen", "none"],
+                         env=env, cwd=workdir)
     text = logf.read_text()
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", text)
     if not loops:
@@ -242,7 +249,7 @@ def run_lammps(lmp, env, workdir, infile, logname):
     # The share of the loop in the bond forces, and LAMMPS's own CPU use (below 100 % when the
     # machine is shared).
     bond = re.findall(r"^Bond +\|.*\| +([0-9.]+)$", text, re.M)
-    info = {"cpu_use_percent": float(omp[-1][0]),
+    info = {"cpu_use_percent": float(omp[-1][0]), "process_cpu_share": share,
             "bond_percent": float(bond[-1]) if bond else None}
     rows = {}
     for line in text.splitlines():
@@ -314,14 +321,14 @@ def ours_settings(nodes, seed, ratio_e, stop, every, dt, transit):
 
 def bench_ours(exe, nodes, steps, csv_path):
     """One `shellfrag bench throughput` on 1 thread; returns {scene name: bond-updates/s}."""
-    subprocess.run([str(exe), "bench", "throughput", "--nodes", str(nodes), "--threads", "1",
-                    "--steps", str(steps), "--repeat", "1", "--csv", str(csv_path)],
-                   check=True, stdout=subprocess.DEVNULL, env=dict(os.environ, RAYON_NUM_THREADS="1"))
+    share = run_measured([str(exe), "bench", "throughput", "--nodes", str(nodes), "--threads",
+                          "1", "--steps", str(steps), "--repeat", "1", "--csv", str(csv_path)],
+                         stdout=subprocess.DEVNULL, env=dict(os.environ, RAYON_NUM_THREADS="1"))
     rates = {}
     for line in csv_path.read_text().splitlines()[1:]:
         name, _nodes, _threads, rate, _speedup = line.rsplit(",", 4)
         rates[name] = float(rate)
-    return rates
+    return rates, share
 
 
 def measure_nodes(a, exe, lmp, lenv, wd, mesh, dt, units):
@@ -365,12 +372,13 @@ def measure_nodes(a, exe, lmp, lenv, wd, mesh, dt, units):
             f"timed steps {warm + 1} .. {warm + steps}")
         scenes[scene] = {"ratio_e": ratio_e, "bench": bench_name, "v0": v0, "warm": warm,
                          "infile": infile, "rows_ours": rows, "rows_check": rows_check,
-                         "ours": [], "lammps": [],
+                         "ours": [], "ours_share": [], "lammps": [],
                          "info": []}
     for rep in range(a.repeat):
-        rates = bench_ours(exe, nodes, steps, wd / "bench.csv")
+        rates, share = bench_ours(exe, nodes, steps, wd / "bench.csv")
         for scene, sc in scenes.items():
             sc["ours"].append(rates[sc["bench"]])
+            sc["ours_share"].append(share)
             loop, lsteps, rows, info = run_lammps(lmp, lenv, wd, sc["infile"], f"log.{scene}")
             if lsteps != steps:
                 sys.exit(f"LAMMPS timed {lsteps} steps, expected {steps}")
@@ -379,9 +387,10 @@ def measure_nodes(a, exe, lmp, lenv, wd, mesh, dt, units):
             sc["lammps"].append(live / loop)
             sc["info"].append(info)
             sc["rows_lammps"], sc["live"] = rows, live / steps
-            log(f"  rep {rep + 1} {scene}: shellfrag {sc['ours'][-1]:.3e}/s, LAMMPS "
-                f"{sc['lammps'][-1]:.3e}/s ({loop:.3f} s, {info['cpu_use_percent']:.0f} % CPU "
-                f"use, {info['bond_percent']:.0f} % in Bond)")
+            log(f"  rep {rep + 1} {scene}: shellfrag {sc['ours'][-1]:.3e}/s (process got "
+                f"{100 * share:.0f} % of a core), LAMMPS {sc['lammps'][-1]:.3e}/s ({loop:.3f} s, "
+                f"{info['cpu_use_percent']:.0f} % CPU use in the loop, "
+                f"{info['bond_percent']:.0f} % in Bond)")
     out = []
     for scene, sc in scenes.items():
         rows_ours = sc["rows_ours"]
@@ -392,6 +401,10 @@ def measure_nodes(a, exe, lmp, lenv, wd, mesh, dt, units):
             "nodes": nodes, "bonds": n_bonds, "scene": scene, "energy_ratio": sc["ratio_e"],
             "dt": dt, "v0": sc["v0"], "timed_steps": [sc["warm"] + 1, sc["warm"] + steps],
             "ours_rate": max(sc["ours"]), "ours_rates": sc["ours"],
+            "ours_cpu_share": sc["ours_share"],
+            "cpu_share_best": [sc["ours_share"][sc["ours"].index(max(sc["ours"]))],
+                               sc["info"][sc["lammps"].index(max(sc["lammps"]))]
+                               ["cpu_use_percent"] / 100],
             "lammps_rate": max(sc["lammps"]), "lammps_rates": sc["lammps"],
             "lammps_info": sc["info"],
             "ratio": max(sc["ours"]) / max(sc["lammps"]),
@@ -470,9 +483,10 @@ def main():
           f"at start, {load1[0]:.2f} at end, {time.time() - t0:.0f} s")
     print()
     print("| N | scene | timed steps | LAMMPS mean live bonds | shellfrag bond-updates/s | "
-          "LAMMPS bond-updates/s | ratio | max dev. KE / elastic / mean radius | "
+          "LAMMPS bond-updates/s | ratio | CPU share of the best runs | "
+          "max dev. KE / elastic / mean radius | "
           "same broken bonds up to step: max dev. there | broken at the end: shellfrag / LAMMPS |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     ok = True
     for r in results:
         d = r["deviation"]
@@ -481,7 +495,8 @@ def main():
         agree = max(d["agreeing"].values())
         print(f"| {r['nodes']} | {r['scene']} (E0/E* = {r['energy_ratio']:g}) | {lo} .. {hi} | "
               f"{r['mean_live_bonds_lammps']:.4g} | {r['ours_rate']:.3e} | "
-              f"{r['lammps_rate']:.3e} | **{r['ratio']:.2f}** | {dev} | "
+              f"{r['lammps_rate']:.3e} | **{r['ratio']:.2f}** | "
+              f"{100 * r['cpu_share_best'][0]:.0f} % / {100 * r['cpu_share_best'][1]:.0f} % | {dev} | "
               f"{d['same_until']}: {agree:.1e} | {r['broken_ours']} / {r['broken_lammps']} |")
         if agree > a.tolerance or (r["scene"] == "intact" and d["same_until"] != r["last_step"]):
             ok = False
@@ -489,7 +504,10 @@ def main():
     print(f"max dev.: largest difference over the samples (every {a.check_every} steps and at "
           "the ends of LAMMPS's runs), relative to shellfrag's largest value (KE, elastic) "
           "or to R (mean radius); 'there': the largest of the three over the samples up to the "
-          "last one at which both codes have broken the same number of bonds.")
+          "last one at which both codes have broken the same number of bonds. CPU share: of "
+          "one core, shellfrag's bench process (CPU time / wall time, setup and all four bench "
+          "scenes included) / LAMMPS's loop (its log's 'CPU use'); below 100 % the machine was "
+          "busy and that code's figure is low.")
     if a.json:
         a.json.write_text(json.dumps({"started": started.isoformat(), "load": [load0, load1],
                                       "results": results}, indent=1))
