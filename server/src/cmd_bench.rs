@@ -619,14 +619,22 @@ fn skips(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
         ),
         (
             "early stop: nothing broke for quiet_time (6 R/c)",
-            "impact 0.1 E* (no bond breaks), up to 40 R/c",
-            impact(0.1, 40.0),
+            "pressure 0.2 P* (no bond breaks), up to 40 R/c",
+            RunConfig {
+                loading: Loading::Pressure {
+                    pressure: None,
+                    pressure_ratio: Some(0.2),
+                    pressure_split: Default::default(),
+                    vent: false,
+                },
+                ..impact(0.0, 40.0)
+            },
             (on, None),
             (Skips { early_stop: false, ..on }, None),
         ),
     ];
     out.md(&format!(
-        "N = {n}, best of {} runs each, default thread count.\n",
+        "N = {n}, one thread, best of {} interleaved runs each.\n",
         a.repeat.max(1)
     ));
     out.md("| skip | scene | wall s with it (steps) | wall s without it (steps) | speed-up |");
@@ -635,10 +643,11 @@ fn skips(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
     for (name, scene, cfg, with, without) in cases {
         // Interleaved, best of each: the load of a shared machine hits both alike.
         let (mut w1, mut s1, mut w0, mut s0) = (f64::INFINITY, 0, f64::INFINITY, 0);
+        let one = pool(1)?;
         for _ in 0..a.repeat.max(1) {
-            let (w, s) = timed_run(&cfg, with.0, with.1)?;
+            let (w, s) = one.install(|| timed_run(&cfg, with.0, with.1))?;
             (w1, s1) = if w < w1 { (w, s) } else { (w1, s1) };
-            let (w, s) = timed_run(&cfg, without.0, without.1)?;
+            let (w, s) = one.install(|| timed_run(&cfg, without.0, without.1))?;
             (w0, s0) = if w < w0 { (w, s) } else { (w0, s0) };
         }
         out.md(&format!(

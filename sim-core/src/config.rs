@@ -137,7 +137,7 @@ impl Default for RunConfig {
             breaking_strain: 0.02,
             breaking_strain_spread: 0.0,
             damping: 0.0,
-            dt_fraction: 0.2,
+            dt_fraction: 0.1,
             integrator: Integrator::VelocityVerlet,
             max_time: 40.0,
             quiet_time: 6.0,
