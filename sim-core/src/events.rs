@@ -77,6 +77,8 @@ pub struct Frame<'a> {
     pub fragment_ids: Option<&'a [u32]>,
     /// Increments whenever the fragment labels change.
     pub fragments_version: u64,
+    /// `n_fragments` and `m_max_over_m_tot` are those of the last labelling: current when
+    /// some sink asked for fragment ids of this frame or a series row was due, else older.
     pub scalars: Scalars,
 }
 

@@ -429,7 +429,11 @@ impl Simulation {
         }
         if diag {
             self.counters.diagnostic_steps += 1;
-            self.relabel_if_needed();
+            // The series rows carry fragment statistics; a frame relabels only if a sink asked
+            // for fragment ids (a union-find over every bond costs more than a time step).
+            if sample_due || self.step == 0 {
+                self.relabel_if_needed();
+            }
             // Trapezoid rule: W(t_n) = sum_{k<n} w_k + w_n / 2 - w_0 / 2.
             let w = self.work_acc + 0.5 * (work - self.first_work);
             let d = self.dissipated_acc + 0.5 * (dissipated - self.first_dissipated);

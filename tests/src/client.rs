@@ -1,7 +1,7 @@
 //! The reference stream client: follows a run's stream to its end, checks the message order
 //! and layout of docs/protocol.md, and reconstructs the broken bonds and fragment ids.
 
-use crate::protocol::{decode_frame, decode_topology, Frame, Topology};
+use crate::protocol::{decode_frame, decode_topology, FragmentIds, Frame, Q16Box, Topology};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 use tungstenite::{Message, WebSocket};
@@ -16,6 +16,11 @@ pub struct StreamLog {
     /// Every broken bond received, in order (key frame lists, then deltas).
     pub broken: Vec<u32>,
     pub fragment_ids: Option<Vec<u32>>,
+    /// Frames with ids as deltas, and with q16 positions.
+    pub delta_frames: usize,
+    pub q16_frames: usize,
+    /// (step, positions, q16 box) of every frame, if asked for ([`watch_query`]).
+    pub positions: Vec<(u64, Vec<f64>, Option<Q16Box>)>,
     /// The summary (or end) message.
     pub end: Option<serde_json::Value>,
     pub errors: Vec<serde_json::Value>,
@@ -49,7 +54,11 @@ pub fn connect(addr: SocketAddr, id: &str, query: &str) -> Result<Ws, String> {
 }
 
 /// Follows an open stream to its close.
-pub fn follow(mut ws: Ws) -> StreamLog {
+pub fn follow(ws: Ws) -> StreamLog {
+    follow_inner(ws, false)
+}
+
+fn follow_inner(mut ws: Ws, keep_positions: bool) -> StreamLog {
     let mut log = StreamLog::default();
     let mut seen = std::collections::HashSet::new();
     loop {
@@ -112,7 +121,14 @@ pub fn follow(mut ws: Ws) -> StreamLog {
                         Err(e) => log.violations.push(e),
                     },
                     Some(2) => match decode_frame(&b) {
-                        Ok(f) => check_frame(&mut log, &mut seen, f),
+                        Ok(f) => {
+                            if keep_positions {
+                                if let Some(p) = &f.positions {
+                                    log.positions.push((f.step, p.clone(), f.q16));
+                                }
+                            }
+                            check_frame(&mut log, &mut seen, f)
+                        }
                         Err(e) => log.violations.push(e),
                     },
                     _ => log
@@ -146,8 +162,10 @@ fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f
         log.violations
             .push(format!("key flag {} on frame {}", f.is_key(), log.frames));
     }
-    if first && f.fragment_ids.is_none() {
-        log.violations.push("key frame without fragment ids".into());
+    let full_ids = matches!(f.fragment_ids, Some(FragmentIds::Full(_)));
+    if first && !full_ids {
+        log.violations
+            .push("key frame without all fragment ids".into());
     }
     if f.positions.is_none() {
         log.violations.push("frame without positions".into());
@@ -168,23 +186,35 @@ fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f
         ));
     }
     if let Some(ids) = &f.fragment_ids {
-        for (i, &id) in ids.iter().enumerate() {
-            if id as usize > i || ids[id as usize] != id {
-                log.violations
-                    .push(format!("fragment id {id} of node {i} is not a root"));
-                break;
-            }
+        if matches!(ids, FragmentIds::Delta(_)) {
+            log.delta_frames += 1;
         }
-        log.fragment_ids = Some(ids.clone());
+        match ids.apply(log.fragment_ids.take()) {
+            Ok(ids) => {
+                if let Some((i, id)) = ids
+                    .iter()
+                    .enumerate()
+                    .find(|&(i, &id)| id as usize > i || ids[id as usize] != id)
+                {
+                    log.violations
+                        .push(format!("fragment id {id} of node {i} is not a root"));
+                }
+                log.fragment_ids = Some(ids);
+            }
+            Err(e) => log.violations.push(e),
+        }
+    }
+    if f.q16.is_some() {
+        log.q16_frames += 1;
     }
     log.frames += 1;
     if f.is_key() {
         log.key_frames += 1;
     }
     if f.is_final() {
-        if f.fragment_ids.is_none() {
+        if !full_ids {
             log.violations
-                .push("final frame without fragment ids".into());
+                .push("final frame without all fragment ids".into());
         }
         log.final_frame = Some(f);
     }
@@ -192,8 +222,14 @@ fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f
 
 /// Connects and follows a stream to its end.
 pub fn watch(addr: SocketAddr, id: &str, fps: u32) -> StreamLog {
-    match connect(addr, id, &format!("fps={fps}")) {
-        Ok(ws) => follow(ws),
+    watch_query(addr, id, &format!("fps={fps}"), false)
+}
+
+/// Connects with a query string (e.g. "positions=q16&ids=delta") and follows the stream,
+/// optionally keeping every frame's positions.
+pub fn watch_query(addr: SocketAddr, id: &str, query: &str, keep_positions: bool) -> StreamLog {
+    match connect(addr, id, query) {
+        Ok(ws) => follow_inner(ws, keep_positions),
         Err(e) => StreamLog {
             violations: vec![format!("connect: {e}")],
             ..Default::default()

@@ -21,6 +21,9 @@ fn f32s(b: &[u8], o: usize, n: usize) -> Vec<f32> {
 fn u32s(b: &[u8], o: usize, n: usize) -> Vec<u32> {
     (0..n).map(|k| u32_at(b, o + 4 * k)).collect()
 }
+fn f32_at(b: &[u8], o: usize) -> f32 {
+    f32::from_le_bytes(b[o..o + 4].try_into().unwrap())
+}
 
 #[derive(Debug, Clone)]
 pub struct Topology {
@@ -87,6 +90,49 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
     })
 }
 
+/// Flag bits of a frame (docs/protocol.md).
+pub const FLAG_POSITIONS: u16 = 1;
+pub const FLAG_IDS: u16 = 2;
+pub const FLAG_KEY: u16 = 4;
+pub const FLAG_FINAL: u16 = 8;
+pub const FLAG_Q16: u16 = 16;
+pub const FLAG_IDS_DELTA: u16 = 32;
+
+/// The q16 positions section's box: origin and step per axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Q16Box {
+    pub lo: [f32; 3],
+    pub step: [f32; 3],
+}
+
+/// The fragment ids a frame carries.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FragmentIds {
+    /// The id of every node.
+    Full(Vec<u32>),
+    /// (node, id) of the nodes whose id changed since the ids the client received last.
+    Delta(Vec<(u32, u32)>),
+}
+
+impl FragmentIds {
+    /// Applies these ids to the last ones (`None` before the first); a delta needs them.
+    pub fn apply(&self, last: Option<Vec<u32>>) -> Result<Vec<u32>, String> {
+        match (self, last) {
+            (FragmentIds::Full(ids), _) => Ok(ids.clone()),
+            (FragmentIds::Delta(_), None) => Err("fragment id delta without earlier ids".into()),
+            (FragmentIds::Delta(pairs), Some(mut ids)) => {
+                for &(node, id) in pairs {
+                    let slot = ids
+                        .get_mut(node as usize)
+                        .ok_or(format!("fragment id delta for node {node} out of range"))?;
+                    *slot = id;
+                }
+                Ok(ids)
+            }
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Frame {
     pub flags: u16,
@@ -95,21 +141,62 @@ pub struct Frame {
     pub time: f64,
     /// kinetic, elastic, work, dissipated, released, broken, n_fragments, m_max/m_tot, radius.
     pub scalars: [f64; 9],
-    pub positions: Option<Vec<f32>>,
+    /// x, y, z per node; for a q16 frame decoded in f64 as lo + code * step.
+    pub positions: Option<Vec<f64>>,
+    /// The box of a q16 frame.
+    pub q16: Option<Q16Box>,
     pub bonds: Vec<u32>,
-    pub fragment_ids: Option<Vec<u32>>,
+    pub fragment_ids: Option<FragmentIds>,
 }
 
 impl Frame {
     pub fn is_key(&self) -> bool {
-        self.flags & 4 != 0
+        self.flags & FLAG_KEY != 0
     }
     pub fn is_final(&self) -> bool {
-        self.flags & 8 != 0
+        self.flags & FLAG_FINAL != 0
     }
     pub fn broken_count(&self) -> f64 {
         self.scalars[5]
     }
+}
+
+/// The positions section at `o`: (decoded positions, q16 box, section length).
+fn decode_positions(
+    b: &[u8],
+    o: usize,
+    n: usize,
+    q16: bool,
+) -> Result<(Vec<f64>, Option<Q16Box>, usize), String> {
+    if !q16 {
+        let len = 12 * n;
+        let p = b.get(o..o + len).ok_or("frame: positions cut short")?;
+        return Ok((
+            f32s(p, 0, 3 * n).into_iter().map(f64::from).collect(),
+            None,
+            len,
+        ));
+    }
+    let len = 24 + (6 * n).next_multiple_of(4);
+    let p = b.get(o..o + len).ok_or("frame: q16 positions cut short")?;
+    let bx = Q16Box {
+        lo: [0, 1, 2].map(|a| f32_at(p, 4 * a)),
+        step: [0, 1, 2].map(|a| f32_at(p, 12 + 4 * a)),
+    };
+    if bx.step.iter().any(|s| !(s.is_finite() && *s >= 0.0)) || bx.lo.iter().any(|l| !l.is_finite())
+    {
+        return Err(format!("frame: bad q16 box {bx:?}"));
+    }
+    if p[24 + 6 * n..].iter().any(|&z| z != 0) {
+        return Err("frame: q16 padding not zero".into());
+    }
+    let xyz = (0..3 * n)
+        .map(|k| {
+            let code = u16::from_le_bytes([p[24 + 2 * k], p[25 + 2 * k]]);
+            bx.lo[k % 3] as f64 + code as f64 * bx.step[k % 3] as f64
+        })
+        .collect();
+    Ok((xyz, Some(bx), len))
 }
 
 pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
@@ -120,37 +207,64 @@ pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
         return Err(format!("frame: bad type/version {:?}", &b[..2]));
     }
     let flags = u16_at(b, 2);
-    if flags & !0xf != 0 {
+    if flags & !0x3f != 0 {
         return Err(format!("frame: unknown flags {flags:#x}"));
     }
     let n = u32_at(b, 4) as usize;
     let k = u32_at(b, 96) as usize;
     let f = u32_at(b, 100) as usize;
-    let has_pos = flags & 1 != 0;
-    let has_ids = flags & 2 != 0;
-    if has_ids != (f != 0) && n > 0 {
-        return Err(format!("frame: flag bit 1 = {has_ids} but F = {f}"));
+    let has_pos = flags & FLAG_POSITIONS != 0;
+    let has_ids = flags & FLAG_IDS != 0;
+    let delta = flags & FLAG_IDS_DELTA != 0;
+    if delta && !has_ids {
+        return Err("frame: delta flag without the fragment-id flag".into());
     }
-    if f != 0 && f != n {
-        return Err(format!("frame: F = {f}, must be 0 or N = {n}"));
+    if flags & FLAG_Q16 != 0 && !has_pos {
+        return Err("frame: q16 flag without positions".into());
     }
-    let want = 104 + 4 * (if has_pos { 3 * n } else { 0 } + k + f);
-    if b.len() != want {
-        return Err(format!("frame: {} bytes, expected {want}", b.len()));
+    if delta {
+        if f > n {
+            return Err(format!("frame: {f} fragment id changes for N = {n}"));
+        }
+    } else {
+        if has_ids != (f != 0) && n > 0 {
+            return Err(format!("frame: flag bit 1 = {has_ids} but F = {f}"));
+        }
+        if f != 0 && f != n {
+            return Err(format!("frame: F = {f}, must be 0 or N = {n}"));
+        }
     }
     let mut scalars = [0.0; 9];
     for (i, s) in scalars.iter_mut().enumerate() {
         *s = f64_at(b, 24 + 8 * i);
     }
     let mut o = 104;
-    let positions = has_pos.then(|| {
-        let p = f32s(b, o, 3 * n);
-        o += 12 * n;
-        p
-    });
+    let (positions, q16) = if has_pos {
+        let (p, bx, len) = decode_positions(b, o, n, flags & FLAG_Q16 != 0)?;
+        o += len;
+        (Some(p), bx)
+    } else {
+        (None, None)
+    };
+    let ids_len = if delta { 8 * f } else { 4 * f };
+    if b.len() != o + 4 * k + ids_len {
+        return Err(format!(
+            "frame: {} bytes, expected {}",
+            b.len(),
+            o + 4 * k + ids_len
+        ));
+    }
     let bonds = u32s(b, o, k);
     o += 4 * k;
-    let fragment_ids = has_ids.then(|| u32s(b, o, f));
+    let fragment_ids = has_ids.then(|| {
+        if delta {
+            let pairs: Vec<(u32, u32)> =
+                u32s(b, o, 2 * f).chunks(2).map(|c| (c[0], c[1])).collect();
+            FragmentIds::Delta(pairs)
+        } else {
+            FragmentIds::Full(u32s(b, o, f))
+        }
+    });
     Ok(Frame {
         flags,
         n,
@@ -158,6 +272,7 @@ pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
         time: f64_at(b, 16),
         scalars,
         positions,
+        q16,
         bonds,
         fragment_ids,
     })

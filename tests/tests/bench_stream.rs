@@ -4,7 +4,9 @@
 //! Run: `tests/bench_stream.sh` or
 //! `cargo test --release -p shellfrag-e2e --test bench_stream -- --ignored --nocapture`.
 //! Environment: `BENCH_NODES` (default 100000), `BENCH_MAX_TIME` (R/c, default 4),
-//! `BENCH_CLIENTS` (10), `BENCH_FPS` (30), `BENCH_REPEAT` (2 pairs, alternating order).
+//! `BENCH_CLIENTS` (10), `BENCH_FPS` (30), `BENCH_REPEAT` (2 pairs, alternating order),
+//! `BENCH_QUERY` (the clients' stream options, default `positions=q16&ids=delta` as the viewer
+//! page asks; `BENCH_QUERY=` streams the f32 default layout).
 //! The clients run in this process on the same machine and only read and count the bytes, so
 //! the ratio includes their share of the CPU (a pessimistic figure on a small machine).
 
@@ -21,14 +23,14 @@ fn env_or<T: std::str::FromStr>(k: &str, d: T) -> T {
 }
 
 /// Runs one simulation; returns (the run's own wall_s, POST-to-done wall time, bytes received).
-fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, fps: u32) -> (f64, f64, u64) {
+fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> (f64, f64, u64) {
     let t0 = Instant::now();
     let id = s.submit(cfg);
     let threads: Vec<_> = (0..clients)
         .map(|_| {
-            let (addr, id) = (s.addr, id.clone());
+            let (addr, id, query) = (s.addr, id.clone(), query.to_string());
             std::thread::spawn(move || {
-                let mut ws = connect(addr, &id, &format!("fps={fps}")).expect("connect");
+                let mut ws = connect(addr, &id, &query).expect("connect");
                 let mut bytes = 0u64;
                 let mut frames = 0u64;
                 loop {
@@ -56,11 +58,18 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, fps: u32) -> (f6
     }
     assert_eq!(st["state"], "completed", "{st}");
     let wall_s = st["summary"]["wall_s"].as_f64().unwrap();
+    let c = &st["summary"]["counters"];
     eprintln!(
         "  {clients:2} clients: run wall_s {wall_s:.3} s (POST to done {wall:.3} s), steps {}, \
-         frames received {frames}, {:.1} MB",
+         frames received {frames}, {:.1} MB; kernel {:.3} s, labelling {:.3} s ({} times), \
+         sinks {:.3} s, diagnostic steps {}",
         st["summary"]["steps"],
-        bytes as f64 / 1e6
+        bytes as f64 / 1e6,
+        c["kernel_s"].as_f64().unwrap_or(0.0),
+        c["labelling_s"].as_f64().unwrap_or(0.0),
+        c["labellings"],
+        c["sinks_s"].as_f64().unwrap_or(0.0),
+        c["diagnostic_steps"],
     );
     (wall_s, wall, bytes)
 }
@@ -73,6 +82,8 @@ fn bench_stream_overhead() {
     let clients: usize = env_or("BENCH_CLIENTS", 10);
     let fps: u32 = env_or("BENCH_FPS", 30);
     let repeat: usize = env_or("BENCH_REPEAT", 2);
+    let options: String = env_or("BENCH_QUERY", "positions=q16&ids=delta".to_string());
+    let query = format!("fps={fps}&{options}");
     let dir = TempDir::new("bench");
     let s = Server::start(dir.path(), &["--max-concurrent", "1"]);
     let cfg = serde_json::json!({
@@ -82,24 +93,28 @@ fn bench_stream_overhead() {
         "quiet_time": max_time,
         "loading": {"kind": "impact", "energy_ratio": 1.0},
     });
-    eprintln!("bench: N = {nodes}, max_time = {max_time} R/c, {clients} clients at {fps} fps");
+    eprintln!("bench: N = {nodes}, max_time = {max_time} R/c, {clients} clients at ?{query}");
     let (mut none, mut with) = (Vec::new(), Vec::new());
     for k in 0..repeat {
         if k % 2 == 0 {
-            none.push(one_run(&s, &cfg, 0, fps).0);
-            with.push(one_run(&s, &cfg, clients, fps).0);
+            none.push(one_run(&s, &cfg, 0, &query).0);
+            with.push(one_run(&s, &cfg, clients, &query).0);
         } else {
-            with.push(one_run(&s, &cfg, clients, fps).0);
-            none.push(one_run(&s, &cfg, 0, fps).0);
+            with.push(one_run(&s, &cfg, clients, &query).0);
+            none.push(one_run(&s, &cfg, 0, &query).0);
         }
     }
-    let med = |v: &mut Vec<f64>| {
-        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        v[v.len() / 2]
-    };
-    let (a, b) = (med(&mut none), med(&mut with));
+    // Sorted, so [0] is the best and [len / 2] the median.
+    for v in [&mut none, &mut with] {
+        v.sort_by(|a, b| a.total_cmp(b));
+    }
+    let (a, b) = (none[none.len() / 2], with[with.len() / 2]);
     eprintln!(
-        "bench: median run wall time: no client {a:.3} s, {clients} clients at {fps} fps {b:.3} s: ratio {:.3}",
-        b / a
+        "bench: median run wall time: no client {a:.3} s, {clients} clients at {fps} fps {b:.3} s: \
+         ratio {:.3} (best of {repeat}: {:.3} s, {:.3} s, ratio {:.3})",
+        b / a,
+        none[0],
+        with[0],
+        with[0] / none[0]
     );
 }

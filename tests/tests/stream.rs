@@ -1,8 +1,10 @@
 //! The live stream: 50 concurrent clients, one of which never reads. Every reading client
 //! receives the final summary, and the fragment ids and broken bonds it reconstructs byte by
-//! byte equal GET /api/runs/{id}/fragments; the server's memory stays bounded.
+//! byte equal GET /api/runs/{id}/fragments; the server's memory stays bounded. The compact
+//! encodings (q16 positions, fragment-id deltas) reconstruct the same run, within the
+//! documented quantisation error.
 
-use shellfrag_e2e::client::{compare_with_fragments, connect, watch};
+use shellfrag_e2e::client::{compare_with_fragments, connect, watch, watch_query, StreamLog};
 use shellfrag_e2e::http::get;
 use shellfrag_e2e::{Server, TempDir};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -142,4 +144,100 @@ fn no_client_no_frames_and_fps_is_respected() {
         "{} frames in about 2 s at 5 fps",
         log.frames
     );
+}
+
+/// Largest |q16 - f32| over the frames both logs have, in units of the q16 step per axis.
+fn q16_error_in_steps(f32_log: &StreamLog, q16_log: &StreamLog) -> (f64, usize) {
+    let mut worst = 0.0f64;
+    let mut common = 0;
+    for (step, q, bx) in &q16_log.positions {
+        let bx = bx.expect("a q16 frame has a box");
+        let Some((_, p, _)) = f32_log.positions.iter().find(|(s, _, _)| s == step) else {
+            continue;
+        };
+        common += 1;
+        for (k, (a, b)) in p.iter().zip(q).enumerate() {
+            let unit = bx.step[k % 3] as f64;
+            let err = (a - b).abs();
+            worst = worst.max(if unit > 0.0 {
+                err / unit
+            } else {
+                err * f64::INFINITY
+            });
+        }
+    }
+    (worst, common)
+}
+
+#[test]
+fn compact_encodings_reconstruct_the_same_run() {
+    let dir = TempDir::new("compact");
+    let s = Server::start(dir.path(), &[]);
+    let cfg = serde_json::json!({
+        "nodes": 5000,
+        "seed": 5,
+        "max_time": 60,
+        "quiet_time": 60,
+        "loading": {"kind": "impact", "energy_ratio": 1.0},
+    });
+    let id = s.submit(&cfg);
+    let queries = [
+        "fps=30",
+        "fps=30&positions=q16&ids=delta",
+        "fps=30&positions=q16",
+        "fps=7&ids=delta&positions=f32",
+    ];
+    let clients: Vec<_> = queries
+        .iter()
+        .map(|q| {
+            let (addr, id, q) = (s.addr, id.clone(), q.to_string());
+            std::thread::spawn(move || watch_query(addr, &id, &q, true))
+        })
+        .collect();
+    let logs: Vec<StreamLog> = clients.into_iter().map(|c| c.join().unwrap()).collect();
+    let status = s.wait_done(&id, Duration::from_secs(60));
+    assert_eq!(status["state"], "completed", "{status}");
+    let fragments = get(s.addr, &format!("/api/runs/{id}/fragments")).json();
+    for (q, log) in queries.iter().zip(&logs) {
+        log.assert_clean();
+        assert_eq!(log.close_code, Some(1000), "{q}");
+        assert_eq!(log.end.as_ref().unwrap()["type"], "summary", "{q}");
+        compare_with_fragments(log, &fragments).unwrap_or_else(|e| panic!("{q}: {e}"));
+        let q16 = q.contains("q16");
+        assert_eq!(log.q16_frames, if q16 { log.frames } else { 0 }, "{q}");
+        if !q.contains("delta") {
+            assert_eq!(log.delta_frames, 0, "{q}");
+        }
+    }
+    // The ids changed while the run fragmented: deltas were sent.
+    assert!(logs[1].delta_frames > 0 && logs[3].delta_frames > 0);
+    // Same frames (at least the final one) in both layouts: within half a step per axis.
+    for q16_log in &logs[1..3] {
+        let (worst, common) = q16_error_in_steps(&logs[0], q16_log);
+        assert!(common >= 1, "no frame in common");
+        assert!(worst <= 0.5 + 1e-6, "q16 error {worst} steps");
+    }
+    let bytes = |l: &StreamLog| l.bytes as f64 / l.frames as f64;
+    eprintln!(
+        "bytes per frame: f32 {:.0}, q16 + delta {:.0}",
+        bytes(&logs[0]),
+        bytes(&logs[1])
+    );
+    // A client of a finished run gets its final state once (from disk: in the f32 layout).
+    let late = watch_query(s.addr, &id, "positions=q16&ids=delta", false);
+    late.assert_clean();
+    assert_eq!(late.frames, 1);
+    compare_with_fragments(&late, &fragments).unwrap();
+}
+
+#[test]
+fn bad_stream_options_are_rejected_before_the_upgrade() {
+    let dir = TempDir::new("opts");
+    let s = Server::start(dir.path(), &[]);
+    let id = s.submit(&serde_json::json!({"nodes": 300, "max_time": 1}));
+    for (q, field) in [("positions=f16", "positions"), ("ids=diff", "ids")] {
+        let r = get(s.addr, &format!("/api/runs/{id}/stream?{q}"));
+        assert_eq!(r.status, 400, "{q}");
+        assert_eq!(r.json()["field"], field, "{q}");
+    }
 }

@@ -2,51 +2,22 @@
 //!
 //! The simulation thread never waits on a socket: its [`LiveSink`] publishes, at the fastest
 //! rate any connected client asked for (and not at all when nobody is connected), one
-//! *latest snapshot* (positions as f32, scalars, step/time, fragment ids with their version)
-//! and appends to a broken-bond log that is bounded by the bond count. Each client task keeps
-//! its own cursor into the log and the fragment version it sent last, and whenever its socket
-//! can take a message it encodes the newest snapshot plus the bonds since its cursor. A slow
-//! client therefore skips stale positions but never misses a bond or a fragment change.
+//! *latest snapshot* (positions, scalars, step/time, the newest fragment ids) and appends to a
+//! broken-bond log that is bounded by the bond count. Each client task keeps its own cursor
+//! into the log and the fragment-id version it sent last, and whenever its socket can take a
+//! message it sends the newest snapshot plus the bonds since its cursor, encoded once for all
+//! clients in step. A slow client therefore skips stale positions but never misses a bond or
+//! a fragment change.
 
 use super::lock;
-use super::protocol::{encode_topology, positions_le, u32s_le, FrameData};
+use super::protocol::encode_topology;
+use super::snapshot::{FrameKey, Ids, Positions, Snapshot};
 use axum::body::Bytes;
-use sim_core::{Frame, FrameNeed, RunSummary, Scalars, Sink, Topology};
+use sim_core::{Frame, FrameNeed, RunSummary, Sink, Topology};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::watch;
-
-/// The newest published state.
-pub struct Snapshot {
-    /// Publication counter (shared with topology and end events).
-    pub seq: u64,
-    pub step: u64,
-    pub time: f64,
-    pub scalars: Scalars,
-    /// Positions as f32 LE bytes (12 N).
-    pub positions_le: Bytes,
-    pub n_nodes: u32,
-    /// Length of the broken-bond log at this snapshot.
-    pub broken_len: usize,
-    /// Fragment ids as u32 LE bytes (4 N).
-    pub fragment_ids_le: Option<Bytes>,
-    pub fragments_version: u64,
-    /// The run's last frame.
-    pub last: bool,
-}
-
-impl Snapshot {
-    pub fn frame_data(&self) -> FrameData<'_> {
-        FrameData {
-            step: self.step,
-            time: self.time,
-            scalars: &self.scalars,
-            positions_le: &self.positions_le,
-            n_nodes: self.n_nodes,
-        }
-    }
-}
 
 /// How the stream of a run ends: the text message sent after the final frame.
 #[derive(Clone)]
@@ -79,15 +50,6 @@ pub struct Live {
     /// Frames already encoded for the newest snapshot, shared by the clients that are in step
     /// (same snapshot, same cursor, same fragment version): (key, message).
     encoded: Mutex<Vec<(FrameKey, Bytes)>>,
-}
-
-/// What makes one client's frame of a snapshot differ from another's.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub struct FrameKey {
-    pub seq: u64,
-    pub from: usize,
-    pub with_ids: bool,
-    pub key: bool,
 }
 
 /// Encoded frames kept per snapshot (clients out of step encode their own).
@@ -184,18 +146,7 @@ impl Live {
                 return b.clone();
             }
         }
-        let ids = if k.with_ids {
-            snap.fragment_ids_le.as_deref()
-        } else {
-            None
-        };
-        let msg = Bytes::from(super::protocol::encode_frame(
-            &snap.frame_data(),
-            bonds,
-            ids,
-            k.key,
-            snap.last,
-        ));
+        let msg = Bytes::from(snap.encode(k, bonds));
         let mut c = lock(&self.encoded);
         c.retain(|(key, _)| key.seq == k.seq);
         if c.len() >= ENCODED_CACHE {
@@ -211,12 +162,24 @@ impl Live {
     }
 }
 
-/// The sink the simulation thread drives: publishes snapshots into a [`Live`].
+/// How often the live sink asks for fragment ids at most: a labelling costs about as much as
+/// one time step at 10^5 nodes, so at 30 frames per second it alone would slow the run by a
+/// tenth; colours and fragment counts at 10 per second look the same.
+const IDS_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Position buffers kept for reuse (published ones return once no client holds them).
+const POSITION_BUFFERS: usize = 4;
+
+/// The sink the simulation thread drives: publishes snapshots into a [`Live`]. It only copies
+/// (positions into a reused buffer; fragment ids when they changed); clients encode.
 pub struct LiveSink {
     live: Arc<Live>,
     next_due: Option<Instant>,
-    ids: Option<Bytes>,
-    ids_version: u64,
+    next_ids_due: Option<Instant>,
+    ids: Option<Arc<Ids>>,
+    /// The ids of `ids`, to compare the next labelling with.
+    last_ids: Vec<u32>,
+    buffers: Vec<Arc<Positions>>,
 }
 
 impl LiveSink {
@@ -224,18 +187,41 @@ impl LiveSink {
         LiveSink {
             live,
             next_due: None,
+            next_ids_due: None,
             ids: None,
-            ids_version: u64::MAX,
+            last_ids: Vec::new(),
+            buffers: Vec::new(),
+        }
+    }
+
+    /// `positions` in a buffer no client holds any more (or a new one).
+    fn positions(&mut self, positions: &[[f64; 3]]) -> Arc<Positions> {
+        let free = self.buffers.iter().position(|b| Arc::strong_count(b) == 1);
+        let mut buf = free
+            .and_then(|k| Arc::try_unwrap(self.buffers.swap_remove(k)).ok())
+            .unwrap_or_default();
+        buf.fill(positions);
+        let buf = Arc::new(buf);
+        if self.buffers.len() >= POSITION_BUFFERS {
+            self.buffers.remove(0);
+        }
+        self.buffers.push(buf.clone());
+        buf
+    }
+
+    fn update_ids(&mut self, ids: &[u32]) {
+        let prev = self.ids.as_deref().map(|i| (i, &self.last_ids[..]));
+        if let Some(next) = Ids::next(prev, ids) {
+            self.ids = Some(Arc::new(next));
+            self.last_ids.clear();
+            self.last_ids.extend_from_slice(ids);
         }
     }
 
     fn publish(&mut self, f: &Frame, last: bool) {
-        let positions = Bytes::from(positions_le(f.positions));
+        let positions = self.positions(f.positions);
         if let Some(ids) = f.fragment_ids {
-            if self.ids.is_none() || self.ids_version != f.fragments_version {
-                self.ids = Some(Bytes::from(u32s_le(ids)));
-                self.ids_version = f.fragments_version;
-            }
+            self.update_ids(ids);
         }
         let seq = {
             let mut g = lock(&self.live.inner);
@@ -248,11 +234,10 @@ impl LiveSink {
                 step: f.step,
                 time: f.time,
                 scalars: f.scalars,
-                positions_le: positions,
+                positions,
                 n_nodes: f.positions.len() as u32,
                 broken_len: f.broken.len(),
-                fragment_ids_le: self.ids.clone(),
-                fragments_version: self.ids_version,
+                ids: self.ids.clone(),
                 last,
             };
             let seq = snap.seq;
@@ -270,15 +255,17 @@ impl Sink for LiveSink {
             return FrameNeed::NONE;
         }
         let now = Instant::now();
-        if let Some(due) = self.next_due {
-            if now < due {
-                return FrameNeed::NONE;
-            }
+        if self.next_due.is_some_and(|due| now < due) {
+            return FrameNeed::NONE;
         }
         self.next_due = Some(now + Duration::from_secs_f64(1.0 / fps as f64));
+        let ids = self.next_ids_due.is_none_or(|due| now >= due);
+        if ids {
+            self.next_ids_due = Some(now + IDS_INTERVAL);
+        }
         FrameNeed {
             frame: true,
-            fragment_ids: true,
+            fragment_ids: ids,
         }
     }
 

@@ -6,6 +6,7 @@
 //! - [`api`]: the REST handlers and the JSON error type.
 //! - [`live`]: the shared "latest snapshot" a running simulation publishes for stream clients,
 //!   and the [`sim_core::Sink`] that publishes it.
+//! - [`snapshot`]: one published state and its wire sections, encoded once for all clients.
 //! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log).
 //! - [`protocol`]: the byte layout of docs/protocol.md.
 //!
@@ -14,6 +15,7 @@
 mod api;
 mod live;
 pub mod protocol;
+mod snapshot;
 mod state;
 mod stream;
 

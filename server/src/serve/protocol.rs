@@ -11,6 +11,10 @@ pub const FLAG_POSITIONS: u16 = 1;
 pub const FLAG_FRAGMENT_IDS: u16 = 2;
 pub const FLAG_KEY: u16 = 4;
 pub const FLAG_FINAL: u16 = 8;
+/// Positions as 16-bit codes in the frame's bounding box (asked for with `?positions=q16`).
+pub const FLAG_Q16: u16 = 16;
+/// Fragment ids as (node, id) pairs of the nodes that changed (asked for with `?ids=delta`).
+pub const FLAG_IDS_DELTA: u16 = 32;
 
 /// Size of the fixed frame header.
 pub const FRAME_HEADER: usize = 104;
@@ -74,25 +78,88 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     out
 }
 
-/// The state one frame carries; positions and fragment ids are already little-endian bytes
-/// (encoded once per snapshot by the simulation thread, then only copied per client).
+/// How a client wants positions: the f32 default, or 16-bit quantised (`?positions=q16`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PositionLayout {
+    #[default]
+    F32,
+    Q16,
+}
+
+/// The fragment-id section of one frame.
+#[derive(Clone, Copy)]
+pub enum IdsSection<'a> {
+    None,
+    /// u32 LE per node (4 N bytes).
+    Full(&'a [u8]),
+    /// (node, id) u32 LE pairs of the nodes whose id changed (8 bytes each).
+    Delta(&'a [u8]),
+}
+
+/// The state one frame carries, with its variable sections already encoded (once per
+/// snapshot, shared by every client that gets the same layout).
 pub struct FrameData<'a> {
     pub step: u64,
     pub time: f64,
     pub scalars: &'a Scalars,
-    /// x, y, z per node as f32 LE (12 N bytes).
-    pub positions_le: &'a [u8],
     pub n_nodes: u32,
+    /// The positions section in `layout`.
+    pub positions: &'a [u8],
+    pub layout: PositionLayout,
 }
 
-/// f32 LE bytes of positions.
-pub fn positions_le(positions: &[[f64; 3]]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(12 * positions.len());
-    for p in positions {
-        for c in p {
-            out.extend_from_slice(&(*c as f32).to_le_bytes());
+/// The f32 positions section: x, y, z per node, LE (12 N bytes).
+pub fn positions_f32(xyz: &[f32]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(4 * xyz.len());
+    put_f32s(&mut out, xyz.iter().copied());
+    out
+}
+
+/// Largest quantised coordinate.
+const Q16_MAX: f64 = 65535.0;
+
+/// Smallest f32 step q with 65535 q >= hi - lo, so every coordinate of the box has a code.
+fn q16_step(lo: f32, hi: f32) -> f32 {
+    let extent = hi as f64 - lo as f64;
+    let mut q = (extent / Q16_MAX) as f32;
+    while (q as f64) * Q16_MAX < extent {
+        q = f32::from_bits(q.to_bits() + 1);
+    }
+    q
+}
+
+/// The q16 positions section (docs/protocol.md): the frame's bounding box origin and step per
+/// axis (f32 x 3 each), then per node and axis `round((x - lo) / q)` as u16, padded to 4 bytes.
+/// Half the bytes of f32, within q / 2 of the f32 positions.
+pub fn positions_q16(xyz: &[f32]) -> Vec<u8> {
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for p in xyz.chunks_exact(3) {
+        for a in 0..3 {
+            if p[a].is_finite() {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
         }
     }
+    for a in 0..3 {
+        if lo[a] > hi[a] {
+            (lo[a], hi[a]) = (0.0, 0.0);
+        }
+    }
+    let q = [0, 1, 2].map(|a| q16_step(lo[a], hi[a]));
+    let inv = q.map(|q| if q > 0.0 { 1.0 / q as f64 } else { 0.0 });
+    let codes = 2 * xyz.len();
+    let mut out = Vec::with_capacity(24 + codes.next_multiple_of(4));
+    put_f32s(&mut out, lo.iter().chain(q.iter()).copied());
+    for p in xyz.chunks_exact(3) {
+        for a in 0..3 {
+            // `as` saturates (a non-finite coordinate of a diverged run lands on the box).
+            let k = ((p[a] as f64 - lo[a] as f64) * inv[a]).round() as u16;
+            out.extend_from_slice(&k.to_le_bytes());
+        }
+    }
+    out.resize(24 + codes.next_multiple_of(4), 0);
     out
 }
 
@@ -103,17 +170,28 @@ pub fn u32s_le(xs: &[u32]) -> Vec<u8> {
     out
 }
 
-/// A frame message (type 2). `ids_le` is the fragment id of every node as u32 LE (or none).
+/// A frame message (type 2).
 pub fn encode_frame(
     f: &FrameData,
     bonds: &[u32],
-    ids_le: Option<&[u8]>,
+    ids: IdsSection,
     key: bool,
     last: bool,
 ) -> Vec<u8> {
     let mut flags = FLAG_POSITIONS;
-    if ids_le.is_some() {
-        flags |= FLAG_FRAGMENT_IDS;
+    let (ids, n_ids) = match ids {
+        IdsSection::None => (&[][..], 0),
+        IdsSection::Full(b) => {
+            flags |= FLAG_FRAGMENT_IDS;
+            (b, b.len() / 4)
+        }
+        IdsSection::Delta(b) => {
+            flags |= FLAG_FRAGMENT_IDS | FLAG_IDS_DELTA;
+            (b, b.len() / 8)
+        }
+    };
+    if f.layout == PositionLayout::Q16 {
+        flags |= FLAG_Q16;
     }
     if key {
         flags |= FLAG_KEY;
@@ -121,8 +199,7 @@ pub fn encode_frame(
     if last {
         flags |= FLAG_FINAL;
     }
-    let ids = ids_le.unwrap_or(&[]);
-    let size = FRAME_HEADER + f.positions_le.len() + 4 * bonds.len() + ids.len();
+    let size = FRAME_HEADER + f.positions.len() + 4 * bonds.len() + ids.len();
     let mut out = Vec::with_capacity(size);
     out.push(MSG_FRAME);
     out.push(PROTOCOL_VERSION);
@@ -145,11 +222,40 @@ pub fn encode_frame(
         out.extend_from_slice(&x.to_le_bytes());
     }
     out.extend_from_slice(&(bonds.len() as u32).to_le_bytes());
-    out.extend_from_slice(&((ids.len() / 4) as u32).to_le_bytes());
+    out.extend_from_slice(&(n_ids as u32).to_le_bytes());
     debug_assert_eq!(out.len(), FRAME_HEADER);
-    out.extend_from_slice(f.positions_le);
+    out.extend_from_slice(f.positions);
     put_u32s(&mut out, bonds.iter().copied());
     out.extend_from_slice(ids);
     debug_assert_eq!(out.len(), size);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn q16_codes_are_within_half_a_step() {
+        let xyz: Vec<f32> = (0..3000)
+            .map(|k| ((k as f32) * 0.7369).sin() * (1.0 + (k % 3) as f32))
+            .collect();
+        let b = positions_q16(&xyz);
+        assert_eq!(b.len(), 24 + 6000);
+        let f = |o: usize| f32::from_le_bytes(b[o..o + 4].try_into().unwrap()) as f64;
+        let (lo, q) = ([f(0), f(4), f(8)], [f(12), f(16), f(20)]);
+        for (i, &x) in xyz.iter().enumerate() {
+            let k = u16::from_le_bytes([b[24 + 2 * i], b[25 + 2 * i]]) as f64;
+            let a = i % 3;
+            assert!((lo[a] + k * q[a] - x as f64).abs() <= 0.5 * q[a] * (1.0 + 1e-9));
+        }
+    }
+
+    #[test]
+    fn q16_of_a_flat_or_odd_set_is_well_formed() {
+        let b = positions_q16(&[1.0, 2.0, 3.0]);
+        assert_eq!(b.len(), 24 + 8);
+        assert!(b[24..].iter().all(|&c| c == 0));
+        assert_eq!(positions_q16(&[]).len(), 24);
+    }
 }

@@ -8,7 +8,8 @@
 //! the reason "server stopped".
 
 use super::live::{Live, LiveSink};
-use super::protocol::encode_frame;
+use super::protocol::PositionLayout;
+use super::snapshot::{FrameKey, IdsPart};
 use super::{lock, Settings};
 use crate::output::{series_csv, write_atomic, write_run};
 use serde::{Deserialize, Serialize};
@@ -612,13 +613,14 @@ impl App {
         let (topology, last) = {
             let g = lock(&live.inner);
             let last = g.snapshot.as_ref().filter(|s| s.last).map(|s| {
-                encode_frame(
-                    &s.frame_data(),
-                    &g.broken[..s.broken_len],
-                    s.fragment_ids_le.as_deref(),
-                    true,
-                    true,
-                )
+                let key = FrameKey {
+                    seq: s.seq,
+                    from: 0,
+                    ids: IdsPart::Full,
+                    key: true,
+                    layout: PositionLayout::F32,
+                };
+                s.encode(key, &g.broken[..s.broken_len])
             });
             (g.topology.clone(), last)
         };

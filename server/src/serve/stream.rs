@@ -7,8 +7,10 @@
 //! client costs a bounded amount of memory and never holds up the simulation.
 
 use super::api::ApiError;
-use super::live::{FrameKey, Live};
+use super::live::Live;
 use super::lock;
+use super::protocol::PositionLayout;
+use super::snapshot::{FrameKey, IdsPart};
 use super::state::{end_message, App, Run};
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, RawQuery, State};
@@ -36,28 +38,68 @@ const MAX_REPLIES: usize = 16;
 const CLOSE_UNSUPPORTED: u16 = 1003;
 const PEER_GONE: u16 = 1;
 
-fn parse_fps_query(q: Option<&str>) -> Result<u32, ApiError> {
-    let Some(q) = q else {
-        return Ok(DEFAULT_FPS);
+/// What a client asked for in the query string.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct StreamOptions {
+    fps: u32,
+    layout: PositionLayout,
+    ids_delta: bool,
+}
+
+fn query_error(field: &str, msg: String) -> ApiError {
+    ApiError::new(StatusCode::BAD_REQUEST, msg).field(field)
+}
+
+/// `fps=N`, `positions=f32|q16`, `ids=full|delta`; other parameters are ignored.
+fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
+    let mut o = StreamOptions {
+        fps: DEFAULT_FPS,
+        layout: PositionLayout::F32,
+        ids_delta: false,
     };
-    let mut fps = DEFAULT_FPS;
-    for pair in q.split('&') {
+    for pair in q.unwrap_or("").split('&') {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
-        if k == "fps" {
-            fps = v
-                .parse::<u32>()
-                .ok()
-                .filter(|f| (1..=MAX_FPS).contains(f))
-                .ok_or_else(|| {
-                    ApiError::new(
-                        StatusCode::BAD_REQUEST,
-                        format!("fps must be an integer in 1 ..= {MAX_FPS}, got `{v}`"),
-                    )
-                    .field("fps")
-                })?;
+        match k {
+            "fps" => {
+                o.fps = v
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|f| (1..=MAX_FPS).contains(f))
+                    .ok_or_else(|| {
+                        query_error(
+                            "fps",
+                            format!("fps must be an integer in 1 ..= {MAX_FPS}, got `{v}`"),
+                        )
+                    })?
+            }
+            "positions" => {
+                o.layout = match v {
+                    "f32" => PositionLayout::F32,
+                    "q16" => PositionLayout::Q16,
+                    _ => {
+                        return Err(query_error(
+                            "positions",
+                            format!("positions must be `f32` or `q16`, got `{v}`"),
+                        ))
+                    }
+                }
+            }
+            "ids" => {
+                o.ids_delta = match v {
+                    "full" => false,
+                    "delta" => true,
+                    _ => {
+                        return Err(query_error(
+                            "ids",
+                            format!("ids must be `full` or `delta`, got `{v}`"),
+                        ))
+                    }
+                }
+            }
+            _ => {}
         }
     }
-    Ok(fps)
+    Ok(o)
 }
 
 pub async fn handler(
@@ -70,8 +112,8 @@ pub async fn handler(
         Some(r) => r,
         None => return ApiError::not_found_run(&id).into_response(),
     };
-    let fps = match parse_fps_query(query.as_deref()) {
-        Ok(f) => f,
+    let opts = match parse_query(query.as_deref()) {
+        Ok(o) => o,
         Err(e) => return e.into_response(),
     };
     let ws = match ws {
@@ -107,7 +149,7 @@ pub async fn handler(
         .max_frame_size(MAX_CLIENT_MESSAGE)
         .on_upgrade(move |socket| async move {
             let _guard = guard;
-            session(socket, app, run, fps).await;
+            session(socket, app, run, opts).await;
         })
 }
 
@@ -202,11 +244,11 @@ async fn close(tx: &mut Tx, code: u16, reason: &str) {
     .await;
 }
 
-async fn session(socket: WebSocket, app: Arc<App>, run: Arc<Run>, fps: u32) {
+async fn session(socket: WebSocket, app: Arc<App>, run: Arc<Run>, opts: StreamOptions) {
     let (mut tx, rx) = socket.split();
     let ctl = Arc::new(Control::default());
     let reader = tokio::spawn(read_loop(rx, ctl.clone()));
-    let closed = write_loop(&mut tx, &app, &run, fps, &ctl).await;
+    let closed = write_loop(&mut tx, &app, &run, opts, &ctl).await;
     if closed {
         // Give the client a moment to answer the close frame.
         let wait = async {
@@ -222,13 +264,20 @@ async fn session(socket: WebSocket, app: Arc<App>, run: Arc<Run>, fps: u32) {
 /// What the writer does next.
 enum Next {
     Topology(axum::body::Bytes),
-    Frame(axum::body::Bytes, u64, usize, u64, bool),
+    /// Message, seq, broken-log length, ids version, last.
+    Frame(axum::body::Bytes, u64, usize, Option<u64>, bool),
     End(String),
     Wait(Option<Instant>),
 }
 
 /// Returns true if it sent a close frame.
-async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: &Control) -> bool {
+async fn write_loop(
+    tx: &mut Tx,
+    app: &Arc<App>,
+    run: &Arc<Run>,
+    opts: StreamOptions,
+    ctl: &Control,
+) -> bool {
     let status = run.snapshot();
     let hello = serde_json::json!({
         "type": "hello",
@@ -242,7 +291,7 @@ async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: 
     let Some(live) = run.live() else {
         return send_from_disk(tx, run).await;
     };
-    let client = live.join(fps);
+    let client = live.join(opts.fps);
     struct Leave<'a>(&'a Live, u64);
     impl Drop for Leave<'_> {
         fn drop(&mut self) {
@@ -250,7 +299,7 @@ async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: 
         }
     }
     let _leave = Leave(&live, client);
-    let mut fps = fps;
+    let mut fps = opts.fps;
     let join_seq = live.snapshot_seq();
     let mut seq_rx = live.subscribe();
     let mut shutdown = app.shutdown_signal();
@@ -300,19 +349,26 @@ async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: 
                     Next::Wait(Some(next_allowed))
                 } else {
                     let from = if first { 0 } else { cursor.min(s.broken_len) };
-                    let with_ids = s.fragment_ids_le.is_some()
-                        && (first || s.last || sent_version != Some(s.fragments_version));
+                    let version = s.ids.as_ref().map(|i| i.version);
+                    let ids = match version {
+                        None => IdsPart::None,
+                        Some(_) if first || s.last => IdsPart::Full,
+                        Some(v) if sent_version == Some(v) => IdsPart::None,
+                        Some(v) if opts.ids_delta && sent_version == Some(v - 1) => IdsPart::Delta,
+                        Some(_) => IdsPart::Full,
+                    };
                     let key = FrameKey {
                         seq: s.seq,
                         from,
-                        with_ids,
+                        ids,
                         key: first,
+                        layout: opts.layout,
                     };
                     let bonds = g.broken[from..s.broken_len].to_vec();
                     let s = s.clone();
                     drop(g);
                     let msg = live.frame_message(&s, key, &bonds);
-                    Next::Frame(msg, s.seq, s.broken_len, s.fragments_version, s.last)
+                    Next::Frame(msg, s.seq, s.broken_len, version, s.last)
                 }
             } else if let Some(e) = &g.end {
                 Next::End(e.message.clone())
@@ -333,7 +389,7 @@ async fn write_loop(tx: &mut Tx, app: &Arc<App>, run: &Arc<Run>, fps: u32, ctl: 
                 }
                 last_seq = seq;
                 cursor = broken_len;
-                sent_version = Some(version);
+                sent_version = version;
                 first = false;
                 final_sent = last;
                 next_allowed = Instant::now() + Duration::from_secs_f64(1.0 / fps.max(1) as f64);
