@@ -1,6 +1,6 @@
 // The shellfrag viewer: form -> POST /api/runs, the live stream -> 3D view, counters, plots.
 
-import { parseTopology, parseFrame, messageType, MSG_TOPOLOGY, MSG_FRAME } from './protocol.js';
+import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY } from './protocol.js';
 import { ShellView } from './view3d.js';
 import { SeriesPlots, MassPlot } from './plots.js';
 
@@ -103,7 +103,7 @@ function openRun(id) {
   $('view-hint').textContent = 'waiting for the mesh…';
   $('view-hint').style.display = '';
   const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
-  const sock = new WebSocket(`${proto}//${location.host}/api/runs/${encodeURIComponent(id)}/stream?fps=${STREAM_FPS}`);
+  const sock = new WebSocket(`${proto}//${location.host}/api/runs/${encodeURIComponent(id)}/stream?fps=${STREAM_FPS}&${COMPACT_QUERY}`);
   sock.binaryType = 'arraybuffer';
   ws = sock;
   sock.onmessage = (ev) => {
@@ -226,10 +226,9 @@ function onFrame(buf) {
   }
   hook.brokenReceived = brokenCount;
   if (fresh.length) view.addBroken(fresh);
-  if (f.fragmentIds) {
+  if (applyFragmentIds(f, fragIds)) {
     // Applied to the view at most every FRAG_APPLY_MS (re-sorting 10^5 triangles per frame
     // would cost more than the frame), and at once for the final frame.
-    fragIds.set(f.fragmentIds);
     fragPending = true;
     if (f.final || f.key) applyFragments();
   }
