@@ -22,8 +22,25 @@ fn env_or<T: std::str::FromStr>(k: &str, d: T) -> T {
         .unwrap_or(d)
 }
 
-/// Runs one simulation; returns (the run's own wall_s, POST-to-done wall time, bytes received).
-fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> (f64, f64, u64) {
+/// CPU seconds (user + system) a process has used so far (/proc/PID/stat, USER_HZ = 100).
+fn cpu_s(pid: &str) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    // Fields after the command name (which may hold spaces): utime and stime are 14 and 15.
+    let rest = stat.rsplit_once(')').map_or("", |r| r.1);
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    f.iter().sum::<f64>() / 100.0
+}
+
+/// Runs one simulation; returns (the run's own wall_s, CPU seconds of the server and of this
+/// process, whose only busy threads are the clients, from POST to done).
+fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> (f64, f64) {
+    let pid = s.pid().to_string();
+    let cpu0 = cpu_s(&pid) + cpu_s("self");
     let t0 = Instant::now();
     let id = s.submit(cfg);
     let threads: Vec<_> = (0..clients)
@@ -49,6 +66,7 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
         .collect();
     let st = s.wait_done(&id, Duration::from_secs(1800));
     let wall = t0.elapsed().as_secs_f64();
+    let server_cpu = cpu_s(&pid);
     let mut bytes = 0;
     let mut frames = 0;
     for t in threads {
@@ -57,11 +75,12 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
         frames += f;
     }
     assert_eq!(st["state"], "completed", "{st}");
+    let cpu = server_cpu + cpu_s("self") - cpu0;
     let wall_s = st["summary"]["wall_s"].as_f64().unwrap();
     let c = &st["summary"]["counters"];
     eprintln!(
         "  {clients:2} clients: run wall_s {wall_s:.3} s (POST to done {wall:.3} s), steps {}, \
-         frames received {frames}, {:.1} MB; kernel {:.3} s, labelling {:.3} s ({} times), \
+         frames received {frames}, {:.1} MB, CPU {cpu:.2} s; kernel {:.3} s, labelling {:.3} s ({} times), \
          sinks {:.3} s, diagnostic steps {}",
         st["summary"]["steps"],
         bytes as f64 / 1e6,
@@ -71,7 +90,7 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
         c["sinks_s"].as_f64().unwrap_or(0.0),
         c["diagnostic_steps"],
     );
-    (wall_s, wall, bytes)
+    (wall_s, cpu)
 }
 
 #[test]
@@ -97,24 +116,45 @@ fn bench_stream_overhead() {
     let (mut none, mut with) = (Vec::new(), Vec::new());
     for k in 0..repeat {
         if k % 2 == 0 {
-            none.push(one_run(&s, &cfg, 0, &query).0);
-            with.push(one_run(&s, &cfg, clients, &query).0);
+            none.push(one_run(&s, &cfg, 0, &query));
+            with.push(one_run(&s, &cfg, clients, &query));
         } else {
-            with.push(one_run(&s, &cfg, clients, &query).0);
-            none.push(one_run(&s, &cfg, 0, &query).0);
+            with.push(one_run(&s, &cfg, clients, &query));
+            none.push(one_run(&s, &cfg, 0, &query));
         }
     }
-    // Sorted, so [0] is the best and [len / 2] the median.
-    for v in [&mut none, &mut with] {
-        v.sort_by(|a, b| a.total_cmp(b));
-    }
-    let (a, b) = (none[none.len() / 2], with[with.len() / 2]);
+    // Wall time (what the target is about) and CPU time (what the clients cost; it depends
+    // far less on other load on the machine).
+    let (wall, cpu) = (|m: &(f64, f64)| m.0, |m: &(f64, f64)| m.1);
+    report(
+        "wall time",
+        none.iter().map(wall),
+        with.iter().map(wall),
+        repeat,
+    );
+    report(
+        "CPU time",
+        none.iter().map(cpu),
+        with.iter().map(cpu),
+        repeat,
+    );
+}
+
+/// Medians and bests of runs without and with clients, and their ratios.
+fn report(what: &str, none: impl Iterator<Item = f64>, with: impl Iterator<Item = f64>, n: usize) {
+    let sorted = |v: Vec<f64>| {
+        let mut v = v;
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let (a, b) = (sorted(none.collect()), sorted(with.collect()));
+    let (ma, mb) = (a[a.len() / 2], b[b.len() / 2]);
     eprintln!(
-        "bench: median run wall time: no client {a:.3} s, {clients} clients at {fps} fps {b:.3} s: \
-         ratio {:.3} (best of {repeat}: {:.3} s, {:.3} s, ratio {:.3})",
-        b / a,
-        none[0],
-        with[0],
-        with[0] / none[0]
+        "bench: {what}: no client {ma:.3} s, with clients {mb:.3} s (medians): ratio {:.3}; \
+         best of {n}: {:.3} s, {:.3} s, ratio {:.3}",
+        mb / ma,
+        a[0],
+        b[0],
+        b[0] / a[0]
     );
 }
