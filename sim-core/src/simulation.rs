@@ -334,6 +334,14 @@ impl Simulation {
         self.counters.labelling_s += t0.elapsed().as_secs_f64();
     }
 
+    /// Relabels if bonds broke and puts the fragment statistics into the last scalars, so a
+    /// frame with fragment ids (and the final frame) carries their counts.
+    fn refresh_fragment_scalars(&mut self) {
+        self.relabel_if_needed();
+        self.last.n_fragments = self.stats.n_fragments as u64;
+        self.last.m_max_over_m_tot = self.stats.m_max_over_m_tot;
+    }
+
     /// One kernel call: reads (x, v), writes (x_prev, v_prev).
     fn run_kernel(&mut self, p: KernelParams) {
         let inp = KernelInputs {
@@ -579,7 +587,7 @@ impl Simulation {
             if need.frame {
                 let ts = Instant::now();
                 if need.fragment_ids {
-                    self.relabel_if_needed();
+                    self.refresh_fragment_scalars();
                 }
                 let frame = Frame {
                     step: self.step - 1,
@@ -613,7 +621,7 @@ impl Simulation {
         if reason != StopReason::Diverged {
             self.advance(true);
         }
-        self.relabel_if_needed();
+        self.refresh_fragment_scalars();
         let summary = self.summary(reason, wall.elapsed().as_secs_f64());
         let frame = Frame {
             step: self.step.saturating_sub(1),

@@ -48,7 +48,7 @@ pub struct Live {
     /// The fastest rate any connected client asked for; 0 = nobody listens.
     max_fps: AtomicU32,
     /// Frames already encoded for the newest snapshot, shared by the clients that are in step
-    /// (same snapshot, same cursor, same fragment version): (key, message).
+    /// (same snapshot, cursor, fragment-id version and layout): (key, message).
     encoded: Mutex<Vec<(FrameKey, Bytes)>>,
 }
 
@@ -162,9 +162,10 @@ impl Live {
     }
 }
 
-/// How often the live sink asks for fragment ids at most: a labelling costs about as much as
-/// one time step at 10^5 nodes, so at 30 frames per second it alone would slow the run by a
-/// tenth; colours and fragment counts at 10 per second look the same.
+/// How often the live sink asks for fragment ids at most: a labelling costs one to two time
+/// steps at 10^5 nodes (4 ms), so at 30 frames per second it alone slowed the run by a tenth;
+/// colours and fragment counts at 10 per second look the same (the page applies them every
+/// 150 ms anyway).
 const IDS_INTERVAL: Duration = Duration::from_millis(100);
 
 /// Position buffers kept for reuse (published ones return once no client holds them).
