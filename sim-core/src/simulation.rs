@@ -369,6 +369,14 @@ impl Simulation {
         self.counters.labelling_s += t0.elapsed().as_secs_f64();
     }
 
+    /// Relabels if bonds broke and puts the fragment statistics into the last scalars, so a
+    /// frame with fragment ids (and the final frame) carries their counts.
+    fn refresh_fragment_scalars(&mut self) {
+        self.relabel_if_needed();
+        self.last.n_fragments = self.stats.n_fragments as u64;
+        self.last.m_max_over_m_tot = self.stats.m_max_over_m_tot;
+    }
+
     /// One kernel call: reads (x, v), writes (x_prev, v_prev).
     fn run_kernel(&mut self, p: KernelParams) {
         let inp = KernelInputs {
@@ -535,7 +543,11 @@ impl Simulation {
         }
         if diag {
             self.counters.diagnostic_steps += 1;
-            self.relabel_if_needed();
+            // The series rows carry fragment statistics; a frame relabels only if a sink asked
+            // for fragment ids (a union-find over every bond costs more than a time step).
+            if sample_due || self.step == 0 {
+                self.relabel_if_needed();
+            }
             // Trapezoid rule: W(t_n) = sum_{k<n} w_k + w_n / 2 - w_0 / 2.
             let w = self.work_acc + 0.5 * (work - self.first_work);
             let d = self.dissipated_acc + 0.5 * (dissipated - self.first_dissipated);
@@ -689,7 +701,7 @@ impl Simulation {
             if need.frame {
                 let ts = Instant::now();
                 if need.fragment_ids {
-                    self.relabel_if_needed();
+                    self.refresh_fragment_scalars();
                 }
                 let frame = Frame {
                     step: self.step - 1,
@@ -723,7 +735,7 @@ impl Simulation {
         if reason != StopReason::Diverged {
             self.advance(true);
         }
-        self.relabel_if_needed();
+        self.refresh_fragment_scalars();
         let summary = self.summary(reason, wall.elapsed().as_secs_f64());
         let frame = Frame {
             step: self.step.saturating_sub(1),
