@@ -116,7 +116,8 @@ pub struct Simulation {
     /// Reused buffer of the bonds broken in one step.
     broken_scratch: Vec<(u32, f64)>,
     labels: Vec<u32>,
-    /// Reused buffer of the fragment masses by root, for the statistics.
+    /// Reused buffers: the next labelling, the fragment masses by root for the statistics.
+    label_scratch: Vec<u32>,
     mass_scratch: Vec<f64>,
     labels_dirty: bool,
     fragments_version: u64,
@@ -254,6 +255,7 @@ impl Simulation {
             broken_log: Vec::new(),
             broken_scratch: Vec::new(),
             labels: vec![0; n],
+            label_scratch: Vec::new(),
             mass_scratch: Vec::new(),
             labels_dirty: false,
             fragments_version: 0,
@@ -361,10 +363,15 @@ impl Simulation {
         }
         let t0 = Instant::now();
         let n = self.model.mesh.n_nodes();
-        label_fragments_into(&mut self.labels, n, &self.model.mesh.bonds, &self.intact);
-        self.stats = fragment_stats(&self.labels, &self.model.mass, &mut self.mass_scratch);
+        label_fragments_into(&mut self.label_scratch, n, &self.model.mesh.bonds, &self.intact);
+        // The version counts changes of the labels (a broken bond need not split anything):
+        // sinks re-send the ids only when it moves.
+        if self.fragments_version == 0 || self.label_scratch != self.labels {
+            std::mem::swap(&mut self.labels, &mut self.label_scratch);
+            self.stats = fragment_stats(&self.labels, &self.model.mass, &mut self.mass_scratch);
+            self.fragments_version += 1;
+        }
         self.labels_dirty = false;
-        self.fragments_version += 1;
         self.counters.labellings += 1;
         self.counters.labelling_s += t0.elapsed().as_secs_f64();
     }

@@ -395,6 +395,8 @@ def main() -> int:
                 "loading.pressure_ratio=1.3",
                 "max_time=8",
                 "record_interval=0.25",
+                # Every recorded frame falls on a series sample (the mean-radius check).
+                "sample_interval=0.125",
             ],
         ),
     ]
