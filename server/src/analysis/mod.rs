@@ -5,6 +5,7 @@
 pub mod figures;
 pub mod stats;
 pub mod svg;
+pub mod transition;
 
 use crate::cmd_sweep::masses_path;
 use serde::Serialize;
@@ -441,9 +442,7 @@ pub fn search_interval(kind: &str, c: &Curves) -> Option<(f64, f64)> {
             .max_by(|&a, &b| c.mbar[a].0.total_cmp(&c.mbar[b].0))?;
         Some((c.loads[p.saturating_sub(1)], c.loads[(p + 1).min(n - 1)]))
     } else {
-        let j = (1..n).max_by(|&a, &b| {
-            (c.m_max[a - 1].0 - c.m_max[a].0).total_cmp(&(c.m_max[b - 1].0 - c.m_max[b].0))
-        })?;
+        let (j, _) = transition::largest_drop(c)?;
         Some((c.loads[j - 1], c.loads[j]))
     }
 }
@@ -850,14 +849,8 @@ pub fn checks(ds: &Dataset, r: &DatasetResult) -> Vec<Check> {
     let c = &r.curves;
     let n = c.loads.len();
     let mut out = Vec::new();
-    let in_mid = |m: f64| m > 0.2 && m < 0.8;
-    let frac_mid =
-        ds.runs.iter().filter(|r| in_mid(r.m_max)).count() as f64 / ds.runs.len().max(1) as f64;
-    let first = c.m_max.first().map_or(f64::NAN, |v| v.0);
-    let last = c.m_max.last().map_or(f64::NAN, |v| v.0);
-    let max_drop = (1..n)
-        .map(|i| c.m_max[i - 1].0 - c.m_max[i].0)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let run_m_max: Vec<f64> = ds.runs.iter().map(|r| r.m_max).collect();
+    let fall = transition::Fall::new(c, &run_m_max);
     if r.kind == "impact" {
         let p = (0..n).max_by(|&a, &b| c.mbar[a].0.total_cmp(&c.mbar[b].0));
         let (passed, detail) = match p {
@@ -878,24 +871,20 @@ pub fn checks(ds: &Dataset, r: &DatasetResult) -> Vec<Check> {
             passed,
             detail,
         });
-        let total = first - last;
         out.push(Check {
             name: "impact: M_max/M_tot falls continuously".into(),
-            passed: first >= 0.8 && last <= 0.3 && max_drop < 0.6 * total && frac_mid >= 0.05,
-            detail: format!(
-                "mean M_max/M_tot from {first:.3} to {last:.3}; largest step between neighbouring loads {max_drop:.3} (need < 0.6 of the total fall); {:.0} % of runs have 0.2 < M_max/M_tot < 0.8 (need >= 5 %)",
-                100.0 * frac_mid
-            ),
+            passed: fall.continuous(),
+            detail: fall.describe(),
         });
     } else {
         let hi = ds.runs.iter().filter(|r| r.m_max >= 0.9).count();
         let lo = ds.runs.iter().filter(|r| r.m_max <= 0.1).count();
         out.push(Check {
             name: "pressure: M_max/M_tot jumps".into(),
-            passed: hi > 0 && lo > 0 && frac_mid < 0.05 && first >= 0.9 && last <= 0.1,
+            passed: hi > 0 && lo > 0 && fall.abrupt(),
             detail: format!(
-                "{hi} runs with M_max/M_tot >= 0.9, {lo} with <= 0.1, {:.1} % in (0.2, 0.8) (need < 5 %: no intermediate states); mean from {first:.3} to {last:.3}; largest step {max_drop:.3}",
-                100.0 * frac_mid
+                "{hi} runs with M_max/M_tot >= 0.9, {lo} with <= 0.1; {}",
+                fall.describe()
             ),
         });
     }

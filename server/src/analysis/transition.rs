@@ -1,0 +1,159 @@
+//! Continuous or abrupt: how the mean largest fragment M_max/M_tot falls with the load.
+//!
+//! A jump stays a single step between two neighbouring loads however fine the grid is made; a
+//! steep but continuous fall spreads over more and more steps as the grid is refined where it
+//! falls (the sweep's `--refine`). Both checks use the same two numbers, so the impact check is
+//! judged by the yardstick that the pressure jump passes, not by a threshold of its own.
+
+use super::Curves;
+
+/// A fall is continuous only if no single step between neighbouring loads carries this
+/// fraction of the total fall (a jump carries all of it at any grid spacing).
+pub const MAX_STEP_FRACTION: f64 = 0.5;
+
+/// A continuous transition passes through intermediate states: at least this fraction of all
+/// runs has 0.2 < M_max/M_tot < 0.8; an abrupt one has fewer.
+pub const MIN_INTERMEDIATE: f64 = 0.05;
+
+/// The largest drop of the mean M_max/M_tot between neighbouring loads: (j, drop) for the step
+/// from load j - 1 to load j.
+pub fn largest_drop(c: &Curves) -> Option<(usize, f64)> {
+    (1..c.loads.len())
+        .map(|j| (j, c.m_max[j - 1].0 - c.m_max[j].0))
+        .filter(|(_, d)| d.is_finite())
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// How the mean curve falls, from the curve and the M_max/M_tot of every run.
+#[derive(Clone, Debug)]
+pub struct Fall {
+    pub first: f64,
+    pub last: f64,
+    /// Largest drop between neighbouring loads and the two loads.
+    pub step: f64,
+    pub step_loads: (f64, f64),
+    /// step / (first - last).
+    pub step_fraction: f64,
+    /// Fraction of runs with 0.2 < M_max/M_tot < 0.8.
+    pub intermediate: f64,
+}
+
+impl Fall {
+    pub fn new(c: &Curves, run_m_max: &[f64]) -> Fall {
+        let first = c.m_max.first().map_or(f64::NAN, |v| v.0);
+        let last = c.m_max.last().map_or(f64::NAN, |v| v.0);
+        let (step, step_loads) = match largest_drop(c) {
+            Some((j, d)) => (d, (c.loads[j - 1], c.loads[j])),
+            None => (f64::NAN, (f64::NAN, f64::NAN)),
+        };
+        let mid = run_m_max.iter().filter(|&&m| m > 0.2 && m < 0.8).count();
+        Fall {
+            first,
+            last,
+            step,
+            step_loads,
+            step_fraction: step / (first - last),
+            intermediate: mid as f64 / run_m_max.len().max(1) as f64,
+        }
+    }
+
+    /// From nearly intact to broken, with no step carrying MAX_STEP_FRACTION of the fall and
+    /// intermediate states in single runs.
+    pub fn continuous(&self) -> bool {
+        self.first >= 0.8
+            && self.last <= 0.3
+            && self.step_fraction < MAX_STEP_FRACTION
+            && self.intermediate >= MIN_INTERMEDIATE
+    }
+
+    /// From intact to shattered, one step carrying at least MAX_STEP_FRACTION of the fall and
+    /// (almost) no run in between.
+    pub fn abrupt(&self) -> bool {
+        self.first >= 0.9
+            && self.last <= 0.1
+            && self.step_fraction >= MAX_STEP_FRACTION
+            && self.intermediate < MIN_INTERMEDIATE
+    }
+
+    pub fn describe(&self) -> String {
+        format!(
+            "mean M_max/M_tot from {:.3} to {:.3}; largest step between neighbouring loads {:.3} ({} -> {}), {:.2} of the total fall (continuous: < {MAX_STEP_FRACTION}); {:.1} % of runs have 0.2 < M_max/M_tot < 0.8 (continuous: >= {:.0} %)",
+            self.first,
+            self.last,
+            self.step,
+            self.step_loads.0,
+            self.step_loads.1,
+            self.step_fraction,
+            100.0 * self.intermediate,
+            100.0 * MIN_INTERMEDIATE
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Curves and per-run values of M_max/M_tot(load, seed) on a grid of loads.
+    fn sample(loads: &[f64], seeds: usize, f: impl Fn(f64, usize) -> f64) -> (Curves, Vec<f64>) {
+        let mut runs = Vec::new();
+        let mut m_max = Vec::new();
+        for &x in loads {
+            let v: Vec<f64> = (0..seeds).map(|s| f(x, s)).collect();
+            m_max.push((v.iter().sum::<f64>() / seeds as f64, 0.0));
+            runs.extend(v);
+        }
+        let n = loads.len();
+        let c = Curves {
+            loads: loads.to_vec(),
+            realizations: vec![seeds as f64; n],
+            m_max,
+            mbar: vec![(0.0, 0.0); n],
+            n_fragments: vec![(0.0, 0.0); n],
+        };
+        (c, runs)
+    }
+
+    fn grid(a: f64, b: f64, h: f64) -> Vec<f64> {
+        let n = ((b - a) / h).round() as usize;
+        (0..=n).map(|k| a + h * k as f64).collect()
+    }
+
+    /// Every run falls smoothly from 1 to 0 over a width of ~0.35 around 2 (seed-dependent shift).
+    fn smooth(x: f64, s: usize) -> f64 {
+        let xc = 2.0 + 0.02 * s as f64;
+        1.0 / (1.0 + ((x - xc) / 0.08).exp())
+    }
+
+    /// Every run jumps from 1 to a few per cent at the same load, 2.0031.
+    fn jump(x: f64, s: usize) -> f64 {
+        if x < 2.0031 {
+            1.0
+        } else {
+            0.01 + 0.005 * s as f64
+        }
+    }
+
+    #[test]
+    fn smooth_fall_is_continuous_once_resolved() {
+        // Coarse: one 0.3 step straddles most of the fall, as in a too coarse sweep.
+        let (c, r) = sample(&grid(1.25, 2.75, 0.3), 4, smooth);
+        let coarse = Fall::new(&c, &r);
+        assert!(!coarse.continuous(), "{}", coarse.describe());
+        let (c, r) = sample(&grid(1.1, 2.9, 0.05), 4, smooth);
+        let fine = Fall::new(&c, &r);
+        assert!(fine.continuous(), "{}", fine.describe());
+        assert!(!fine.abrupt());
+    }
+
+    #[test]
+    fn jump_stays_abrupt_at_any_spacing() {
+        for h in [0.3, 0.05, 0.01, 0.002] {
+            let (c, r) = sample(&grid(1.1, 2.9, h), 4, jump);
+            let f = Fall::new(&c, &r);
+            assert!(!f.continuous(), "h = {h}: {}", f.describe());
+            assert!(f.abrupt(), "h = {h}: {}", f.describe());
+            assert!(f.step_fraction > 0.7, "h = {h}: {}", f.describe());
+        }
+    }
+}
