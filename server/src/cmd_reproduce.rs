@@ -4,7 +4,7 @@
 //! Sweeps go to DIR/sweeps/*.csv and are resumable: running the same command again after an
 //! interruption redoes only the missing runs.
 
-use crate::analysis::{DatasetResult, Estimate};
+use crate::analysis::{Dataset, DatasetResult, Estimate};
 use crate::cmd_analyze::{run_analysis, summary_text, AnalysisOutput, AnalyzeArgs};
 use crate::cmd_sweep::{run_sweep, LoadKind, SweepArgs};
 use crate::output::write_atomic;
@@ -49,6 +49,8 @@ pub struct SweepSpec {
     pub loads: &'static str,
     pub realizations: u64,
     pub nodes: usize,
+    /// Loads added after the grid where M_max/M_tot drops most (`sweep --refine`).
+    pub refine: usize,
     /// Extra `--set` overrides on top of the preset's base.
     pub sets: Vec<&'static str>,
 }
@@ -90,8 +92,14 @@ fn spec(
         loads,
         realizations,
         nodes,
+        refine: 0,
         sets: sets.to_vec(),
     }
+}
+
+/// A main sweep whose grid is refined by `refine` loads.
+fn refined(s: SweepSpec, refine: usize) -> SweepSpec {
+    SweepSpec { refine, ..s }
 }
 
 pub fn preset(p: PresetName) -> Preset {
@@ -101,21 +109,27 @@ pub fn preset(p: PresetName) -> Preset {
             name: "quick",
             base: BASE.to_vec(),
             main: vec![
-                spec(
-                    "impact_N2000",
-                    Impact,
-                    "0.9,1.0,1.05,1.1,1.15,1.2,1.25,1.3,1.4,1.5,1.6,1.8,2.0,2.2,2.4,2.6",
-                    6,
-                    2000,
-                    &[],
+                refined(
+                    spec(
+                        "impact_N2000",
+                        Impact,
+                        "0.9,1.0,1.1,1.2,1.3,1.4,1.5,1.6,1.8,2.0,2.2,2.4,2.6",
+                        6,
+                        2000,
+                        &[],
+                    ),
+                    3,
                 ),
-                spec(
-                    "pressure_N2000",
-                    Pressure,
-                    "0.40,0.44,0.46,0.48,0.50,0.52,0.55,0.60,0.65,0.70,0.80,0.90",
-                    4,
-                    2000,
-                    &[],
+                refined(
+                    spec(
+                        "pressure_N2000",
+                        Pressure,
+                        "0.40,0.44,0.46,0.48,0.50,0.52,0.55,0.60,0.65,0.70,0.80,0.90",
+                        4,
+                        2000,
+                        &[],
+                    ),
+                    2,
                 ),
             ],
             variants: Vec::new(),
@@ -127,15 +141,24 @@ pub fn preset(p: PresetName) -> Preset {
             name: "paper",
             base: BASE.to_vec(),
             main: vec![
-                spec("impact_N10000", Impact, "1.0:3.4:17", 6, 10_000, &[]),
-                spec("impact_N20000", Impact, "1.2:3.6:9", 2, 20_000, &[]),
-                spec(
-                    "pressure_N10000",
-                    Pressure,
-                    "0.44,0.46,0.48,0.49,0.50,0.51,0.52,0.55,0.60,0.70,0.85,1.00",
-                    5,
-                    10_000,
-                    &[],
+                refined(
+                    spec("impact_N10000", Impact, "1.0:3.4:13", 6, 10_000, &[]),
+                    4,
+                ),
+                refined(
+                    spec("impact_N20000", Impact, "1.2:3.3:8", 4, 20_000, &[]),
+                    3,
+                ),
+                refined(
+                    spec(
+                        "pressure_N10000",
+                        Pressure,
+                        "0.44,0.46,0.48,0.49,0.50,0.51,0.52,0.55,0.60,0.70,0.85,1.00",
+                        5,
+                        10_000,
+                        &[],
+                    ),
+                    2,
                 ),
             ],
             variants: vec![
@@ -225,6 +248,8 @@ fn sweep_args(p: &Preset, s: &SweepSpec, dir: &Path, jobs: Option<usize>) -> Swe
         shard: None,
         out: dir.join(format!("{}.csv", s.name)),
         jobs,
+        refine: s.refine,
+        refine_with: Vec::new(),
         quiet: false,
     }
 }
@@ -362,13 +387,7 @@ fn qualitative_rows(s: &mut String, out: &AnalysisOutput) {
                 c.loads[p]
             );
         } else {
-            let n = c.loads.len();
-            let j = (1..n)
-                .max_by(|&a, &b| {
-                    (c.m_max[a - 1].0 - c.m_max[a].0).total_cmp(&(c.m_max[b - 1].0 - c.m_max[b].0))
-                })
-                .unwrap_or(0);
-            if j > 0 {
+            if let Some((j, _)) = crate::analysis::transition::largest_drop(c) {
                 let _ = writeln!(
                     s,
                     "| pressure: transition (N = {}) | M_max/M_tot jumps from {:.3} to {:.3} between P0/P* = {} and {} | | abrupt at P_c (finite jump of M_max/M_tot) |",
@@ -424,8 +443,9 @@ fn variant_table(s: &mut String, rows: &[(Variant, AnalysisOutput)]) {
 fn report(
     p: &Preset,
     out: &AnalysisOutput,
+    refined: &[Vec<f64>],
     variants: &[(Variant, AnalysisOutput)],
-    (wall_s, cpu_s): (f64, f64),
+    (wall_s, cpu_main, cpu_all): (f64, f64, f64),
     (runs, ran, skipped): (usize, usize, usize),
     jobs: usize,
     failed: &[String],
@@ -434,24 +454,39 @@ fn report(
     let _ = writeln!(s, "# Reproduction of \"Fragmentation of shells\" (Wittel et al., PRL 93, 035504, 2004): preset `{}`\n", p.name);
     let _ = writeln!(
         s,
-        "Generated by `shellfrag reproduce --preset {}`. {} runs ({} simulated by this invocation, {} already present from an earlier, interrupted or complete one and skipped); wall time of this invocation {:.0} s ({:.1} min) with {} parallel runs; CPU time of the runs of the main sweeps {:.0} s. Method: docs/analysis.md. Loads are in natural units: E0/E* (impact) and P0/P* (pressure), DESIGN.md section 2.\n",
-        p.name, runs, ran, skipped, wall_s, wall_s / 60.0, jobs, cpu_s
+        "Generated by `shellfrag reproduce --preset {}`. {} runs ({} simulated by this invocation, {} already present from an earlier, interrupted or complete one and skipped); wall time of this invocation {:.0} s ({:.1} min) with {} parallel runs; CPU time of all runs {:.0} s ({:.1} min), {:.0} s of it in the main sweeps. Method: docs/analysis.md. Loads are in natural units: E0/E* (impact) and P0/P* (pressure), DESIGN.md section 2.\n",
+        p.name,
+        runs,
+        ran,
+        skipped,
+        wall_s,
+        wall_s / 60.0,
+        jobs,
+        cpu_all,
+        cpu_all / 60.0,
+        cpu_main
     );
     let _ = writeln!(s, "## Parameters\n");
     let _ = writeln!(s, "Every sweep starts from the default run configuration (README: Run configuration) with `{}`; realization r uses seed 1 + r (the same tessellations at every load).\n", p.base.join("`, `"));
     let _ = writeln!(
         s,
-        "| sweep | kind | N | loads | realizations | extra settings |"
+        "| sweep | kind | N | loads | refined: loads added where M_max/M_tot drops most | realizations | extra settings |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
-    for m in &p.main {
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for (m, extra) in p.main.iter().zip(refined) {
+        let extra: Vec<String> = extra.iter().map(|x| format!("{x:.4}")).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             m.name,
             m.kind.name(),
             m.nodes,
             m.loads,
+            if extra.is_empty() {
+                "—".to_string()
+            } else {
+                extra.join(", ")
+            },
             m.realizations,
             m.sets.join(", ")
         );
@@ -520,16 +555,18 @@ pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let mut inputs = Vec::new();
+    let mut refined = Vec::new();
     let (mut ran, mut skipped) = (0usize, 0usize);
     for m in &p.main {
         eprintln!(
-            "reproduce: sweep {} ({} × {} realizations, N = {})",
-            m.name, m.loads, m.realizations, m.nodes
+            "reproduce: sweep {} ({} + {} refined × {} realizations, N = {})",
+            m.name, m.loads, m.refine, m.realizations, m.nodes
         );
         let a = sweep_args(&p, m, &sweeps, Some(jobs));
         let o = run_sweep(&a)?;
         (ran, skipped) = (ran + o.ran, skipped + o.skipped);
         inputs.push(a.out);
+        refined.push(o.refined);
     }
     let mut variant_inputs = Vec::new();
     if !args.no_variants {
@@ -541,11 +578,21 @@ pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
             variant_inputs.push((v.clone(), a.out));
         }
     }
+    // CPU seconds recorded in the rows (what the runs cost, whatever the machine's load).
+    let cpu = |r: &[(Dataset, DatasetResult)]| -> f64 {
+        r.iter()
+            .flat_map(|(d, _)| d.runs.iter().map(|r| r.cpu_s))
+            .filter(|x| x.is_finite())
+            .sum()
+    };
     let (out, results) = run_analysis(&analyze_args(&p, inputs, args.out.clone(), p.bootstrap))?;
+    let cpu_main = cpu(&results);
+    let mut cpu_all = cpu_main;
     let mut variants = Vec::new();
     for (v, csv) in variant_inputs {
         let dir = args.out.join("variants").join(v.spec.name);
-        let (o, _) = run_analysis(&analyze_args(&p, vec![csv], dir, 50))?;
+        let (o, vr) = run_analysis(&analyze_args(&p, vec![csv], dir, 50))?;
+        cpu_all += cpu(&vr);
         variants.push((v, o));
     }
     let runs: usize = results
@@ -553,11 +600,6 @@ pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
         .map(|(d, _)| d.runs.len() + d.diverged)
         .sum::<usize>()
         + variants.iter().map(|(_, o)| o.n_runs).sum::<usize>();
-    let cpu_s: f64 = results
-        .iter()
-        .flat_map(|(d, _)| d.runs.iter().map(|r| r.cpu_s))
-        .filter(|x| x.is_finite())
-        .sum();
     let failed: Vec<String> = out
         .datasets
         .iter()
@@ -572,8 +614,9 @@ pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
     let text = report(
         &p,
         &out,
+        &refined,
         &variants,
-        (wall, cpu_s),
+        (wall, cpu_main, cpu_all),
         (runs, ran, skipped),
         jobs,
         &failed,

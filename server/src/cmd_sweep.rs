@@ -5,9 +5,15 @@
 //! Each finished run appends one row to the CSV and one line to the companion
 //! `FILE.masses.jsonl` (flushed at once), so an interrupted sweep resumes where it stopped: on
 //! start, runs whose (load, seed) are already present in both files are skipped.
+//!
+//! `--refine K` adds K loads after the grid where the mean M_max/M_tot drops most (see
+//! refine.rs); their runs continue the enumeration (load index = grid loads + j) and are
+//! sharded the same way. The choice needs every run of the grid: a shard reads the others'
+//! CSVs given with `--refine-with` (run all shards without `--refine` first).
 
 use crate::config_input::check_memory;
 use crate::output::write_atomic;
+use crate::refine;
 use crate::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sim_core::config::apply_override;
@@ -67,6 +73,12 @@ pub struct SweepArgs {
     /// Runs executed at the same time (default: number of cores). Each run is single-threaded.
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// After the grid, add this many loads where the mean M_max/M_tot drops most.
+    #[arg(long, default_value_t = 0)]
+    pub refine: usize,
+    /// With --refine and --shard: the CSVs of the other shards (read for the grid's results).
+    #[arg(long, num_args = 1..)]
+    pub refine_with: Vec<PathBuf>,
     /// No progress bar and no final line.
     #[arg(long, short)]
     pub quiet: bool,
@@ -114,6 +126,12 @@ pub struct GridRun {
     pub seed: u64,
 }
 
+/// A computed load rounded to 12 significant digits, so that CSV round trips are exact (the
+/// resume key is the bits of the load).
+pub fn round_load(x: f64) -> f64 {
+    format!("{x:.12e}").parse().expect("formatted float")
+}
+
 /// Parses `a:b:n` or `a,b,c`.
 pub fn parse_loads(s: &str) -> Result<Vec<f64>, String> {
     let bad = |m: &str| format!("--loads `{s}`: {m}");
@@ -141,11 +159,7 @@ pub fn parse_loads(s: &str) -> Result<Vec<f64>, String> {
             vec![a]
         } else {
             (0..n)
-                .map(|k| {
-                    let x = a + (b - a) * k as f64 / (n - 1) as f64;
-                    // Round to 12 significant digits so that CSV round trips are exact.
-                    format!("{x:.12e}").parse().expect("formatted float")
-                })
+                .map(|k| round_load(a + (b - a) * k as f64 / (n - 1) as f64))
                 .collect()
         }
     } else {
@@ -419,11 +433,13 @@ struct Writer {
 }
 
 /// What a sweep did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SweepOutcome {
     pub ran: usize,
     pub skipped: usize,
     pub diverged: usize,
+    /// The loads added by --refine (ascending).
+    pub refined: Vec<f64>,
 }
 
 /// Runs the sweep (the library entry point used by `reproduce` too).
@@ -441,13 +457,52 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepOutcome, CliError> {
     for &l in &loads {
         run_config(&base, args.kind, args.raw, l, args.seed0)?;
     }
-    let runs = grid(&loads, args.realizations, args.seed0, shard);
     if let Some(dir) = args.out.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir)
                 .map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
         }
     }
+    let mut outcome = execute(
+        args,
+        &base,
+        &grid(&loads, args.realizations, args.seed0, shard),
+    )?;
+    if args.refine > 0 {
+        let mut inputs = vec![args.out.clone()];
+        inputs.extend(args.refine_with.iter().cloned());
+        let (runs, _, _) = crate::analysis::read_runs(&inputs).map_err(CliError::failure)?;
+        let seeds: Vec<u64> = (0..args.realizations).map(|r| args.seed0 + r).collect();
+        let means = refine::coarse_means(&runs, &loads, &seeds).map_err(|e| {
+            CliError::failure(format!(
+                "--refine: {e} (with --shard, pass the other shards' CSVs with --refine-with)"
+            ))
+        })?;
+        let extra = refine::refined_loads(&loads, &means, args.refine);
+        for &l in &extra {
+            run_config(&base, args.kind, args.raw, l, args.seed0)?;
+        }
+        let first = loads.len() * args.realizations as usize;
+        let all: Vec<f64> = loads.iter().chain(&extra).copied().collect();
+        let todo: Vec<GridRun> = grid(&all, args.realizations, args.seed0, shard)
+            .into_iter()
+            .filter(|r| r.index >= first)
+            .collect();
+        let o = execute(args, &base, &todo)?;
+        outcome.ran += o.ran;
+        outcome.skipped += o.skipped;
+        outcome.diverged += o.diverged;
+        outcome.refined = extra;
+    }
+    Ok(outcome)
+}
+
+/// Runs those of `runs` that the CSV does not hold yet, appending their rows as they finish.
+fn execute(
+    args: &SweepArgs,
+    base: &serde_json::Value,
+    runs: &[GridRun],
+) -> Result<SweepOutcome, CliError> {
     let mpath = masses_path(&args.out);
     let done = resume_state(&args.out, &mpath).map_err(CliError::failure)?;
     let todo: Vec<GridRun> = runs
@@ -501,7 +556,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepOutcome, CliError> {
     let result: Result<(), CliError> = pool.install(|| {
         use rayon::prelude::*;
         todo.par_iter().try_for_each(|r| {
-            let cfg = run_config(&base, args.kind, args.raw, r.load, r.seed)?;
+            let cfg = run_config(base, args.kind, args.raw, r.load, r.seed)?;
             // Each simulation runs on its own single-threaded pool: runs are the parallel unit.
             let inner = rayon::ThreadPoolBuilder::new()
                 .num_threads(1)
@@ -562,6 +617,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepOutcome, CliError> {
         ran: todo.len(),
         skipped,
         diverged,
+        refined: Vec::new(),
     })
 }
 
@@ -589,6 +645,8 @@ mod tests {
             shard: shard.map(String::from),
             out: out.to_path_buf(),
             jobs: Some(2),
+            refine: 0,
+            refine_with: Vec::new(),
             quiet: true,
         }
     }
@@ -704,5 +762,46 @@ mod tests {
         // A second resume has nothing left to do.
         let again = run_sweep(&args(&p, None)).unwrap();
         assert_eq!((again.ran, again.skipped), (0, 6));
+    }
+
+    #[test]
+    fn refined_shards_merge_to_the_refined_sweep() {
+        let d = tmpdir("refine");
+        let refined = |out: &Path, shard: Option<&str>, with: Vec<PathBuf>| SweepArgs {
+            loads: "0.8,1.4,2.0".into(),
+            realizations: 2,
+            refine: 2,
+            refine_with: with,
+            ..args(out, shard)
+        };
+        let full = d.join("full.csv");
+        let o = run_sweep(&refined(&full, None, Vec::new())).unwrap();
+        assert_eq!(o.refined.len(), 2);
+        assert_eq!((o.ran, o.skipped), (10, 0));
+        let again = run_sweep(&refined(&full, None, Vec::new())).unwrap();
+        assert_eq!(
+            (again.ran, again.skipped, again.refined),
+            (0, 10, o.refined.clone())
+        );
+        let paths: Vec<PathBuf> = (0..2).map(|i| d.join(format!("s{i}.csv"))).collect();
+        for (i, p) in paths.iter().enumerate() {
+            let shard = format!("{i}/2");
+            run_sweep(&SweepArgs {
+                refine: 0,
+                ..refined(p, Some(&shard), Vec::new())
+            })
+            .unwrap();
+        }
+        // Without the other shard's rows the coarse grid is incomplete.
+        assert!(run_sweep(&refined(&paths[0], Some("0/2"), Vec::new())).is_err());
+        let mut merged = Vec::new();
+        for (i, p) in paths.iter().enumerate() {
+            let other = vec![paths[1 - i].clone()];
+            let s = run_sweep(&refined(p, Some(&format!("{i}/2")), other)).unwrap();
+            assert_eq!(s.refined, o.refined);
+            merged.extend(rows(p));
+        }
+        merged.sort();
+        assert_eq!(merged, rows(&full));
     }
 }

@@ -13,6 +13,7 @@ mod cmd_sweep;
 mod config_input;
 mod output;
 mod record;
+mod refine;
 mod serve;
 
 use clap::{Parser, Subcommand};
