@@ -34,6 +34,7 @@ check "reproduce --preset quick exits 0 (qualitative checks hold)" \
 secs=$(($(date +%s) - start))
 echo "     (quick preset took ${secs} s)"
 check "report.md has the results table" grep -q "| quantity | this run ± error | fit range / detail | paper |" "$OUT/report.md"
+check "both sweeps were refined (report lists the added loads)" bash -c "grep -Eq '^\| impact_N2000 \| impact \| 2000 \| [^|]+ \| [0-9]' '$OUT/report.md' && grep -Eq '^\| pressure_N2000 \| pressure \| 2000 \| [^|]+ \| [0-9]' '$OUT/report.md'"
 check "report.md has no failed check" bash -c "! grep -q '^- \[ \]' '$OUT/report.md'"
 check "analysis.json lists both kinds" bash -c "grep -q '\"kind\": \"impact\"' '$OUT/analysis.json' && grep -q '\"kind\": \"pressure\"' '$OUT/analysis.json'"
 for f in fig2_mass_distribution fig4_largest_fragment fig5_scaling_and_collapse; do
