@@ -21,6 +21,7 @@ use sim_core::{RunConfig, RunControl, RunSummary, Simulation, StopReason};
 use std::collections::HashSet;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// Which load is swept.
@@ -548,57 +549,73 @@ fn execute(
     } else {
         None
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| CliError::failure(format!("thread pool: {e}")))?;
-    let diverged = std::sync::atomic::AtomicUsize::new(0);
-    let result: Result<(), CliError> = pool.install(|| {
-        use rayon::prelude::*;
-        todo.par_iter().try_for_each(|r| {
-            let cfg = run_config(base, args.kind, args.raw, r.load, r.seed)?;
-            // Each simulation runs on its own single-threaded pool: runs are the parallel unit.
-            let inner = rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .build()
-                .map_err(|e| CliError::failure(format!("thread pool: {e}")))?;
-            let t0 = std::time::Instant::now();
-            let summary = inner.install(|| -> Result<(RunSummary, f64), CliError> {
-                let c0 = thread_cpu_s();
-                let mut sim = Simulation::new(&cfg).map_err(|e| {
-                    CliError::bad_input(format!("load {} seed {}: {e}", r.load, r.seed))
-                })?;
-                let s = sim.run(&mut [], &RunControl::default());
-                Ok((s, thread_cpu_s() - c0))
+    let diverged = AtomicUsize::new(0);
+    let run_one = |r: &GridRun| -> Result<(), CliError> {
+        let cfg = run_config(base, args.kind, args.raw, r.load, r.seed)?;
+        // Each simulation runs on its own single-threaded pool: runs are the parallel unit.
+        let inner = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .map_err(|e| CliError::failure(format!("thread pool: {e}")))?;
+        let t0 = std::time::Instant::now();
+        let summary = inner.install(|| -> Result<(RunSummary, f64), CliError> {
+            let c0 = thread_cpu_s();
+            let mut sim = Simulation::new(&cfg).map_err(|e| {
+                CliError::bad_input(format!("load {} seed {}: {e}", r.load, r.seed))
             })?;
-            let (summary, cpu_s) = summary;
-            if summary.stop_reason == StopReason::Diverged {
-                diverged.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            }
-            let row = csv_row(
-                args.kind,
-                r.load,
-                &summary,
-                t0.elapsed().as_secs_f64(),
-                cpu_s,
-            );
-            let ml = masses_line(r.load, &summary);
-            {
-                let mut w = writer.lock().expect("writer lock");
-                // Masses first: a run counts as done only once its CSV row exists.
-                writeln!(w.masses, "{ml}")
-                    .and_then(|_| w.masses.flush())
-                    .and_then(|_| writeln!(w.csv, "{row}"))
-                    .and_then(|_| w.csv.flush())
-                    .map_err(|e| CliError::failure(format!("{}: {e}", args.out.display())))?;
-            }
-            if let Some(b) = &bar {
-                b.set_message(format!("last: load {} seed {}", r.load, r.seed));
-                b.inc(1);
-            }
-            Ok(())
-        })
+            let s = sim.run(&mut [], &RunControl::default());
+            Ok((s, thread_cpu_s() - c0))
+        })?;
+        let (summary, cpu_s) = summary;
+        if summary.stop_reason == StopReason::Diverged {
+            diverged.fetch_add(1, Ordering::Relaxed);
+        }
+        let row = csv_row(
+            args.kind,
+            r.load,
+            &summary,
+            t0.elapsed().as_secs_f64(),
+            cpu_s,
+        );
+        let ml = masses_line(r.load, &summary);
+        {
+            let mut w = writer.lock().expect("writer lock");
+            // Masses first: a run counts as done only once its CSV row exists.
+            writeln!(w.masses, "{ml}")
+                .and_then(|_| w.masses.flush())
+                .and_then(|_| writeln!(w.csv, "{row}"))
+                .and_then(|_| w.csv.flush())
+                .map_err(|e| CliError::failure(format!("{}: {e}", args.out.display())))?;
+        }
+        if let Some(b) = &bar {
+            b.set_message(format!("last: load {} seed {}", r.load, r.seed));
+            b.inc(1);
+        }
+        Ok(())
+    };
+    // Plain threads taking the next run from a counter, not a rayon pool: a rayon worker that
+    // waits in another pool's `install` picks up more runs meanwhile, so more than `jobs`
+    // simulations ran at once (and each one's wall time included the others').
+    let next = AtomicUsize::new(0);
+    let error: Mutex<Option<CliError>> = Mutex::new(None);
+    std::thread::scope(|sc| {
+        for _ in 0..jobs.min(todo.len()) {
+            sc.spawn(|| {
+                while error.lock().expect("error slot").is_none() {
+                    let Some(r) = todo.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                        break;
+                    };
+                    if let Err(e) = run_one(r) {
+                        error.lock().expect("error slot").get_or_insert(e);
+                    }
+                }
+            });
+        }
     });
+    let result = match error.into_inner().expect("error slot") {
+        Some(e) => Err(e),
+        None => Ok(()),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
