@@ -75,8 +75,11 @@ pub struct Preset {
 }
 
 /// The common physics of both presets: damping so that a damaged shell relaxes, venting so
-/// that a broken pressure vessel stops being pushed apart (see docs/reproduction.md).
-const BASE: &[&str] = &["damping=0.1", "loading.vent=true"];
+/// that a broken pressure vessel stops being pushed apart (see docs/reproduction.md). The time
+/// step stays at dt_fraction 0.2 (the run default is 0.1): the presets' observables
+/// M_max/M_tot and Mbar do not move with dt (bench accuracy, and the dt variant below), while
+/// the paper preset's time budget would double.
+const BASE: &[&str] = &["damping=0.1", "loading.vent=true", "dt_fraction=0.2"];
 
 fn spec(
     name: &'static str,
@@ -200,7 +203,7 @@ pub fn preset(p: PresetName) -> Preset {
                     ),
                 },
                 Variant {
-                    label: "impact, N = 5000, dt_fraction 0.15 (default 0.2)",
+                    label: "impact, N = 5000, dt_fraction 0.15 (presets: 0.2)",
                     spec: spec(
                         "v_impact_dt",
                         Impact,
