@@ -363,7 +363,12 @@ impl Simulation {
         }
         let t0 = Instant::now();
         let n = self.model.mesh.n_nodes();
-        label_fragments_into(&mut self.label_scratch, n, &self.model.mesh.bonds, &self.intact);
+        label_fragments_into(
+            &mut self.label_scratch,
+            n,
+            &self.model.mesh.bonds,
+            &self.intact,
+        );
         // The version counts changes of the labels (a broken bond need not split anything):
         // sinks re-send the ids only when it moves.
         if self.fragments_version == 0 || self.label_scratch != self.labels {
