@@ -31,6 +31,7 @@ const hook = {
 window.__shellfrag = hook;
 // For the browser test: the dynamic-resolution step the frame loop takes under load.
 hook.setResolutionScale = (s) => view.setResolutionScale(s);
+Object.defineProperty(hook, 'resolutionScale', { get: () => view.resolutionScale });
 const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, renderMs: 0, frameParseMs: 0 };
 window.__stats = stats;
 

@@ -113,7 +113,11 @@ test('a run started through the form streams, finishes and shows the REST summar
   // which clears it: the shell must be drawn again in the same task, or the page shows a blank
   // frame. Read back synchronously (the drawing buffer before compositing) to see what is shown.
   for (const scale of [0.8, 0.64, 1]) {
-    const shown = await page.evaluate((sc) => {
+    const shown = await page.evaluate((target) => {
+      // A change it really is (the frame loop may have set this scale already): only a resize
+      // clears the canvas, and without one the buffer read back after compositing is blank.
+      const cur = window.__shellfrag.resolutionScale;
+      const sc = Math.abs(cur - target) < 1e-3 ? 0.9 * target : target;
       window.__shellfrag.setResolutionScale(sc);
       const gl = document.querySelector('#viewport canvas');
       const c = document.createElement('canvas');
