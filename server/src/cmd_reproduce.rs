@@ -193,10 +193,13 @@ pub fn preset(p: PresetName) -> Preset {
                 },
                 Variant {
                     label: "impact, N = 5000, uniform (Poisson) placement",
+                    // Pure Poisson points have very short bonds, so a much smaller stable
+                    // step (up to 4.7x the steps per run): half the loads of the other
+                    // variants, at their spacing, around where the transition moves to.
                     spec: spec(
                         "v_impact_uniform",
                         Impact,
-                        "0.8:3.5:10",
+                        "1.4:2.6:5",
                         2,
                         5000,
                         &["placement=uniform"],
