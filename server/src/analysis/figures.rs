@@ -12,6 +12,15 @@ fn load_label(kind: &str) -> &'static str {
     }
 }
 
+/// Axis label of a fragment quantity ("m_max" or "mbar").
+fn quantity_label(q: &str) -> &'static str {
+    if q == "m_max" {
+        "M_max/M_tot"
+    } else {
+        "Mbar/M_tot"
+    }
+}
+
 fn ones(ds: &Dataset) -> Vec<f64> {
     vec![1.0; ds.seeds.len()]
 }
@@ -80,23 +89,9 @@ pub fn fig4(pairs: &[(&Dataset, &DatasetResult)]) -> String {
     for q in ["m_max", "mbar"] {
         for (ds, r) in pairs {
             let mut p = Panel {
-                title: format!(
-                    "{}, {} (N = {})",
-                    if q == "m_max" {
-                        "M_max/M_tot"
-                    } else {
-                        "Mbar/M_tot"
-                    },
-                    ds.kind,
-                    ds.n_nodes
-                ),
+                title: format!("{}, {} (N = {})", quantity_label(q), ds.kind, ds.n_nodes),
                 xlabel: load_label(&ds.kind).into(),
-                ylabel: if q == "m_max" {
-                    "M_max/M_tot"
-                } else {
-                    "Mbar/M_tot"
-                }
-                .into(),
+                ylabel: quantity_label(q).into(),
                 logx: false,
                 logy: false,
                 series: vec![curve_series(r, q, "mean +- s.e.".into(), 0)],
@@ -208,12 +203,7 @@ pub fn fig_sizes(pairs: &[(&Dataset, &DatasetResult)], kind: &str) -> Option<Str
         let mut p = Panel {
             title: format!("{kind}: finite-size check"),
             xlabel: load_label(kind).into(),
-            ylabel: if q == "m_max" {
-                "M_max/M_tot"
-            } else {
-                "Mbar/M_tot"
-            }
-            .into(),
+            ylabel: quantity_label(q).into(),
             logx: false,
             logy: false,
             series: Vec::new(),

@@ -20,6 +20,9 @@ pub struct Entry {
     pub bond: u32,
 }
 
+/// Stiffness of a broken bond left in the loop by `neutralize` (bench only), see there.
+pub const NEUTRAL_STIFFNESS: f64 = 1e-200;
+
 /// Per-node table of incident bonds (each bond appears at both ends).
 #[derive(Clone, Debug)]
 pub struct BondTable {
@@ -108,7 +111,7 @@ impl BondTable {
         {
             *e = Entry {
                 break_len2: f64::INFINITY,
-                k: 1e-200,
+                k: NEUTRAL_STIFFNESS,
                 k_l0: 0.0,
                 ..*e
             };

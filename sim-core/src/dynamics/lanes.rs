@@ -90,7 +90,7 @@ impl LaneTable {
         let base = self.start[i / LANES] as usize + i % LANES;
         if let Some(s) = (0..self.live[i] as usize).find(|&s| self.bond[base + LANES * s] == bond) {
             let a = base + LANES * s;
-            self.k[a] = 1e-200;
+            self.k[a] = super::bonds::NEUTRAL_STIFFNESS;
             self.k_l0[a] = 0.0;
             self.break_len2[a] = f64::INFINITY;
         }
