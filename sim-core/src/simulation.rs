@@ -8,7 +8,6 @@ use crate::config::{Integrator, Loading, NaturalUnits, PressureSplit, RunConfig}
 use crate::dynamics::bonds::{BondData, BondTable};
 use crate::dynamics::gear::GearState;
 use crate::dynamics::kernel::{self, ChunkOutput, KernelInputs, KernelParams, CHUNK};
-use crate::dynamics::lanes::LaneTable;
 use crate::dynamics::pressure::TriangleTable;
 use crate::events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
 use crate::fragments::{fragment_masses, fragment_stats, label_fragments_into};
@@ -93,8 +92,7 @@ pub struct Simulation {
     units: NaturalUnits,
     pub model: Model,
     bonds: BondTable,
-    lanes: LaneTable,
-    /// Whether the kernel may use the vectorised lane path (results are the same either way).
+    /// Whether the kernel may use its AVX2 path (results are the same either way).
     vector_path: bool,
     skips: Skips,
     triangles: TriangleTable,
@@ -165,6 +163,7 @@ impl Simulation {
         let units = cfg.natural_units();
         let bonds = BondTable::new(
             n,
+            CHUNK,
             &BondData {
                 bonds: &mesh.bonds,
                 stiffness: &model.stiffness,
@@ -234,10 +233,9 @@ impl Simulation {
         Ok(Simulation {
             cfg: cfg.clone(),
             units: units.clone(),
-            lanes: LaneTable::new(&bonds),
-            vector_path: true,
             skips: Skips::default(),
             bonds,
+            vector_path: true,
             triangles,
             x_prev: x.clone(),
             v_prev: v.clone(),
@@ -393,7 +391,7 @@ impl Simulation {
     fn run_kernel(&mut self, p: KernelParams) {
         let inp = KernelInputs {
             bonds: &self.bonds,
-            lanes: self.vector_path.then_some(&self.lanes),
+            vector: self.vector_path,
             triangles: &self.triangles,
             mass: &self.model.mass,
             inv_mass: &self.model.inv_mass,
@@ -611,17 +609,10 @@ impl Simulation {
         }
         self.intact[b] = false;
         self.intact_count -= 1;
-        let [i, j] = self.model.mesh.bonds[b];
         if self.skips.drop_broken_bonds {
-            self.bonds.remove(i, bond);
-            self.bonds.remove(j, bond);
-            self.lanes.remove(i, bond);
-            self.lanes.remove(j, bond);
+            self.bonds.remove(bond);
         } else {
-            for node in [i, j] {
-                self.bonds.neutralize(node, bond);
-                self.lanes.neutralize(node, bond);
-            }
+            self.bonds.neutralize(bond);
         }
         if self.pressure != 0.0 {
             for &t in &self.model.mesh.bond_triangles[b] {

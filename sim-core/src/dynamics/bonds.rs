@@ -1,10 +1,19 @@
-//! The intact bonds of each node, as a compressed row table whose live entries come first.
+//! The intact bonds, as one flat list per chunk of nodes whose live entries come first.
 //!
-//! A broken bond is swapped behind the live entries of both its nodes, so the force loop only
-//! ever visits intact bonds and never tests a "broken" flag.
+//! Nodes are split into fixed chunks (the kernel's work units). A bond inside a chunk has one
+//! entry: the kernel evaluates it once and updates both nodes through the chunk's force
+//! accumulator, half the work of evaluating it from each end. A bond between two chunks has an
+//! entry in each, and each chunk keeps only its own node's share, so chunks never write to each
+//! other and run in parallel with results that do not depend on the thread count. Both sides
+//! compute the same length bit for bit, so they always agree on whether a bond is broken.
+//!
+//! One flat loop over a chunk's entries, rather than a loop per node over its few bonds, keeps
+//! the branch predictor out of the way (a per-node loop of 3-6 bonds mispredicts its exit at
+//! every node). A broken bond is swapped behind the live entries, so the loop only ever visits
+//! intact bonds and never tests a "broken" flag.
 
-/// What the force loop reads of one bond end, packed in 32 bytes so that one load stream
-/// (and one bounds check) serves the whole inner loop.
+/// What the force loop reads of one entry, packed in 32 bytes so that one load stream serves
+/// the whole loop.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
 pub struct Entry {
@@ -14,26 +23,37 @@ pub struct Entry {
     pub k: f64,
     /// k * l0 (N); the force factor is k - k l0 / r.
     pub k_l0: f64,
-    /// The other node of the bond.
+    /// The node of this chunk (for a bond inside the chunk: its lower node).
+    pub me: u32,
+    /// The other node.
     pub other: u32,
-    /// Bond index.
-    pub bond: u32,
 }
 
 /// Stiffness of a broken bond left in the loop by `neutralize` (bench only), see there.
 pub const NEUTRAL_STIFFNESS: f64 = 1e-200;
 
-/// Per-node table of incident bonds (each bond appears at both ends).
+/// Not in a chunk's list (`BondTable::slot`).
+const NONE: u32 = u32::MAX;
+
+/// The bonds of every chunk, see the module doc.
 #[derive(Clone, Debug)]
 pub struct BondTable {
-    /// Start of node i's entries; node i owns `start[i] .. start[i + 1]`.
+    /// Nodes per chunk: the table is only valid for a kernel with the same chunking.
+    pub chunk: usize,
+    /// Number of nodes; every node index in the table is below it.
+    pub n_nodes: usize,
+    /// Start of chunk c's entries; chunk c owns `start[c] .. start[c + 1]`.
     pub start: Vec<u32>,
-    /// Number of live (intact) entries of node i, stored first in its range.
+    /// Number of live (intact) entries of chunk c, stored first in its range.
     pub live: Vec<u32>,
-    /// The entries: other node, bond, stiffness, breaking length.
     pub entries: Vec<Entry>,
+    /// Bond index of each entry (read when a bond breaks).
+    pub bond: Vec<u32>,
     /// Dashpot coefficient c = zeta * 2 sqrt(k m_red) (kg/s) of each entry (read with damping only).
     pub damp: Vec<f64>,
+    /// Where each bond's entries are: in the chunk of its lower node, in that of its higher node
+    /// (`NONE` for a bond inside one chunk).
+    slot: Vec<[u32; 2]>,
 }
 
 /// Per-bond material data used to build the table.
@@ -46,80 +66,169 @@ pub struct BondData<'a> {
 }
 
 impl BondTable {
-    pub fn new(n_nodes: usize, d: &BondData) -> BondTable {
-        let mut start = vec![0u32; n_nodes + 1];
-        for b in d.bonds {
-            start[b[0] as usize + 1] += 1;
-            start[b[1] as usize + 1] += 1;
-        }
-        for i in 0..n_nodes {
-            start[i + 1] += start[i];
-        }
-        let m = start[n_nodes] as usize;
-        let mut t = BondTable {
-            live: (0..n_nodes).map(|i| start[i + 1] - start[i]).collect(),
-            start,
-            entries: vec![Entry::default(); m],
-            damp: vec![0.0; m],
+    pub fn new(n_nodes: usize, chunk: usize, d: &BondData) -> BondTable {
+        let chunks = n_nodes.div_ceil(chunk);
+        // (me, other, side) of each entry of a bond: the lower node's, and for a bond between
+        // chunks the higher node's too.
+        let ends = |b: &[u32; 2]| {
+            let (lo, hi) = (b[0].min(b[1]), b[0].max(b[1]));
+            let cross = lo as usize / chunk != hi as usize / chunk;
+            [Some((lo, hi, 0)), cross.then_some((hi, lo, 1))]
         };
-        let mut fill: Vec<u32> = t.start[..n_nodes].to_vec();
-        // Bonds are sorted by (low, high), so each node's entries end up sorted by neighbour.
+        // Entries of a chunk sorted by (me, other): the loop walks the positions forward.
+        let mut list: Vec<(u32, u32, usize, usize)> = Vec::with_capacity(d.bonds.len() * 21 / 20);
         for (bi, b) in d.bonds.iter().enumerate() {
-            for (me, other) in [(b[0], b[1]), (b[1], b[0])] {
-                let e = fill[me as usize] as usize;
-                fill[me as usize] += 1;
-                let l0 = d.rest_length[bi];
-                let lb = l0 * (1.0 + d.breaking_strain[bi]);
-                t.entries[e] = Entry {
-                    break_len2: lb * lb,
-                    k: d.stiffness[bi],
-                    k_l0: d.stiffness[bi] * l0,
-                    other,
-                    bond: bi as u32,
-                };
-                t.damp[e] = d.damping[bi];
+            assert!(
+                b[0].max(b[1]) < n_nodes as u32,
+                "bond {bi} names a node beyond {n_nodes}"
+            );
+            for (me, other, side) in ends(b).into_iter().flatten() {
+                list.push((me, other, bi, side));
             }
         }
-        // Entries of each node sorted by neighbour index: the inner loop walks memory forward.
+        list.sort_unstable_by_key(|&(me, other, _, _)| (me, other));
+        let mut start = vec![0u32; chunks + 1];
+        for &(me, ..) in &list {
+            start[me as usize / chunk + 1] += 1;
+        }
+        for c in 0..chunks {
+            start[c + 1] += start[c];
+        }
+        let mut t = BondTable {
+            chunk,
+            n_nodes,
+            live: (0..chunks).map(|c| start[c + 1] - start[c]).collect(),
+            start,
+            entries: Vec::with_capacity(list.len()),
+            bond: Vec::with_capacity(list.len()),
+            damp: Vec::with_capacity(list.len()),
+            slot: vec![[NONE; 2]; d.bonds.len()],
+        };
+        for (e, &(me, other, bi, side)) in list.iter().enumerate() {
+            let l0 = d.rest_length[bi];
+            let lb = l0 * (1.0 + d.breaking_strain[bi]);
+            t.entries.push(Entry {
+                break_len2: lb * lb,
+                k: d.stiffness[bi],
+                k_l0: d.stiffness[bi] * l0,
+                me,
+                other,
+            });
+            t.bond.push(bi as u32);
+            t.damp.push(d.damping[bi]);
+            t.slot[bi][side] = e as u32;
+        }
         t
     }
 
-    /// Moves bond `bond` of node `node` behind the node's live entries.
-    pub fn remove(&mut self, node: u32, bond: u32) {
-        let n = node as usize;
-        let s = self.start[n] as usize;
-        let live = self.live[n] as usize;
-        if let Some(pos) = (s..s + live).find(|&e| self.entries[e].bond == bond) {
-            let last = s + live - 1;
-            self.entries.swap(pos, last);
-            self.damp.swap(pos, last);
-            self.live[n] -= 1;
+    /// The live entries of chunk c.
+    pub fn chunk_entries(&self, c: usize) -> std::ops::Range<usize> {
+        let s = self.start[c] as usize;
+        s..s + self.live[c] as usize
+    }
+
+    /// Takes bond `bond` out of the loop: each of its entries is swapped with the last live one
+    /// of its chunk, which then ends the live range.
+    pub fn remove(&mut self, bond: u32) {
+        for side in 0..2 {
+            let e = self.slot[bond as usize][side];
+            if e == NONE {
+                continue;
+            }
+            let c = self.entries[e as usize].me as usize / self.chunk;
+            let last = self.start[c] + self.live[c] - 1;
+            let moved = self.bond[last as usize] as usize;
+            let moved_side = self.side_of(last as usize);
+            self.entries.swap(e as usize, last as usize);
+            self.bond.swap(e as usize, last as usize);
+            self.damp.swap(e as usize, last as usize);
+            self.slot[moved][moved_side] = e;
+            self.slot[bond as usize][side] = NONE;
+            self.live[c] -= 1;
         }
+    }
+
+    /// Which of its bond's entries entry e is (0: the lower node's).
+    fn side_of(&self, e: usize) -> usize {
+        let en = &self.entries[e];
+        usize::from(en.me > en.other)
     }
 
     /// Leaves a broken bond in the loop as a force-free entry instead of removing it: only for
     /// `shellfrag bench skips`, to measure what removing it is worth. (A stiffness of 1e-200
     /// rather than 0 keeps the elastic-energy term k dl^2 / k finite; its force, ~1e-201 N, is
     /// far below the round-off of any real force.)
-    pub fn neutralize(&mut self, node: u32, bond: u32) {
-        let n = node as usize;
-        let s = self.start[n] as usize;
-        let live = self.live[n] as usize;
-        if let Some(e) = self.entries[s..s + live]
-            .iter_mut()
-            .find(|e| e.bond == bond)
-        {
-            *e = Entry {
-                break_len2: f64::INFINITY,
-                k: NEUTRAL_STIFFNESS,
-                k_l0: 0.0,
-                ..*e
-            };
+    pub fn neutralize(&mut self, bond: u32) {
+        for e in self.slot[bond as usize] {
+            if e != NONE {
+                let en = &mut self.entries[e as usize];
+                *en = Entry {
+                    break_len2: f64::INFINITY,
+                    k: NEUTRAL_STIFFNESS,
+                    k_l0: 0.0,
+                    ..*en
+                };
+            }
         }
     }
+}
 
-    /// Number of live entries / 2 = number of intact bonds.
-    pub fn intact_bonds(&self) -> usize {
-        self.live.iter().map(|&l| l as usize).sum::<usize>() / 2
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Removing bonds in any order keeps every chunk's live range exactly the intact bonds, each
+    /// once per chunk it touches.
+    #[test]
+    fn removal_keeps_the_live_ranges_exact() {
+        // A ring of 10 nodes in chunks of 4, plus chords.
+        let mut bonds: Vec<[u32; 2]> = (0..10).map(|i| [i, (i + 1) % 10]).collect();
+        bonds.extend([[0, 5], [1, 3], [2, 9], [4, 7], [6, 8]]);
+        for b in &mut bonds {
+            b.sort();
+        }
+        bonds.sort();
+        let m = bonds.len();
+        let ones = vec![1.0; m];
+        let mut t = BondTable::new(
+            10,
+            4,
+            &BondData {
+                bonds: &bonds,
+                stiffness: &ones,
+                rest_length: &ones,
+                breaking_strain: &ones,
+                damping: &ones,
+            },
+        );
+        let mut intact = vec![true; m];
+        for (step, &b) in [3usize, 0, 14, 7, 1, 12, 5, 9].iter().enumerate() {
+            t.remove(b as u32);
+            intact[b] = false;
+            let mut seen: Vec<(usize, u32)> = Vec::new();
+            for c in 0..t.live.len() {
+                for e in t.chunk_entries(c) {
+                    let en = t.entries[e];
+                    assert_eq!(en.me as usize / 4, c, "step {step}");
+                    assert_eq!(
+                        bonds[t.bond[e] as usize],
+                        [en.me.min(en.other), en.me.max(en.other)]
+                    );
+                    seen.push((c, t.bond[e]));
+                }
+            }
+            let mut want: Vec<(usize, u32)> = Vec::new();
+            for (bi, &[lo, hi]) in bonds.iter().enumerate() {
+                if intact[bi] {
+                    want.push((lo as usize / 4, bi as u32));
+                    if lo / 4 != hi / 4 {
+                        want.push((hi as usize / 4, bi as u32));
+                    }
+                }
+            }
+            seen.sort();
+            want.sort();
+            assert_eq!(seen, want, "step {step}");
+        }
     }
 }

@@ -1,4 +1,4 @@
-//! The fused force + velocity Verlet kernel: one pass over the nodes per time step.
+//! The force + velocity Verlet kernel: one call per time step, in parallel over fixed chunks.
 //!
 //! State convention (kick-drift form of velocity Verlet): the kernel reads x_n and the half-step
 //! velocity v_{n-1/2}, computes the force F_n = F(x_n, v_{n-1/2}) and writes
@@ -9,9 +9,14 @@
 //! A bond whose length exceeds its breaking length at x_n is broken at t_n: it exerts no force in
 //! this step (both of its nodes see the same length bit for bit, so they agree) and its elastic
 //! energy at x_n is booked as released.
+//!
+//! Each chunk takes two passes: one over its bond entries (see [`BondTable`]: a bond inside the
+//! chunk is evaluated once and its force added to both nodes' slots of a chunk-local
+//! accumulator), then one over its nodes (pressure, update, diagnostics). Both in a fixed order.
+//! Where the CPU has AVX2, undamped bond entries are evaluated four per instruction, with the
+//! operations and order of the scalar loop (bit-identical results).
 
 use super::bonds::{BondTable, Entry};
-use super::lanes::{LaneTable, LANES};
 use super::pressure::TriangleTable;
 use crate::geometry::voronoi::V3;
 use rayon::prelude::*;
@@ -59,6 +64,10 @@ pub struct ChunkOutput {
     pub radius_sum: f64,
     /// Whether any coordinate or velocity came out non-finite.
     pub non_finite: bool,
+    /// Spring and dashpot forces from lower nodes of the chunk, one slot per node plus one
+    /// that takes the shares of nodes in other chunks (scratch).
+    spring_acc: Vec<V3>,
+    damp_acc: Vec<V3>,
 }
 
 impl ChunkOutput {
@@ -76,8 +85,8 @@ impl ChunkOutput {
 /// Read-only inputs of the kernel.
 pub struct KernelInputs<'a> {
     pub bonds: &'a BondTable,
-    /// The same bonds in lane layout, for the vectorised path (None: scalar only).
-    pub lanes: Option<&'a LaneTable>,
+    /// Whether the AVX2 path may run (where the CPU has it); results are the same either way.
+    pub vector: bool,
     pub triangles: &'a TriangleTable,
     pub mass: &'a [f64],
     pub inv_mass: &'a [f64],
@@ -113,6 +122,10 @@ fn dispatch<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
     outs: &mut [ChunkOutput],
     p: KernelParams,
 ) {
+    assert_eq!(
+        inp.bonds.chunk, CHUNK,
+        "bond table built for another chunking"
+    );
     x_out
         .par_chunks_mut(CHUNK)
         .zip(v_out.par_chunks_mut(CHUNK))
@@ -120,7 +133,7 @@ fn dispatch<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         .enumerate()
         .for_each(|(c, ((xo, vo), out))| {
             out.reset();
-            chunk::<DAMP, PRESS, DIAG>(inp, c * CHUNK, xo, vo, out, p);
+            chunk::<DAMP, PRESS, DIAG>(inp, c, xo, vo, out, p);
         });
 }
 
@@ -137,7 +150,7 @@ struct Sums {
 #[inline(always)]
 fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
     inp: &KernelInputs,
-    first: usize,
+    c: usize,
     xo: &mut [V3],
     vo: &mut [V3],
     out: &mut ChunkOutput,
@@ -152,58 +165,39 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         finite: true,
     };
     let n = xo.len();
-    let mut local = 0;
-    #[cfg(target_arch = "x86_64")]
-    if !DAMP {
-        if let Some(lanes) = inp.lanes {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                while local + LANES <= n && first + local + LANES <= lanes.full_nodes {
-                    let i0 = first + local;
-                    // SAFETY: AVX2 was detected; i0 starts a full group of the lane table.
-                    let f4 = unsafe {
-                        group_forces::<DIAG>(
-                            lanes,
-                            inp.x,
-                            inp.v,
-                            i0,
-                            p.half,
-                            &mut sums.elastic,
-                            out,
-                        )
-                    };
-                    for (l, f) in f4.into_iter().enumerate() {
-                        let k = local + l;
-                        finish_node::<DAMP, PRESS, DIAG>(
-                            inp,
-                            i0 + l,
-                            f,
-                            [0.0; 3],
-                            &mut xo[k],
-                            &mut vo[k],
-                            &mut sums,
-                            p,
-                        );
-                    }
-                    local += LANES;
-                }
-            }
-        }
+    let first = c * CHUNK;
+    let mut spring_acc = std::mem::take(&mut out.spring_acc);
+    let mut damp_acc = std::mem::take(&mut out.damp_acc);
+    spring_acc.clear();
+    spring_acc.resize(n + 1, [0.0; 3]);
+    if DAMP {
+        damp_acc.clear();
+        damp_acc.resize(n + 1, [0.0; 3]);
     }
-    while local < n {
-        let i = first + local;
-        let (f, fd) = node_bonds::<DAMP, DIAG>(inp, i, &mut sums.elastic, out, p);
+    chunk_bonds::<DAMP, DIAG>(
+        inp,
+        c,
+        &mut spring_acc,
+        &mut damp_acc,
+        &mut sums.elastic,
+        out,
+        p,
+    );
+    for local in 0..n {
+        let fd = if DAMP { damp_acc[local] } else { [0.0; 3] };
         finish_node::<DAMP, PRESS, DIAG>(
             inp,
-            i,
-            f,
+            first + local,
+            spring_acc[local],
             fd,
             &mut xo[local],
             &mut vo[local],
             &mut sums,
             p,
         );
-        local += 1;
     }
+    out.spring_acc = spring_acc;
+    out.damp_acc = damp_acc;
     out.work = sums.work;
     out.dissipated = sums.dissipated;
     out.kinetic = sums.kinetic;
@@ -212,157 +206,191 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
     out.non_finite = !sums.finite;
 }
 
-/// Spring (and dashpot) force on node i from its intact bonds, in entry order (scalar path).
+/// Spring (and dashpot) forces of the intact bonds of chunk c, into the accumulators: slot
+/// `i - first` for a node i of the chunk, the spare last slot for the share of a node in
+/// another chunk (whose own chunk evaluates the bond for it).
 #[inline(always)]
-fn node_bonds<const DAMP: bool, const DIAG: bool>(
+fn chunk_bonds<const DAMP: bool, const DIAG: bool>(
     inp: &KernelInputs,
-    i: usize,
+    c: usize,
+    spring_acc: &mut [V3],
+    damp_acc: &mut [V3],
     elastic: &mut f64,
     out: &mut ChunkOutput,
     p: KernelParams,
-) -> (V3, V3) {
-    let b = inp.bonds;
-    let (x, v) = (inp.x, inp.v);
-    let xi = x[i];
-    let vi = v[i];
-    let mut f = [0.0f64; 3];
-    let mut fd = [0.0f64; 3];
-    let s = b.start[i] as usize;
-    let e_end = s + b.live[i] as usize;
-    for (e, en) in b.entries[s..e_end].iter().enumerate() {
-        let j = en.other as usize;
-        let xj = x[j];
-        let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        if r2 > en.break_len2 {
-            if i < j {
-                report_broken(en, d, vi, v[j], p.half, out);
-            }
-            continue;
-        }
-        let inv_r = 1.0 / r2.sqrt();
-        let fs = en.k - en.k_l0 * inv_r;
-        f[0] += fs * d[0];
-        f[1] += fs * d[1];
-        f[2] += fs * d[2];
-        if DAMP {
-            let vj = v[j];
-            let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-            let c = b.damp[s + e] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
-            fd[0] += c * d[0];
-            fd[1] += c * d[1];
-            fd[2] += c * d[2];
-        }
-        if DIAG {
-            let dl = en.k * r2 * inv_r - en.k_l0;
-            *elastic += 0.25 * dl * dl / en.k;
-        }
+) {
+    let range = inp.bonds.chunk_entries(c);
+    let mut e = range.start;
+    #[cfg(target_arch = "x86_64")]
+    if !DAMP && inp.vector && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 was detected.
+        e = unsafe { four_at_a_time::<DIAG>(inp, c, range.clone(), spring_acc, elastic, out, p) };
     }
-    (f, fd)
+    for e in e..range.end {
+        bond_entry::<DAMP, DIAG>(inp, c * CHUNK, e, spring_acc, damp_acc, elastic, out, p);
+    }
 }
 
-/// Spring forces on the four nodes i0 .. i0+3 of one lane group, slot by slot with AVX2: the
-/// same operations in the same order as [`node_bonds`], four nodes per instruction.
-///
-/// # Safety
-/// AVX2 must be available and i0 must start a full group of `t`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn group_forces<const DIAG: bool>(
-    t: &LaneTable,
-    x: &[V3],
-    v: &[V3],
-    i0: usize,
-    half: f64,
+/// Entry e of the bond table: its force into the accumulators (the spare last slot takes the
+/// share of a node in another chunk), its energy into `elastic`, or its breaking into `out`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn bond_entry<const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs,
+    first: usize,
+    e: usize,
+    spring_acc: &mut [V3],
+    damp_acc: &mut [V3],
     elastic: &mut f64,
     out: &mut ChunkOutput,
-) -> [V3; LANES] {
+    p: KernelParams,
+) {
+    let b = inp.bonds;
+    let (x, v) = (inp.x, inp.v);
+    let spare = spring_acc.len() - 1;
+    let en = &b.entries[e];
+    let (i, j) = (en.me as usize, en.other as usize);
+    let (xi, xj) = (x[i], x[j]);
+    let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if r2 > en.break_len2 {
+        // Reported once: by the lower node's chunk.
+        if i < j {
+            report_broken(b.bond[e], en, d, v[i], v[j], p.half, out);
+        }
+        return;
+    }
+    let inside = j.wrapping_sub(first) < spare;
+    let (si, sj) = (i - first, if inside { j - first } else { spare });
+    let inv_r = 1.0 / r2.sqrt();
+    let fs = en.k - en.k_l0 * inv_r;
+    let g = [fs * d[0], fs * d[1], fs * d[2]];
+    add(&mut spring_acc[si], g);
+    sub(&mut spring_acc[sj], g);
+    if DAMP {
+        let (vi, vj) = (v[i], v[j]);
+        let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
+        let c = b.damp[e] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
+        let gd = [c * d[0], c * d[1], c * d[2]];
+        add(&mut damp_acc[si], gd);
+        sub(&mut damp_acc[sj], gd);
+    }
+    if DIAG {
+        let dl = en.k * r2 * inv_r - en.k_l0;
+        *elastic += energy_share(inside, dl, en.k);
+    }
+}
+
+/// Elastic energy booked for one evaluation of a bond: all of it for a bond inside a chunk,
+/// half of it for a bond between chunks (evaluated twice).
+#[inline(always)]
+fn energy_share(inside: bool, dl: f64, k: f64) -> f64 {
+    let share = if inside { 0.5 } else { 0.25 };
+    share * dl * dl / k
+}
+
+/// The spring entries of `range` four at a time with AVX2 (no dashpots): the same operations
+/// in the same order as [`bond_entry`], lane by lane, so the results are bit-identical; a group
+/// with a breaking bond goes to [`bond_entry`] whole. Returns where the scalar loop takes over.
+///
+/// # Safety
+/// AVX2 must be available.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn four_at_a_time<const DIAG: bool>(
+    inp: &KernelInputs,
+    c: usize,
+    range: std::ops::Range<usize>,
+    spring_acc: &mut [V3],
+    elastic: &mut f64,
+    out: &mut ChunkOutput,
+    p: KernelParams,
+) -> usize {
     use std::arch::x86_64::*;
-    let g = i0 / LANES;
+    let b = inp.bonds;
+    let first = c * CHUNK;
+    let spare = spring_acc.len() - 1;
+    let x = inp.x;
+    assert!(x.len() == b.n_nodes && range.end <= b.entries.len());
     let xp = x.as_ptr() as *const f64;
-    let xi = [0, 1, 2].map(|c| _mm256_set_pd(x[i0 + 3][c], x[i0 + 2][c], x[i0 + 1][c], x[i0][c]));
-    let mut f = [_mm256_setzero_pd(); 3];
-    let mut el = _mm256_setzero_pd();
-    let base = t.start[g] as usize;
-    let slots = t.slots[g] as usize;
-    assert!(base + LANES * slots <= t.other.len());
-    let (one, tiny, quarter, zero) = (
-        _mm256_set1_pd(1.0),
-        _mm256_set1_pd(f64::MIN_POSITIVE),
-        _mm256_set1_pd(0.25),
-        _mm256_setzero_pd(),
-    );
-    for s in 0..slots {
-        let idx = base + LANES * s;
-        let o = _mm_loadu_si128(t.other.as_ptr().add(idx) as *const __m128i);
-        let o3 = _mm_add_epi32(_mm_add_epi32(o, o), o);
-        let d = [
-            _mm256_sub_pd(_mm256_i32gather_pd::<8>(xp, o3), xi[0]),
-            _mm256_sub_pd(_mm256_i32gather_pd::<8>(xp.add(1), o3), xi[1]),
-            _mm256_sub_pd(_mm256_i32gather_pd::<8>(xp.add(2), o3), xi[2]),
-        ];
+    // x, y, z of a node and not the next one's x (so the last node is never read past).
+    let xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    // Four nodes' positions as x, y, z vectors.
+    let gather = |n: [usize; 4]| {
+        // SAFETY: the table's node indices are below n_nodes = x.len() (checked when built).
+        let q = n.map(|i| unsafe { _mm256_maskload_pd(xp.add(3 * i), xyz) });
+        let lo01 = _mm256_unpacklo_pd(q[0], q[1]); // x0 x1 z0 z1
+        let hi01 = _mm256_unpackhi_pd(q[0], q[1]); // y0 y1 -  -
+        let lo23 = _mm256_unpacklo_pd(q[2], q[3]);
+        let hi23 = _mm256_unpackhi_pd(q[2], q[3]);
+        [
+            _mm256_permute2f128_pd::<0x20>(lo01, lo23),
+            _mm256_permute2f128_pd::<0x20>(hi01, hi23),
+            _mm256_permute2f128_pd::<0x31>(lo01, lo23),
+        ]
+    };
+    let one = _mm256_set1_pd(1.0);
+    let mut e = range.start;
+    while e + 4 <= range.end {
+        let en = &b.entries[e..e + 4];
+        let me = [0, 1, 2, 3].map(|l| en[l].me as usize);
+        let other = [0, 1, 2, 3].map(|l| en[l].other as usize);
+        let (xi, xj) = (gather(me), gather(other));
+        let d = [0, 1, 2].map(|k| _mm256_sub_pd(xj[k], xi[k]));
         let r2 = _mm256_add_pd(
             _mm256_add_pd(_mm256_mul_pd(d[0], d[0]), _mm256_mul_pd(d[1], d[1])),
             _mm256_mul_pd(d[2], d[2]),
         );
-        let broken =
-            _mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_loadu_pd(t.break_len2.as_ptr().add(idx)));
-        let mask = _mm256_movemask_pd(broken);
-        if mask != 0 {
-            let mut dl = [[0.0f64; 4]; 3];
-            for c in 0..3 {
-                _mm256_storeu_pd(dl[c].as_mut_ptr(), d[c]);
+        let lane = |f: fn(&Entry) -> f64| _mm256_set_pd(f(&en[3]), f(&en[2]), f(&en[1]), f(&en[0]));
+        let break_len2 = lane(|en| en.break_len2);
+        if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, break_len2)) != 0 {
+            for e in e..e + 4 {
+                bond_entry::<false, DIAG>(inp, first, e, spring_acc, &mut [], elastic, out, p);
             }
-            #[allow(clippy::needless_range_loop)] // lane indexes four parallel arrays
-            for lane in 0..LANES {
-                let (i, j) = (i0 + lane, t.other[idx + lane] as usize);
-                if mask & (1 << lane) != 0 && i < j {
-                    let en = Entry {
-                        break_len2: t.break_len2[idx + lane],
-                        k: t.k[idx + lane],
-                        k_l0: t.k_l0[idx + lane],
-                        other: j as u32,
-                        bond: t.bond[idx + lane],
-                    };
-                    report_broken(
-                        &en,
-                        [dl[0][lane], dl[1][lane], dl[2][lane]],
-                        v[i],
-                        v[j],
-                        half,
-                        out,
-                    );
-                }
-            }
+            e += 4;
+            continue;
         }
-        // Empty slots have r2 = 0: the floor keeps 0 * (1 / sqrt) finite (real bonds never
-        // come near it, so their value is exactly that of the scalar loop).
-        let inv_r = _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_max_pd(r2, tiny)));
-        let k = _mm256_loadu_pd(t.k.as_ptr().add(idx));
-        let k_l0 = _mm256_loadu_pd(t.k_l0.as_ptr().add(idx));
-        let fs = _mm256_andnot_pd(broken, _mm256_sub_pd(k, _mm256_mul_pd(k_l0, inv_r)));
-        for c in 0..3 {
-            f[c] = _mm256_add_pd(f[c], _mm256_mul_pd(fs, d[c]));
+        let (k, k_l0) = (lane(|en| en.k), lane(|en| en.k_l0));
+        let inv_r = _mm256_div_pd(one, _mm256_sqrt_pd(r2));
+        let fs = _mm256_sub_pd(k, _mm256_mul_pd(k_l0, inv_r));
+        let mut g = [[0.0f64; 4]; 3];
+        for (k, gk) in g.iter_mut().enumerate() {
+            _mm256_storeu_pd(gk.as_mut_ptr(), _mm256_mul_pd(fs, d[k]));
         }
+        let mut dl = [0.0f64; 4];
         if DIAG {
-            let dl = _mm256_sub_pd(_mm256_mul_pd(_mm256_mul_pd(k, r2), inv_r), k_l0);
-            let e = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(quarter, dl), dl), k);
-            let keep = _mm256_andnot_pd(broken, _mm256_cmp_pd::<_CMP_GT_OQ>(k, zero));
-            el = _mm256_add_pd(el, _mm256_and_pd(keep, e));
+            let v = _mm256_sub_pd(_mm256_mul_pd(_mm256_mul_pd(k, r2), inv_r), k_l0);
+            _mm256_storeu_pd(dl.as_mut_ptr(), v);
         }
-    }
-    let mut lanes = [[0.0f64; 4]; 3];
-    for c in 0..3 {
-        _mm256_storeu_pd(lanes[c].as_mut_ptr(), f[c]);
-    }
-    if DIAG {
-        let mut e = [0.0f64; 4];
-        _mm256_storeu_pd(e.as_mut_ptr(), el);
-        for x in e {
-            *elastic += x;
+        for l in 0..4 {
+            let (i, j) = (me[l], other[l]);
+            let inside = j.wrapping_sub(first) < spare;
+            let (si, sj) = (i - first, if inside { j - first } else { spare });
+            let gl = [g[0][l], g[1][l], g[2][l]];
+            add(&mut spring_acc[si], gl);
+            sub(&mut spring_acc[sj], gl);
+            if DIAG {
+                *elastic += energy_share(inside, dl[l], en[l].k);
+            }
         }
+        e += 4;
     }
-    [0, 1, 2, 3].map(|l| [lanes[0][l], lanes[1][l], lanes[2][l]])
+    e
+}
+
+#[inline(always)]
+fn add(a: &mut V3, g: V3) {
+    a[0] += g[0];
+    a[1] += g[1];
+    a[2] += g[2];
+}
+
+#[inline(always)]
+fn sub(a: &mut V3, g: V3) {
+    a[0] -= g[0];
+    a[1] -= g[1];
+    a[2] -= g[2];
 }
 
 /// Pressure on node i, then the velocity Verlet update and the diagnostics.
@@ -455,9 +483,109 @@ fn finish_node<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
 /// x_{n-1/2}, up to where its centred work sum has accounted for the force; Gear: h = 0).
 #[cold]
 #[inline(never)]
-fn report_broken(en: &Entry, d: V3, vi: V3, vj: V3, h: f64, out: &mut ChunkOutput) {
+fn report_broken(bond: u32, en: &Entry, d: V3, vi: V3, vj: V3, h: f64, out: &mut ChunkOutput) {
     let dm = [0, 1, 2].map(|c| d[c] - (vj[c] - vi[c]) * h);
     let r = (dm[0] * dm[0] + dm[1] * dm[1] + dm[2] * dm[2]).sqrt();
     let dl = en.k * r - en.k_l0;
-    out.broken.push((en.bond, 0.5 * dl * dl / en.k));
+    out.broken.push((bond, 0.5 * dl * dl / en.k));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::bonds::BondData;
+    use crate::geometry::{Mesh, Placement};
+    use rand::{Rng, SeedableRng};
+
+    /// The chunked half-list kernel against a plain sum over all bonds: spring and dashpot
+    /// forces on every node and the elastic energy, on a strained, moving mesh of three chunks.
+    #[test]
+    fn forces_and_energy_match_a_sum_over_all_bonds() {
+        let mesh = Mesh::generate(2 * CHUNK + 900, 1.0, Placement::PoissonDisk, 0.5, 3).unwrap();
+        let n = mesh.n_nodes();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        let nb = mesh.bonds.len();
+        let rest: Vec<f64> = mesh.rest_lengths();
+        let stiffness: Vec<f64> = (0..nb).map(|_| rng.random_range(0.5..2.0)).collect();
+        let damping: Vec<f64> = (0..nb).map(|_| rng.random_range(0.0..0.3)).collect();
+        let breaking = vec![0.05; nb];
+        let bonds = BondTable::new(
+            n,
+            CHUNK,
+            &BondData {
+                bonds: &mesh.bonds,
+                stiffness: &stiffness,
+                rest_length: &rest,
+                breaking_strain: &breaking,
+                damping: &damping,
+            },
+        );
+        let x: Vec<V3> = mesh
+            .positions
+            .iter()
+            .map(|p| p.map(|c| c * (1.0 + rng.random_range(-1e-4..1e-4))))
+            .collect();
+        let v: Vec<V3> = (0..n)
+            .map(|_| [0, 1, 2].map(|_| rng.random_range(-1.0..1.0)))
+            .collect();
+        let mass = vec![1.0; n];
+        let triangles = TriangleTable::new(&mesh, Default::default(), &breaking);
+        // Dashpots run on the scalar path, springs alone on the AVX2 path where there is one.
+        for (damped, vector) in [(true, true), (false, true), (false, false)] {
+            let inp = KernelInputs {
+                bonds: &bonds,
+                vector,
+                triangles: &triangles,
+                mass: &mass,
+                inv_mass: &mass,
+                x: &x,
+                v: &v,
+            };
+            let (mut xo, mut vo) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+            let mut outs = vec![ChunkOutput::default(); n.div_ceil(CHUNK)];
+            let p = KernelParams {
+                kick: 0.0,
+                drift: 0.0,
+                dt: 0.0,
+                half: 0.0,
+                accel_out: true,
+                pressure: 0.0,
+                damping: damped,
+                diagnostics: true,
+            };
+            run(&inp, &mut xo, &mut vo, &mut outs, p);
+            let mut want = vec![[0.0f64; 3]; n];
+            let mut elastic = 0.0;
+            for (b, &[i, j]) in mesh.bonds.iter().enumerate() {
+                let (i, j) = (i as usize, j as usize);
+                let d: V3 = [0, 1, 2].map(|c| x[j][c] - x[i][c]);
+                let dv: V3 = [0, 1, 2].map(|c| v[j][c] - v[i][c]);
+                let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let dot = dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2];
+                let c = if damped { damping[b] } else { 0.0 };
+                let fs = stiffness[b] * (1.0 - rest[b] / r) + c * dot / (r * r);
+                for c in 0..3 {
+                    want[i][c] += fs * d[c];
+                    want[j][c] -= fs * d[c];
+                }
+                elastic += 0.5 * stiffness[b] * (r - rest[b]).powi(2);
+            }
+            let scale = want.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
+            let worst = vo
+                .iter()
+                .zip(&want)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0f64, f64::max);
+            assert!(
+                worst < 1e-12 * scale,
+                "damped {damped}, vector {vector}: force error {worst:e} of {scale:e}"
+            );
+            let got: f64 = outs.iter().map(|o| o.elastic).sum();
+            assert!(
+                (got - elastic).abs() < 1e-10 * elastic,
+                "damped {damped}, vector {vector}: elastic {got} against {elastic}"
+            );
+            assert!(outs.iter().all(|o| o.broken.is_empty()));
+        }
+    }
 }

@@ -1,14 +1,14 @@
 //! Dynamics: the bond network, the loading forces and the time integrator.
 //!
-//! The hot loop is node-centric: every node gathers the forces of its intact bonds and of its
-//! triangles from the *previous* positions and writes only its own new position and velocity.
-//! Each bond is therefore evaluated twice (once from each end), but there is no scatter, no
-//! atomics and no order-dependent reduction: results are bit-identical for any thread count.
+//! The hot loop runs over fixed chunks of nodes in parallel. Within a chunk it goes node by
+//! node: a bond inside the chunk is evaluated once, at its lower node, which hands the opposite
+//! force to its partner through a chunk-local accumulator; a bond between chunks is evaluated by
+//! both of its nodes. No chunk writes to another, there are no atomics and every sum has a fixed
+//! order: results are bit-identical for any thread count.
 
 pub mod bonds;
 pub mod gear;
 pub mod kernel;
-pub mod lanes;
 pub mod pressure;
 pub mod stability;
 
