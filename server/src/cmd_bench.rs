@@ -56,6 +56,9 @@ pub enum BenchWhat {
     /// same run without it (broken bonds out of the force loop, labelling only after breaks,
     /// no frames without a listener, only the fields asked for, early stops).
     Skips,
+    /// Cost of one live-stream frame at a fragmenting state: the simulation thread's copy of
+    /// the positions, each wire encoding of positions and fragment ids, a whole frame message.
+    Frames,
     /// Run time against error for the integrator (velocity Verlet, Gear) and the time step
     /// (dt_fraction 0.05 .. 0.4): breathing period against 2 pi R sqrt(rho/2E), energy error
     /// of smooth motion and of fragmenting runs, M_max/M_tot and the fragment count over seeds
@@ -162,6 +165,7 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
         BenchWhat::Scaling => scaling(&a, &mut out)?,
         BenchWhat::Accuracy => svg = Some(accuracy(&a, &mut out)?),
         BenchWhat::Skips => skips(&a, &mut out)?,
+        BenchWhat::Frames => frames(&a, &mut out)?,
     }
     if let Some(p) = &a.csv {
         write_atomic(p, out.csv.as_bytes())
@@ -268,14 +272,9 @@ fn scaling(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
         let mut points = Vec::new();
         for &n in &a.nodes {
             let cfg = RunConfig {
-                nodes: n,
-                loading: Loading::Impact {
-                    velocity: None,
-                    energy_ratio: Some(1.2),
-                },
                 max_time: 5.0,
                 quiet_time: 1e5,
-                ..RunConfig::default()
+                ..impact_run(n, 1.2)
             };
             let mut best = f64::INFINITY;
             let mut steps = 0;
@@ -658,6 +657,142 @@ fn skips(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             "\"{name}\",\"{scene}\",{w1:.4},{s1},{w0:.4},{s0},{:.4}\n",
             w0 / w1
         ));
+    }
+    Ok(())
+}
+
+/// Impact at E0/E* = `energy_ratio` on `nodes` nodes, the defaults otherwise.
+fn impact_run(nodes: usize, energy_ratio: f64) -> RunConfig {
+    RunConfig {
+        nodes,
+        loading: Loading::Impact {
+            velocity: None,
+            energy_ratio: Some(energy_ratio),
+        },
+        ..RunConfig::default()
+    }
+}
+
+/// Best time of `f` over `repeat` rounds of `inner` calls, per call.
+fn time_per_call(repeat: usize, inner: usize, mut f: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        for _ in 0..inner {
+            f();
+        }
+        best = best.min(t0.elapsed().as_secs_f64() / inner as f64);
+    }
+    best
+}
+
+/// `bench frames`: what one frame of the live stream costs, while the shell breaks up (impact
+/// E0/E* = 1.0, once a tenth of the bonds has broken; ids against those of 20 steps before), on
+/// one thread.
+fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
+    use crate::serve::protocol::{encode_frame, FrameData, IdsSection, PositionLayout};
+    use crate::serve::snapshot::{Ids, Positions};
+    out.md("| nodes | fragments | part | ms per frame | bytes | MB/s |");
+    out.md("|---|---|---|---|---|---|");
+    out.csv("nodes,fragments,part,ms_per_frame,bytes\n");
+    let pool = pool(1)?;
+    for &n in &a.nodes {
+        let cfg = impact_run(n, 1.0);
+        pool.install(|| -> Result<(), CliError> {
+            let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
+            let tenth = sim.mesh().bonds.len() / 10;
+            let t_max = cfg.max_time * cfg.natural_units().transit_time;
+            while sim.broken_log().len() < tenth && sim.time() < t_max {
+                sim.advance(false);
+            }
+            let before = sim.fragment_ids().to_vec();
+            for _ in 0..20 {
+                sim.advance(false);
+            }
+            let ids = sim.fragment_ids().to_vec();
+            let n_fragments = sim.fragments().len();
+            let x = sim.positions().to_vec();
+            let scalars = sim.last_scalars();
+            let mut pos = Positions::default();
+            let t_fill = time_per_call(a.repeat, 20, || pos.fill(&x));
+            // Each encoding runs once per snapshot (shared by the clients): fill + encode,
+            // less the fill.
+            let encode = |layout: PositionLayout| {
+                let mut bytes = 0;
+                let t = time_per_call(a.repeat, 20, || {
+                    let mut p = Positions::default();
+                    p.fill(&x);
+                    bytes = p.section(layout).len();
+                });
+                ((t - t_fill).max(0.0), bytes)
+            };
+            let (t_f32, f32_bytes) = encode(PositionLayout::F32);
+            let (t_q16, q16_bytes) = encode(PositionLayout::Q16);
+            let prev = Ids::next(None, &before).expect("first ids");
+            let mut full = None;
+            let t_full = time_per_call(a.repeat, 20, || {
+                full = Ids::next(Some((&prev, &before)), &ids);
+            });
+            let full = full.unwrap_or_else(|| Ids::next(None, &ids).expect("ids"));
+            let broken: Vec<u32> = sim
+                .broken_log()
+                .iter()
+                .rev()
+                .take(500)
+                .map(|b| b.bond)
+                .collect();
+            let frame = |layout: PositionLayout, ids: IdsSection| {
+                let data = FrameData {
+                    step: sim.step_index(),
+                    time: sim.time(),
+                    scalars: &scalars,
+                    n_nodes: n as u32,
+                    positions: pos.section(layout),
+                    layout,
+                };
+                encode_frame(&data, &broken, ids, false, false)
+            };
+            let mut sizes = (0, 0);
+            let t_frame_f32 = time_per_call(a.repeat, 20, || {
+                sizes.0 = frame(PositionLayout::F32, IdsSection::Full(&full.full)).len();
+            });
+            let t_frame_q16 = time_per_call(a.repeat, 20, || {
+                let ids = match &full.delta {
+                    Some(d) => IdsSection::Delta(d),
+                    None => IdsSection::Full(&full.full),
+                };
+                sizes.1 = frame(PositionLayout::Q16, ids).len();
+            });
+            let rows: [(&str, f64, usize); 6] = [
+                (
+                    "copy of the positions to f32 (simulation thread)",
+                    t_fill,
+                    12 * n,
+                ),
+                ("positions section, f32", t_f32, f32_bytes),
+                ("positions section, q16", t_q16, q16_bytes),
+                (
+                    "fragment ids: full and delta sections",
+                    t_full,
+                    full.full.len() + full.delta.as_ref().map_or(0, |d| d.len()),
+                ),
+                ("frame message, f32 + full ids", t_frame_f32, sizes.0),
+                (
+                    "frame message, q16 + delta ids, full where smaller (the page)",
+                    t_frame_q16,
+                    sizes.1,
+                ),
+            ];
+            for (part, t, bytes) in rows {
+                let ms = 1e3 * t;
+                out.md(&format!(
+                    "| {n} | {n_fragments} | {part} | {ms:.3} | {bytes} | {:.0} |",
+                    bytes as f64 / t / 1e6
+                ));
+                out.csv(&format!("{n},{n_fragments},{part},{ms:.5},{bytes}\n"));
+            }
+            Ok(())
+        })?;
     }
     Ok(())
 }

@@ -15,7 +15,7 @@
 mod api;
 mod live;
 pub mod protocol;
-mod snapshot;
+pub(crate) mod snapshot;
 mod state;
 mod stream;
 

@@ -152,14 +152,17 @@ pub fn positions_q16(xyz: &[f32]) -> Vec<u8> {
     let codes = 2 * xyz.len();
     let mut out = Vec::with_capacity(24 + codes.next_multiple_of(4));
     put_f32s(&mut out, lo.iter().chain(q.iter()).copied());
-    for p in xyz.chunks_exact(3) {
+    out.resize(24 + codes.next_multiple_of(4), 0);
+    let lo = lo.map(f64::from);
+    for (p, o) in xyz.chunks_exact(3).zip(out[24..].chunks_exact_mut(6)) {
         for a in 0..3 {
-            // `as` saturates (a non-finite coordinate of a diverged run lands on the box).
-            let k = ((p[a] as f64 - lo[a] as f64) * inv[a]).round() as u16;
-            out.extend_from_slice(&k.to_le_bytes());
+            // The offset is >= 0, so + 0.5 and truncation round it to the nearest code (without
+            // SSE4.1, `round` is a libm call: 6x slower). `as` saturates: a non-finite
+            // coordinate of a diverged run lands on the box.
+            let k = ((p[a] as f64 - lo[a]) * inv[a] + 0.5) as u16;
+            o[2 * a..2 * a + 2].copy_from_slice(&k.to_le_bytes());
         }
     }
-    out.resize(24 + codes.next_multiple_of(4), 0);
     out
 }
 

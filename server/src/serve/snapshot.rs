@@ -52,8 +52,10 @@ pub struct Ids {
     pub version: u64,
     /// u32 LE per node.
     pub full: Bytes,
-    /// (node, id) u32 LE pairs of the nodes whose id differs from version - 1 (empty for 1).
-    pub delta: Bytes,
+    /// (node, id) u32 LE pairs of the nodes whose id differs from version - 1; `None` for
+    /// version 1 and when they would not be smaller than `full` (8 bytes per change against 4
+    /// per node: when the largest fragment splits, most nodes change id at once).
+    pub delta: Option<Bytes>,
 }
 
 impl Ids {
@@ -63,7 +65,7 @@ impl Ids {
             return Some(Ids {
                 version: 1,
                 full: Bytes::from(u32s_le(ids)),
-                delta: Bytes::new(),
+                delta: None,
             });
         };
         let pairs: Vec<u32> = ids
@@ -76,7 +78,7 @@ impl Ids {
         (!pairs.is_empty()).then(|| Ids {
             version: p.version + 1,
             full: Bytes::from(u32s_le(ids)),
-            delta: Bytes::from(u32s_le(&pairs)),
+            delta: (pairs.len() < ids.len()).then(|| Bytes::from(u32s_le(&pairs))),
         })
     }
 }
@@ -122,7 +124,10 @@ impl Snapshot {
     pub fn encode(&self, k: FrameKey, bonds: &[u32]) -> Vec<u8> {
         let ids = match (&self.ids, k.ids) {
             (Some(i), IdsPart::Full) => IdsSection::Full(&i.full),
-            (Some(i), IdsPart::Delta) => IdsSection::Delta(&i.delta),
+            (Some(i), IdsPart::Delta) => match &i.delta {
+                Some(d) => IdsSection::Delta(d),
+                None => IdsSection::Full(&i.full),
+            },
             _ => IdsSection::None,
         };
         let data = FrameData {
@@ -143,11 +148,15 @@ mod tests {
 
     #[test]
     fn ids_change_only_with_their_content_and_list_what_changed() {
-        let a = Ids::next(None, &[0, 0, 0, 0]).unwrap();
-        assert_eq!((a.version, a.full.len(), a.delta.len()), (1, 16, 0));
-        assert!(Ids::next(Some((&a, &[0, 0, 0, 0])), &[0, 0, 0, 0]).is_none());
-        let b = Ids::next(Some((&a, &[0, 0, 0, 0])), &[0, 0, 2, 2]).unwrap();
+        let zeros = [0u32; 6];
+        let a = Ids::next(None, &zeros).unwrap();
+        assert_eq!((a.version, a.full.len(), a.delta.is_none()), (1, 24, true));
+        assert!(Ids::next(Some((&a, &zeros)), &zeros).is_none());
+        let b = Ids::next(Some((&a, &zeros)), &[0, 0, 0, 0, 4, 4]).unwrap();
         assert_eq!(b.version, 2);
-        assert_eq!(&b.delta[..], &u32s_le(&[2, 2, 3, 2])[..]);
+        assert_eq!(&b.delta.unwrap()[..], &u32s_le(&[4, 4, 5, 4])[..]);
+        // Three of six nodes changing: the pairs (24 bytes) would not be smaller than the list.
+        let c = Ids::next(Some((&a, &zeros)), &[0, 0, 0, 3, 3, 3]).unwrap();
+        assert!(c.delta.is_none());
     }
 }

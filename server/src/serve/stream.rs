@@ -354,7 +354,13 @@ async fn write_loop(
                         None => IdsPart::None,
                         Some(_) if first || s.last => IdsPart::Full,
                         Some(v) if sent_version == Some(v) => IdsPart::None,
-                        Some(v) if opts.ids_delta && sent_version == Some(v - 1) => IdsPart::Delta,
+                        Some(v)
+                            if opts.ids_delta
+                                && sent_version == Some(v - 1)
+                                && s.ids.as_ref().is_some_and(|i| i.delta.is_some()) =>
+                        {
+                            IdsPart::Delta
+                        }
                         Some(_) => IdsPart::Full,
                     };
                     let key = FrameKey {
