@@ -497,8 +497,9 @@ mod tests {
     use crate::geometry::{Mesh, Placement};
     use rand::{Rng, SeedableRng};
 
-    /// The chunked half-list kernel against a plain sum over all bonds: spring and dashpot
-    /// forces on every node and the elastic energy, on a strained, moving mesh of three chunks.
+    /// The chunked kernel against plain sums over all bonds and triangles: spring, dashpot and
+    /// pressure forces on every node and the elastic energy, on a strained, moving mesh of
+    /// three chunks.
     #[test]
     fn forces_and_energy_match_a_sum_over_all_bonds() {
         let mesh = Mesh::generate(2 * CHUNK + 900, 1.0, Placement::PoissonDisk, 0.5, 3).unwrap();
@@ -531,7 +532,12 @@ mod tests {
         let mass = vec![1.0; n];
         let triangles = TriangleTable::new(&mesh, Default::default(), &breaking);
         // Dashpots run on the scalar path, springs alone on the AVX2 path where there is one.
-        for (damped, vector) in [(true, true), (false, true), (false, false)] {
+        for (damped, vector, pressure) in [
+            (true, true, 0.0),
+            (false, true, 0.0),
+            (false, false, 0.02),
+            (true, true, 0.02),
+        ] {
             let inp = KernelInputs {
                 bonds: &bonds,
                 vector,
@@ -549,7 +555,7 @@ mod tests {
                 dt: 0.0,
                 half: 0.0,
                 accel_out: true,
-                pressure: 0.0,
+                pressure,
                 damping: damped,
                 diagnostics: true,
             };
@@ -570,6 +576,24 @@ mod tests {
                 }
                 elastic += 0.5 * stiffness[b] * (r - rest[b]).powi(2);
             }
+            // Pressure: P s_ti a_t on each corner, a_t = (x_b - x_a) x (x_c - x_a) / 2.
+            for (t, corners) in mesh.triangles.iter().enumerate() {
+                let [a, b, c] = corners.map(|v| x[v as usize]);
+                let (u, w): (V3, V3) = (
+                    [0, 1, 2].map(|k| b[k] - a[k]),
+                    [0, 1, 2].map(|k| c[k] - a[k]),
+                );
+                let area = [
+                    0.5 * (u[1] * w[2] - u[2] * w[1]),
+                    0.5 * (u[2] * w[0] - u[0] * w[2]),
+                    0.5 * (u[0] * w[1] - u[1] * w[0]),
+                ];
+                for (k, &v) in corners.iter().enumerate() {
+                    for q in 0..3 {
+                        want[v as usize][q] += pressure * mesh.fractions[t][k] * area[q];
+                    }
+                }
+            }
             let scale = want.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
             let worst = vo
                 .iter()
@@ -578,12 +602,12 @@ mod tests {
                 .fold(0.0f64, f64::max);
             assert!(
                 worst < 1e-12 * scale,
-                "damped {damped}, vector {vector}: force error {worst:e} of {scale:e}"
+                "damped {damped}, vector {vector}, P {pressure}: force error {worst:e} of {scale:e}"
             );
             let got: f64 = outs.iter().map(|o| o.elastic).sum();
             assert!(
                 (got - elastic).abs() < 1e-10 * elastic,
-                "damped {damped}, vector {vector}: elastic {got} against {elastic}"
+                "damped {damped}, vector {vector}, P {pressure}: elastic {got} against {elastic}"
             );
             assert!(outs.iter().all(|o| o.broken.is_empty()));
         }
