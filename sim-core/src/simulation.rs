@@ -822,15 +822,13 @@ impl Simulation {
     }
 }
 
-/// Force of bond `b` (spring and dashpot) on its first node at the given states, as the kernel
-/// computes it.
+/// Force of bond `b` (spring and dashpot) on its first node at the given states, with the
+/// kernel's formulas.
 fn bond_force(model: &Model, b: usize, xi: V3, xj: V3, vi: V3, vj: V3) -> V3 {
     let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let inv_r = 1.0 / r2.sqrt();
     let k = model.stiffness[b];
-    let fs = k - k * model.rest_length[b] * inv_r;
-    let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-    let c = model.damping[b] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
-    d.map(|x| (fs + c) * x)
+    let (f, inv_r) = kernel::spring_force(k, k * model.rest_length[b], d, r2);
+    let fd = kernel::dashpot_force(model.damping[b], d, vi, vj, inv_r);
+    [f[0] + fd[0], f[1] + fd[1], f[2] + fd[2]]
 }

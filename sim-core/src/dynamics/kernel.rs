@@ -262,16 +262,11 @@ fn bond_entry<const DAMP: bool, const DIAG: bool>(
     }
     let inside = j.wrapping_sub(first) < spare;
     let (si, sj) = (i - first, if inside { j - first } else { spare });
-    let inv_r = 1.0 / r2.sqrt();
-    let fs = en.k - en.k_l0 * inv_r;
-    let g = [fs * d[0], fs * d[1], fs * d[2]];
+    let (g, inv_r) = spring_force(en.k, en.k_l0, d, r2);
     add(&mut spring_acc[si], g);
     sub(&mut spring_acc[sj], g);
     if DAMP {
-        let (vi, vj) = (v[i], v[j]);
-        let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-        let c = b.damp[e] * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
-        let gd = [c * d[0], c * d[1], c * d[2]];
+        let gd = dashpot_force(b.damp[e], d, v[i], v[j], inv_r);
         add(&mut damp_acc[si], gd);
         sub(&mut damp_acc[sj], gd);
     }
@@ -279,6 +274,23 @@ fn bond_entry<const DAMP: bool, const DIAG: bool>(
         let dl = en.k * r2 * inv_r - en.k_l0;
         *elastic += energy_share(inside, dl, en.k);
     }
+}
+
+/// Spring force on the node at the start of `d` = x_j - x_i (r2 = |d|^2), and 1 / |d|. The one
+/// formula of the scalar paths (the AVX2 path does the same operations lane by lane).
+#[inline(always)]
+pub fn spring_force(k: f64, k_l0: f64, d: V3, r2: f64) -> (V3, f64) {
+    let inv_r = 1.0 / r2.sqrt();
+    let fs = k - k_l0 * inv_r;
+    ([fs * d[0], fs * d[1], fs * d[2]], inv_r)
+}
+
+/// Dashpot force (coefficient c) on node i of a bond along `d` = x_j - x_i.
+#[inline(always)]
+pub fn dashpot_force(c: f64, d: V3, vi: V3, vj: V3, inv_r: f64) -> V3 {
+    let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
+    let s = c * (dv[0] * d[0] + dv[1] * d[1] + dv[2] * d[2]) * inv_r * inv_r;
+    [s * d[0], s * d[1], s * d[2]]
 }
 
 /// Elastic energy booked for one evaluation of a bond: all of it for a bond inside a chunk,
