@@ -319,6 +319,43 @@ fn same_seed_same_result_and_thread_count_does_not_matter() {
     );
 }
 
+/// The same with every path of the kernel: pressure (torn and vented triangles), dashpots,
+/// the Gear integrator, on three chunks of nodes (bonds and triangles between chunks).
+#[test]
+fn thread_count_does_not_matter_with_pressure_dashpots_venting_and_gear() {
+    for (vent, integrator) in [
+        (true, Integrator::VelocityVerlet),
+        (false, Integrator::Gear),
+    ] {
+        let mut cfg = pressure(6000, 0.6);
+        cfg.damping = 0.05;
+        cfg.max_time = 4.0;
+        cfg.integrator = integrator;
+        if let Loading::Pressure { vent: v, .. } = &mut cfg.loading {
+            *v = vent;
+        }
+        let run = |threads: usize| {
+            on_threads(threads, || {
+                let mut sim = Simulation::new(&cfg).unwrap();
+                let s = sim.run(&mut [], &RunControl::default());
+                (comparable(s), sim.positions().to_vec())
+            })
+        };
+        let (s1, x1) = run(1);
+        let (s2, x2) = run(2);
+        assert!(
+            s1.broken_bonds > 500,
+            "vent {vent}: {} broken",
+            s1.broken_bonds
+        );
+        assert_eq!(s1, s2, "vent {vent}, {integrator:?}");
+        assert!(x1
+            .iter()
+            .zip(&x2)
+            .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+    }
+}
+
 #[test]
 fn fragment_labels_equal_a_breadth_first_search() {
     use rand::{Rng, SeedableRng};
