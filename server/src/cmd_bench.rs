@@ -72,10 +72,6 @@ fn scenes(nodes: usize) -> Vec<(&'static str, RunConfig)> {
         nodes,
         ..RunConfig::default()
     };
-    let impact = |e: f64| Loading::Impact {
-        velocity: None,
-        energy_ratio: Some(e),
-    };
     let pressure = |p: f64| Loading::Pressure {
         pressure: None,
         pressure_ratio: Some(p),
@@ -83,20 +79,8 @@ fn scenes(nodes: usize) -> Vec<(&'static str, RunConfig)> {
         vent: false,
     };
     vec![
-        (
-            "impact, intact",
-            RunConfig {
-                loading: impact(0.1),
-                ..base.clone()
-            },
-        ),
-        (
-            "impact, fragmenting",
-            RunConfig {
-                loading: impact(1.0),
-                ..base.clone()
-            },
-        ),
+        ("impact, intact", impact_run(nodes, 0.1)),
+        ("impact, fragmenting", impact_run(nodes, 1.0)),
         (
             "pressure, intact",
             RunConfig {
@@ -568,13 +552,8 @@ fn timed_run(cfg: &RunConfig, skips: Skips, sink: SinkSpec) -> Result<(f64, u64)
 fn skips(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
     let n = a.nodes.first().copied().unwrap_or(20_000);
     let impact = |e: f64, max_time: f64| RunConfig {
-        nodes: n,
         max_time,
-        loading: Loading::Impact {
-            velocity: None,
-            energy_ratio: Some(e),
-        },
-        ..RunConfig::default()
+        ..impact_run(n, e)
     };
     let on = Skips::default();
     // A viewer at 30 frames/s on a run of ~600 steps/s asks for every 20th step.
@@ -757,11 +736,7 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
                 sizes.0 = frame(PositionLayout::F32, IdsSection::Full(&full.full)).len();
             });
             let t_frame_q16 = time_per_call(a.repeat, 20, || {
-                let ids = match &full.delta {
-                    Some(d) => IdsSection::Delta(d),
-                    None => IdsSection::Full(&full.full),
-                };
-                sizes.1 = frame(PositionLayout::Q16, ids).len();
+                sizes.1 = frame(PositionLayout::Q16, full.changes_or_full()).len();
             });
             let rows: [(&str, f64, usize); 6] = [
                 (

@@ -59,6 +59,15 @@ pub struct Ids {
 }
 
 impl Ids {
+    /// The id section for a client that has version - 1: the changes, or the full list where
+    /// they would not be smaller.
+    pub fn changes_or_full(&self) -> IdsSection<'_> {
+        match &self.delta {
+            Some(d) => IdsSection::Delta(d),
+            None => IdsSection::Full(&self.full),
+        }
+    }
+
     /// The ids after `prev`, or `None` if they are the same.
     pub fn next(prev: Option<(&Ids, &[u32])>, ids: &[u32]) -> Option<Ids> {
         let Some((p, old)) = prev else {
@@ -124,10 +133,7 @@ impl Snapshot {
     pub fn encode(&self, k: FrameKey, bonds: &[u32]) -> Vec<u8> {
         let ids = match (&self.ids, k.ids) {
             (Some(i), IdsPart::Full) => IdsSection::Full(&i.full),
-            (Some(i), IdsPart::Delta) => match &i.delta {
-                Some(d) => IdsSection::Delta(d),
-                None => IdsSection::Full(&i.full),
-            },
+            (Some(i), IdsPart::Delta) => i.changes_or_full(),
             _ => IdsSection::None,
         };
         let data = FrameData {

@@ -260,8 +260,7 @@ fn bond_entry<const DAMP: bool, const DIAG: bool>(
         }
         return;
     }
-    let inside = j.wrapping_sub(first) < spare;
-    let (si, sj) = (i - first, if inside { j - first } else { spare });
+    let (si, sj, inside) = slots(i, j, first, spare);
     let (g, inv_r) = spring_force(en.k, en.k_l0, d, r2);
     add(&mut spring_acc[si], g);
     sub(&mut spring_acc[sj], g);
@@ -274,6 +273,14 @@ fn bond_entry<const DAMP: bool, const DIAG: bool>(
         let dl = en.k * r2 * inv_r - en.k_l0;
         *elastic += energy_share(inside, dl, en.k);
     }
+}
+
+/// Accumulator slots of an entry's two nodes i (in the chunk starting at `first`) and j (the
+/// spare slot if j is in another chunk), and whether j is in the chunk.
+#[inline(always)]
+fn slots(i: usize, j: usize, first: usize, spare: usize) -> (usize, usize, bool) {
+    let inside = j.wrapping_sub(first) < spare;
+    (i - first, if inside { j - first } else { spare }, inside)
 }
 
 /// Spring force on the node at the start of `d` = x_j - x_i (r2 = |d|^2), and 1 / |d|. The one
@@ -376,9 +383,7 @@ unsafe fn four_at_a_time<const DIAG: bool>(
             _mm256_storeu_pd(dl.as_mut_ptr(), v);
         }
         for l in 0..4 {
-            let (i, j) = (me[l], other[l]);
-            let inside = j.wrapping_sub(first) < spare;
-            let (si, sj) = (i - first, if inside { j - first } else { spare });
+            let (si, sj, inside) = slots(me[l], other[l], first, spare);
             let gl = [g[0][l], g[1][l], g[2][l]];
             add(&mut spring_acc[si], gl);
             sub(&mut spring_acc[sj], gl);
