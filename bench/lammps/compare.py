@@ -27,6 +27,7 @@ bonds are interpolated linearly between its thermo samples).
 """
 
 import argparse
+import csv
 import datetime
 import json
 import math
@@ -324,16 +325,9 @@ def bench_ours(exe, nodes, steps, csv_path):
     share = run_measured([str(exe), "bench", "throughput", "--nodes", str(nodes), "--threads",
                           "1", "--steps", str(steps), "--repeat", "1", "--csv", str(csv_path)],
                          stdout=subprocess.DEVNULL, env=dict(os.environ, RAYON_NUM_THREADS="1"))
-    # By column name: the table gains columns now and then (scene names hold commas, so a
-    # name is everything before the last numeric columns).
-    lines = csv_path.read_text().splitlines()
-    header = lines[0].split(",")
-    tail = len(header) - 1
-    col = header.index("bond_updates_per_s") - 1
-    rates = {}
-    for line in lines[1:]:
-        name, *rest = line.rsplit(",", tail)
-        rates[name] = float(rest[col])
+    # By column name: the table gains columns now and then.
+    with open(csv_path, newline="") as f:
+        rates = {row["scene"]: float(row["bond_updates_per_s"]) for row in csv.DictReader(f)}
     return rates, share
 
 

@@ -206,7 +206,7 @@ fn throughput(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
                     best / base
                 ));
                 out.csv(&format!(
-                    "{name},{n},{t},{best:.6e},{:.4},{ms:.4}\n",
+                    "\"{name}\",{n},{t},{best:.6e},{:.4},{ms:.4}\n",
                     best / base
                 ));
             }
@@ -764,7 +764,7 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
                     "| {n} | {n_fragments} | {part} | {ms:.3} | {bytes} | {:.0} |",
                     bytes as f64 / t / 1e6
                 ));
-                out.csv(&format!("{n},{n_fragments},{part},{ms:.5},{bytes}\n"));
+                out.csv(&format!("{n},{n_fragments},\"{part}\",{ms:.5},{bytes}\n"));
             }
             Ok(())
         })?;
