@@ -1,6 +1,7 @@
 //! Time-step throughput of one scene, without the server crate (for quick A/B builds of the
 //! kernel): `cargo run --release -p sim-core --example kernel_rate -- '{"nodes":100000}' 300 3`
-//! prints intact bonds x steps per second (best of the repeats) on one thread.
+//! prints intact bonds x steps per second (best of the repeats) on one thread. Optional: the
+//! thread count, then `diag` for diagnostics (energies) at every step.
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -10,6 +11,9 @@ fn main() {
     let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(300);
     let repeat: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(3);
     let threads: usize = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
+    // "diag" as the fifth argument: every step a diagnostic step (energies), as when frames
+    // are streamed at every step.
+    let diag = args.get(5).is_some_and(|s| s == "diag");
     let cfg = sim_core::RunConfig::from_json(&text).expect("config");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -25,7 +29,7 @@ fn main() {
             let mut bond_steps = 0u64;
             for _ in 0..steps {
                 bond_steps += sim.intact_bonds() as u64;
-                sim.advance(false);
+                sim.advance(diag);
             }
             best = best.max(bond_steps as f64 / t0.elapsed().as_secs_f64());
         }

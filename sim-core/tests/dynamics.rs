@@ -448,16 +448,31 @@ fn skipped_work_changes_the_cost_not_the_result() {
     use sim_core::Skips;
     let mut cfg = impact(3000, 1.2);
     cfg.max_time = 3.0;
+    /// Wants a frame with fragment ids every 5th step, like a viewer; keeps them all.
+    struct Viewer(Vec<Vec<u32>>);
+    impl sim_core::Sink for Viewer {
+        fn need(&mut self, step: u64, _time: f64) -> sim_core::FrameNeed {
+            sim_core::FrameNeed {
+                frame: step.is_multiple_of(5),
+                fragment_ids: true,
+            }
+        }
+        fn frame(&mut self, f: &sim_core::Frame) {
+            self.0.push(f.fragment_ids.expect("ids asked for").to_vec());
+        }
+        fn finish(&mut self, _last: &sim_core::Frame, _s: &sim_core::RunSummary) {}
+    }
     let run = |skips: Skips| {
         let mut sim = Simulation::new(&cfg).unwrap();
         sim.set_skips(skips);
-        let s = sim.run(&mut [], &RunControl::default());
-        (comparable(s), sim.counters.labellings)
+        let mut viewer = Viewer(Vec::new());
+        let s = sim.run(&mut [&mut viewer], &RunControl::default());
+        (comparable(s), sim.counters.labellings, viewer.0)
     };
-    let (on, labellings_on) = run(Skips::default());
+    let (on, labellings_on, frames_on) = run(Skips::default());
     assert!(on.broken_bonds > 1000);
     // Relabelling at every diagnostic step gives the same run, with more labellings.
-    let (always, labellings_always) = run(Skips {
+    let (always, labellings_always, frames_always) = run(Skips {
         relabel_only_after_breaks: false,
         ..Skips::default()
     });
@@ -467,9 +482,10 @@ fn skipped_work_changes_the_cost_not_the_result() {
     );
     assert_eq!(always.broken_bonds, on.broken_bonds);
     assert!(labellings_always > labellings_on);
+    assert!(frames_on.len() > 100 && frames_on == frames_always);
     // Broken bonds kept as force-free entries: the force sums run in another order, so the
     // trajectories part by round-off only; over 3 R/c the break-up is the same to 1 %.
-    let (kept, _) = run(Skips {
+    let (kept, _, _) = run(Skips {
         drop_broken_bonds: false,
         ..Skips::default()
     });
