@@ -1,6 +1,6 @@
 // The shellfrag viewer: form -> POST /api/runs, the live stream -> 3D view, counters, plots.
 
-import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY } from './protocol.js';
+import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY, FLAG_Q16_CHANGES } from './protocol.js';
 import { ShellView } from './view3d.js';
 import { SeriesPlots, MassPlot } from './plots.js';
 
@@ -16,6 +16,7 @@ const hook = {
   shown: {},              // the counters' text as displayed
   frames: 0,
   keyFrames: 0,
+  q16ChangeFrames: 0,
   brokenReceived: 0,
   topology: null,
   lastSummary: null,
@@ -57,7 +58,7 @@ function resetRun() {
   series.reset(); series.flush();
   massPlot.clear();
   Object.assign(hook, {
-    frames: 0, keyFrames: 0, brokenReceived: 0, topology: null, lastSummary: null, endMessage: null,
+    frames: 0, keyFrames: 0, q16ChangeFrames: 0, brokenReceived: 0, topology: null, lastSummary: null, endMessage: null,
     counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, time: null },
     fm: { points: 0 },
   });
@@ -218,6 +219,7 @@ function onFrame(buf) {
   const t0 = performance.now();
   const f = parseFrame(buf);
   hook.frames++;
+  if (f.flags & FLAG_Q16_CHANGES) hook.q16ChangeFrames++;
   if (f.key) {
     hook.keyFrames++;
     // A key frame lists every broken bond: add the ones not yet drawn.

@@ -1,6 +1,7 @@
 // Decoder of the live stream (docs/protocol.md, version 1). Binary messages are viewed in place
 // with typed arrays on the received ArrayBuffer; only q16 positions are decoded (into one
-// reused buffer, which the view copies at its next render).
+// reused buffer, which the view copies at its next render). q16 changes apply to the codes of
+// the frame before, so every frame must be parsed, in order.
 
 export const MSG_TOPOLOGY = 1;
 export const MSG_FRAME = 2;
@@ -12,18 +13,21 @@ export const FLAG_KEY = 4;
 export const FLAG_FINAL = 8;
 export const FLAG_Q16 = 16;
 export const FLAG_IDS_DELTA = 32;
+export const FLAG_Q16_CHANGES = 64;
 
 /** The stream options this decoder understands beyond the default layout (docs/protocol.md). */
-export const COMPACT_QUERY = 'positions=q16&ids=delta';
+export const COMPACT_QUERY = 'positions=q16changes&ids=delta';
 
+// q16 decoding state: the codes of the frame before (q16 changes apply to them) and the
+// positions decoded from them (one reused buffer).
 let q16Positions = new Float32Array(0);
+let q16Codes = new Uint16Array(0);
+let q16Grid = null;
 
-/** Decodes a q16 positions section at `off` (lo, step per axis, then u16 codes). */
-function decodeQ16(buf, off, n) {
-  const head = new Float32Array(buf, off, 6);
-  const codes = new Uint16Array(buf, off + 24, 3 * n);
+/** Positions from the current codes and a grid (lo, step per axis). */
+function positionsFromCodes(n, head) {
   if (q16Positions.length !== 3 * n) q16Positions = new Float32Array(3 * n);
-  const p = q16Positions;
+  const p = q16Positions, codes = q16Codes;
   const lx = head[0], ly = head[1], lz = head[2], qx = head[3], qy = head[4], qz = head[5];
   for (let j = 0; j < 3 * n; j += 3) {
     p[j] = lx + codes[j] * qx;
@@ -31,6 +35,40 @@ function decodeQ16(buf, off, n) {
     p[j + 2] = lz + codes[j + 2] * qz;
   }
   return p;
+}
+
+/** Decodes a q16 positions section at `off` (grid, then u16 codes); returns its length. */
+function decodeQ16(buf, off, n) {
+  const head = new Float32Array(buf, off, 6);
+  if (q16Codes.length !== 3 * n) q16Codes = new Uint16Array(3 * n);
+  q16Codes.set(new Uint16Array(buf, off + 24, 3 * n));
+  q16Grid = Array.from(head);
+  return { positions: positionsFromCodes(n, head), length: 24 + 6 * n + (n % 2) * 2 };
+}
+
+/**
+ * Applies a q16 changes section at `off` (the grid of the frame before, the count E of nodes
+ * sent whole, an i8 change per code, padded to 4 bytes, then per such node its index and three
+ * u16 codes) to the codes of the frame before; returns the positions and the section length.
+ */
+function decodeQ16Changes(buf, off, n) {
+  const head = new Float32Array(buf, off, 6);
+  if (!q16Grid || q16Codes.length !== 3 * n || q16Grid.some((v, k) => v !== head[k])) {
+    throw new Error('q16 changes without the frame they are against');
+  }
+  const dv = new DataView(buf);
+  const whole = dv.getUint32(off + 24, true);
+  const changes = new Int8Array(buf, off + 28, 3 * n);
+  const codes = q16Codes;
+  for (let k = 0; k < 3 * n; k++) codes[k] += changes[k];
+  const start = off + 28 + Math.ceil((3 * n) / 4) * 4;
+  for (let w = 0; w < whole; w++) {
+    const o = start + 12 * w;
+    const i = dv.getUint32(o, true);
+    if (i >= n) throw new Error(`q16 changes: node ${i} out of range`);
+    for (let a = 0; a < 3; a++) codes[3 * i + a] = dv.getUint16(o + 4 + 2 * a, true);
+  }
+  return { positions: positionsFromCodes(n, head), length: start - off + 12 * whole };
 }
 
 /** Message type of a binary message (1 topology, 2 frame). */
@@ -100,8 +138,9 @@ export function parseFrame(buf) {
   const nf = dv.getUint32(100, true);
   let off = 104;
   if (flags & FLAG_POSITIONS && flags & FLAG_Q16) {
-    frame.positions = decodeQ16(buf, off, n);
-    off += 24 + 6 * n + (n % 2) * 2;
+    const d = flags & FLAG_Q16_CHANGES ? decodeQ16Changes(buf, off, n) : decodeQ16(buf, off, n);
+    frame.positions = d.positions;
+    off += d.length;
   } else if (flags & FLAG_POSITIONS) {
     frame.positions = new Float32Array(buf, off, 3 * n);
     off += 12 * n;

@@ -669,8 +669,9 @@ fn time_per_call(repeat: usize, inner: usize, mut f: impl FnMut()) -> f64 {
 /// E0/E* = 1.0, once a tenth of the bonds has broken; ids against those of 20 steps before), on
 /// one thread.
 fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
+    use crate::serve::positions::Positions;
     use crate::serve::protocol::{encode_frame, FrameData, IdsSection, PositionLayout};
-    use crate::serve::snapshot::{Ids, Positions};
+    use crate::serve::snapshot::Ids;
     out.md("| nodes | fragments | part | ms per frame | bytes | MB/s |");
     out.md("|---|---|---|---|---|---|");
     out.csv("nodes,fragments,part,ms_per_frame,bytes\n");
@@ -685,6 +686,7 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
                 sim.advance(false);
             }
             let before = sim.fragment_ids().to_vec();
+            let x_before = sim.positions().to_vec();
             for _ in 0..20 {
                 sim.advance(false);
             }
@@ -693,20 +695,30 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             let x = sim.positions().to_vec();
             let scalars = sim.last_scalars();
             let mut pos = Positions::default();
-            let t_fill = time_per_call(a.repeat, 20, || pos.fill(&x));
+            let t_fill = time_per_call(a.repeat, 20, || pos.fill(&x, &[], None));
             // Each encoding runs once per snapshot (shared by the clients): fill + encode,
             // less the fill.
             let encode = |layout: PositionLayout| {
                 let mut bytes = 0;
                 let t = time_per_call(a.repeat, 20, || {
                     let mut p = Positions::default();
-                    p.fill(&x);
+                    p.fill(&x, &[layout], None);
                     bytes = p.section(layout).len();
                 });
                 ((t - t_fill).max(0.0), bytes)
             };
             let (t_f32, f32_bytes) = encode(PositionLayout::F32);
             let (t_q16, q16_bytes) = encode(PositionLayout::Q16);
+            // q16 changes against the frame 20 steps before (the page's layout).
+            let mut base = Positions::default();
+            base.fill(&x_before, &[PositionLayout::Q16Changes], None);
+            let mut changes_bytes = 0;
+            let t_changes = time_per_call(a.repeat, 20, || {
+                let mut p = Positions::default();
+                p.fill(&x, &[PositionLayout::Q16Changes], Some(&base));
+                changes_bytes = p.section(PositionLayout::Q16Changes).len();
+            });
+            let t_changes = (t_changes - t_fill).max(0.0);
             let prev = Ids::next(None, &before).expect("first ids");
             let mut full = None;
             let t_full = time_per_call(a.repeat, 20, || {
@@ -738,7 +750,7 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             let t_frame_q16 = time_per_call(a.repeat, 20, || {
                 sizes.1 = frame(PositionLayout::Q16, full.changes_or_full()).len();
             });
-            let rows: [(&str, f64, usize); 6] = [
+            let rows: [(&str, f64, usize); 7] = [
                 (
                     "copy of the positions to f32 (simulation thread)",
                     t_fill,
@@ -747,13 +759,18 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
                 ("positions section, f32", t_f32, f32_bytes),
                 ("positions section, q16", t_q16, q16_bytes),
                 (
+                    "positions section, q16 changes against 20 steps before (codes + changes)",
+                    t_changes,
+                    changes_bytes,
+                ),
+                (
                     "fragment ids: full and delta sections",
                     t_full,
                     full.full.len() + full.delta.as_ref().map_or(0, |d| d.len()),
                 ),
                 ("frame message, f32 + full ids", t_frame_f32, sizes.0),
                 (
-                    "frame message, q16 + delta ids, full where smaller (the page)",
+                    "frame message, q16 + delta ids, full where smaller",
                     t_frame_q16,
                     sizes.1,
                 ),

@@ -68,7 +68,12 @@ test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, asy
   await page.waitForFunction(() => window.__shellfrag.counters.brokenBonds > 300 || window.__shellfrag.state !== 'running',
     null, { timeout: 90_000 }).catch(() => {});
   await page.waitForTimeout(300);
-  const live = await page.evaluate(() => ({ state: window.__shellfrag.state, id: window.__shellfrag.runId }));
+  const live = await page.evaluate(() => ({ state: window.__shellfrag.state, id: window.__shellfrag.runId,
+    errors: window.__shellfrag.errors, frames: window.__shellfrag.frames, changes: window.__shellfrag.q16ChangeFrames }));
+  // The page asks for q16 changes: while the shell is barely moving most frames come as
+  // changes against the frame before, and they decode (a wrong base throws into `errors`).
+  assert.deepEqual(live.errors, [], 'no decoding errors');
+  assert.ok(live.changes > 0, `q16 change frames: ${live.changes} of ${live.frames}`);
   await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-live.png') });
   const px = await canvasPixels('viewer-live-canvas.png');
   assert.ok(px.differing > 0.05 * px.total, `live canvas not blank: ${px.differing} of ${px.total}`);

@@ -1,7 +1,9 @@
 //! The reference stream client: follows a run's stream to its end, checks the message order
 //! and layout of docs/protocol.md, and reconstructs the broken bonds and fragment ids.
 
-use crate::protocol::{decode_frame, decode_topology, FragmentIds, Frame, Q16Box, Topology};
+use crate::protocol::{
+    decode_frame, decode_topology, FragmentIds, Frame, Q16Box, Q16State, Topology, FLAG_Q16_CHANGES,
+};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 use tungstenite::{Message, WebSocket};
@@ -16,9 +18,10 @@ pub struct StreamLog {
     /// Every broken bond received, in order (key frame lists, then deltas).
     pub broken: Vec<u32>,
     pub fragment_ids: Option<Vec<u32>>,
-    /// Frames with ids as deltas, and with q16 positions.
+    /// Frames with ids as deltas, with q16 positions, and with those as changes.
     pub delta_frames: usize,
     pub q16_frames: usize,
+    pub q16_change_frames: usize,
     /// (step, positions, q16 box) of every frame, if asked for ([`watch_query`]).
     pub positions: Vec<(u64, Vec<f64>, Option<Q16Box>)>,
     /// The summary (or end) message.
@@ -61,6 +64,7 @@ pub fn follow(ws: Ws) -> StreamLog {
 fn follow_inner(mut ws: Ws, keep_positions: bool) -> StreamLog {
     let mut log = StreamLog::default();
     let mut seen = std::collections::HashSet::new();
+    let mut q16_state = Q16State::default();
     loop {
         let msg = match ws.read() {
             Ok(m) => m,
@@ -120,7 +124,7 @@ fn follow_inner(mut ws: Ws, keep_positions: bool) -> StreamLog {
                         }
                         Err(e) => log.violations.push(e),
                     },
-                    Some(2) => match decode_frame(&b) {
+                    Some(2) => match decode_frame(&b, &mut q16_state) {
                         Ok(f) => {
                             if keep_positions {
                                 if let Some(p) = &f.positions {
@@ -206,6 +210,9 @@ fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f
     }
     if f.q16.is_some() {
         log.q16_frames += 1;
+    }
+    if f.flags & FLAG_Q16_CHANGES != 0 {
+        log.q16_change_frames += 1;
     }
     log.frames += 1;
     if f.is_key() {

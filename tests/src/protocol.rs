@@ -97,6 +97,15 @@ pub const FLAG_KEY: u16 = 4;
 pub const FLAG_FINAL: u16 = 8;
 pub const FLAG_Q16: u16 = 16;
 pub const FLAG_IDS_DELTA: u16 = 32;
+pub const FLAG_Q16_CHANGES: u16 = 64;
+
+/// What a client keeps between frames to decode q16 changes: the codes and grid of the frame
+/// before (none after an f32 frame).
+#[derive(Debug, Default, Clone)]
+pub struct Q16State {
+    pub codes: Vec<u16>,
+    pub grid: Option<Q16Box>,
+}
 
 /// The q16 positions section's box: origin and step per axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -161,45 +170,97 @@ impl Frame {
     }
 }
 
-/// The positions section at `o`: (decoded positions, q16 box, section length).
+/// The positions section at `o`: (decoded positions, q16 box, section length). A q16 section
+/// replaces the codes in `state`; a q16 changes section applies to them.
 fn decode_positions(
     b: &[u8],
     o: usize,
     n: usize,
-    q16: bool,
+    flags: u16,
+    state: &mut Q16State,
 ) -> Result<(Vec<f64>, Option<Q16Box>, usize), String> {
-    if !q16 {
+    if flags & FLAG_Q16 == 0 {
         let len = 12 * n;
         let p = b.get(o..o + len).ok_or("frame: positions cut short")?;
+        *state = Q16State::default();
         return Ok((
             f32s(p, 0, 3 * n).into_iter().map(f64::from).collect(),
             None,
             len,
         ));
     }
-    let len = 24 + (6 * n).next_multiple_of(4);
-    let p = b.get(o..o + len).ok_or("frame: q16 positions cut short")?;
+    let head = b.get(o..o + 24).ok_or("frame: q16 grid cut short")?;
     let bx = Q16Box {
-        lo: [0, 1, 2].map(|a| f32_at(p, 4 * a)),
-        step: [0, 1, 2].map(|a| f32_at(p, 12 + 4 * a)),
+        lo: [0, 1, 2].map(|a| f32_at(head, 4 * a)),
+        step: [0, 1, 2].map(|a| f32_at(head, 12 + 4 * a)),
     };
     if bx.step.iter().any(|s| !(s.is_finite() && *s >= 0.0)) || bx.lo.iter().any(|l| !l.is_finite())
     {
         return Err(format!("frame: bad q16 box {bx:?}"));
     }
-    if p[24 + 6 * n..].iter().any(|&z| z != 0) {
-        return Err("frame: q16 padding not zero".into());
-    }
-    let xyz = (0..3 * n)
-        .map(|k| {
-            let code = u16::from_le_bytes([p[24 + 2 * k], p[25 + 2 * k]]);
-            bx.lo[k % 3] as f64 + code as f64 * bx.step[k % 3] as f64
-        })
+    let len = if flags & FLAG_Q16_CHANGES == 0 {
+        let len = 24 + (6 * n).next_multiple_of(4);
+        let p = b.get(o..o + len).ok_or("frame: q16 positions cut short")?;
+        if p[24 + 6 * n..].iter().any(|&z| z != 0) {
+            return Err("frame: q16 padding not zero".into());
+        }
+        state.codes = (0..3 * n)
+            .map(|k| u16::from_le_bytes([p[24 + 2 * k], p[25 + 2 * k]]))
+            .collect();
+        len
+    } else {
+        if state.grid != Some(bx) || state.codes.len() != 3 * n {
+            return Err(format!(
+                "frame: q16 changes against {:?} ({} codes), the frame before had {:?} ({})",
+                bx,
+                3 * n,
+                state.grid,
+                state.codes.len()
+            ));
+        }
+        let whole = b.get(o + 24..o + 28).map(|w| u32_at(w, 0) as usize);
+        let whole = whole.ok_or("frame: q16 changes cut short")?;
+        if whole > n {
+            return Err(format!("frame: {whole} nodes sent whole of N = {n}"));
+        }
+        let changes_end = 28 + (3 * n).next_multiple_of(4);
+        let len = changes_end + 12 * whole;
+        let p = b.get(o..o + len).ok_or("frame: q16 changes cut short")?;
+        if p[28 + 3 * n..changes_end].iter().any(|&z| z != 0) {
+            return Err("frame: q16 changes padding not zero".into());
+        }
+        for (k, c) in state.codes.iter_mut().enumerate() {
+            let d = p[28 + k] as i8;
+            if d == -128 {
+                return Err(format!("frame: q16 change -128 at code {k}"));
+            }
+            let next = *c as i32 + d as i32;
+            *c = u16::try_from(next).map_err(|_| format!("frame: code {k} changed to {next}"))?;
+        }
+        for w in 0..whole {
+            let e = &p[changes_end + 12 * w..changes_end + 12 * (w + 1)];
+            let i = u32_at(e, 0) as usize;
+            if i >= n || e[10..12] != [0, 0] || p[28 + 3 * i..31 + 3 * i] != [0, 0, 0] {
+                return Err(format!("frame: bad node sent whole: {e:?}"));
+            }
+            for a in 0..3 {
+                state.codes[3 * i + a] = u16::from_le_bytes([e[4 + 2 * a], e[5 + 2 * a]]);
+            }
+        }
+        len
+    };
+    state.grid = Some(bx);
+    let xyz = state
+        .codes
+        .iter()
+        .enumerate()
+        .map(|(k, &code)| bx.lo[k % 3] as f64 + code as f64 * bx.step[k % 3] as f64)
         .collect();
     Ok((xyz, Some(bx), len))
 }
 
-pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
+/// Decodes a frame; `state` carries the q16 codes from one frame to the next.
+pub fn decode_frame(b: &[u8], state: &mut Q16State) -> Result<Frame, String> {
     if b.len() < 104 {
         return Err(format!("frame: {} bytes, header needs 104", b.len()));
     }
@@ -207,7 +268,7 @@ pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
         return Err(format!("frame: bad type/version {:?}", &b[..2]));
     }
     let flags = u16_at(b, 2);
-    if flags & !0x3f != 0 {
+    if flags & !0x7f != 0 {
         return Err(format!("frame: unknown flags {flags:#x}"));
     }
     let n = u32_at(b, 4) as usize;
@@ -221,6 +282,12 @@ pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
     }
     if flags & FLAG_Q16 != 0 && !has_pos {
         return Err("frame: q16 flag without positions".into());
+    }
+    if flags & FLAG_Q16_CHANGES != 0 && flags & FLAG_Q16 == 0 {
+        return Err("frame: q16 changes flag without the q16 flag".into());
+    }
+    if flags & FLAG_Q16_CHANGES != 0 && flags & FLAG_KEY != 0 {
+        return Err("frame: a key frame with q16 changes".into());
     }
     if delta {
         if f > n {
@@ -240,7 +307,7 @@ pub fn decode_frame(b: &[u8]) -> Result<Frame, String> {
     }
     let mut o = 104;
     let (positions, q16) = if has_pos {
-        let (p, bx, len) = decode_positions(b, o, n, flags & FLAG_Q16 != 0)?;
+        let (p, bx, len) = decode_positions(b, o, n, flags, state)?;
         o += len;
         (Some(p), bx)
     } else {

@@ -5,7 +5,7 @@
 //! `cargo test --release -p shellfrag-e2e --test bench_stream -- --ignored --nocapture`.
 //! Environment: `BENCH_NODES` (default 100000), `BENCH_MAX_TIME` (R/c, default 4),
 //! `BENCH_CLIENTS` (10), `BENCH_FPS` (30), `BENCH_REPEAT` (2 pairs, alternating order),
-//! `BENCH_QUERY` (the clients' stream options, default `positions=q16&ids=delta` as the viewer
+//! `BENCH_QUERY` (the clients' stream options, default `positions=q16changes&ids=delta` as the viewer
 //! page asks; `BENCH_QUERY=` streams the f32 default layout).
 //! The clients run in this process on the same machine and only read and count the bytes, so
 //! the ratio includes their share of the CPU (a pessimistic figure on a small machine).
@@ -40,7 +40,7 @@ fn cpu_s(pid: &str) -> f64 {
 /// process, whose only busy threads are the clients, from POST to done).
 fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> (f64, f64) {
     let pid = s.pid().to_string();
-    let cpu0 = cpu_s(&pid) + cpu_s("self");
+    let (cpu0_server, cpu0_self) = (cpu_s(&pid), cpu_s("self"));
     let t0 = Instant::now();
     let id = s.submit(cfg);
     let threads: Vec<_> = (0..clients)
@@ -75,12 +75,13 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
         frames += f;
     }
     assert_eq!(st["state"], "completed", "{st}");
-    let cpu = server_cpu + cpu_s("self") - cpu0;
+    let client_cpu = cpu_s("self") - cpu0_self;
+    let cpu = server_cpu - cpu0_server + client_cpu;
     let wall_s = st["summary"]["wall_s"].as_f64().unwrap();
     let c = &st["summary"]["counters"];
     eprintln!(
         "  {clients:2} clients: run wall_s {wall_s:.3} s (POST to done {wall:.3} s), steps {}, \
-         frames received {frames}, {:.1} MB, CPU {cpu:.2} s; kernel {:.3} s, labelling {:.3} s ({} times), \
+         frames received {frames}, {:.1} MB, CPU {cpu:.2} s (clients {client_cpu:.2} s); kernel {:.3} s, labelling {:.3} s ({} times), \
          sinks {:.3} s, diagnostic steps {}",
         st["summary"]["steps"],
         bytes as f64 / 1e6,
@@ -101,7 +102,7 @@ fn bench_stream_overhead() {
     let clients: usize = env_or("BENCH_CLIENTS", 10);
     let fps: u32 = env_or("BENCH_FPS", 30);
     let repeat: usize = env_or("BENCH_REPEAT", 2);
-    let options: String = env_or("BENCH_QUERY", "positions=q16&ids=delta".to_string());
+    let options: String = env_or("BENCH_QUERY", "positions=q16changes&ids=delta".to_string());
     let query = format!("fps={fps}&{options}");
     let dir = TempDir::new("bench");
     let s = Server::start(dir.path(), &["--max-concurrent", "1"]);

@@ -186,6 +186,10 @@ fn compact_encodings_reconstruct_the_same_run() {
         "fps=30&positions=q16&ids=delta",
         "fps=30&positions=q16",
         "fps=7&ids=delta&positions=f32",
+        "fps=30&positions=q16changes&ids=delta",
+        // Slower than the frames are published: it skips some, so it must get the whole codes
+        // after a skip (changes are against the frame the client got last).
+        "fps=7&positions=q16changes",
     ];
     let clients: Vec<_> = queries
         .iter()
@@ -211,18 +215,31 @@ fn compact_encodings_reconstruct_the_same_run() {
     }
     // The ids changed while the run fragmented: deltas were sent.
     assert!(logs[1].delta_frames > 0 && logs[3].delta_frames > 0);
-    // Same frames (at least the final one) in both layouts: within half a step per axis.
-    for q16_log in &logs[1..3] {
+    // Changes were sent to the client in step, and q16 frames after the slow one's skips.
+    assert!(
+        logs[4].q16_change_frames > 0,
+        "{} of {} frames as changes",
+        logs[4].q16_change_frames,
+        logs[4].frames
+    );
+    assert!(logs[5].q16_change_frames < logs[5].frames);
+    // Same frames (at least the final one) in both layouts: within half a step per axis (the
+    // changes rebuild the codes exactly).
+    for q16_log in [&logs[1], &logs[2], &logs[4], &logs[5]] {
         let (worst, common) = q16_error_in_steps(&logs[0], q16_log);
         assert!(common >= 1, "no frame in common");
         assert!(worst <= 0.5 + 1e-6, "q16 error {worst} steps");
     }
     let bytes = |l: &StreamLog| l.bytes as f64 / l.frames as f64;
     eprintln!(
-        "bytes per frame: f32 {:.0}, q16 + delta {:.0}",
+        "bytes per frame: f32 {:.0}, q16 + delta {:.0}, q16 changes + delta {:.0}",
         bytes(&logs[0]),
-        bytes(&logs[1])
+        bytes(&logs[1]),
+        bytes(&logs[4])
     );
+    // Changes only where they are smaller than the codes (this small shell moves fast: many
+    // nodes move by more than 127 codes between frames).
+    assert!(bytes(&logs[4]) <= bytes(&logs[1]) * 1.01);
     // A client of a finished run gets its final state once (from disk: in the f32 layout).
     let late = watch_query(s.addr, &id, "positions=q16&ids=delta", false);
     late.assert_clean();

@@ -10,8 +10,9 @@
 //! a fragment change.
 
 use super::lock;
-use super::protocol::encode_topology;
-use super::snapshot::{FrameKey, Ids, Positions, Snapshot};
+use super::positions::Positions;
+use super::protocol::{encode_topology, PositionLayout};
+use super::snapshot::{FrameKey, Ids, Snapshot};
 use axum::body::Bytes;
 use sim_core::{Frame, FrameNeed, RunSummary, Sink, Topology};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
@@ -42,8 +43,8 @@ pub struct Live {
     seq: AtomicU64,
     /// Bumped on every publication; clients wait on it.
     notify: watch::Sender<u64>,
-    /// Connected clients and the rate each asked for.
-    clients: Mutex<Vec<(u64, u32)>>,
+    /// Connected clients: handle, the rate and the position layout each asked for.
+    clients: Mutex<Vec<(u64, u32, PositionLayout)>>,
     next_client: AtomicU64,
     /// The fastest rate any connected client asked for; 0 = nobody listens.
     max_fps: AtomicU32,
@@ -89,11 +90,11 @@ impl Live {
         self.notify.send_replace(seq);
     }
 
-    /// Registers a client with its frame rate; returns its handle.
-    pub fn join(&self, fps: u32) -> u64 {
+    /// Registers a client with its frame rate and position layout; returns its handle.
+    pub fn join(&self, fps: u32, layout: PositionLayout) -> u64 {
         let id = self.next_client.fetch_add(1, Ordering::Relaxed);
         let mut c = lock(&self.clients);
-        c.push((id, fps));
+        c.push((id, fps, layout));
         self.update_max(&c);
         id
     }
@@ -112,13 +113,24 @@ impl Live {
         self.update_max(&c);
     }
 
-    fn update_max(&self, c: &[(u64, u32)]) {
+    fn update_max(&self, c: &[(u64, u32, PositionLayout)]) {
         let m = c.iter().map(|e| e.1).max().unwrap_or(0);
         self.max_fps.store(m, Ordering::Release);
     }
 
     pub fn max_fps(&self) -> u32 {
         self.max_fps.load(Ordering::Acquire)
+    }
+
+    /// The position layouts the connected clients asked for (each once).
+    fn layouts(&self) -> Vec<PositionLayout> {
+        let mut out: Vec<PositionLayout> = Vec::with_capacity(2);
+        for &(_, _, layout) in lock(&self.clients).iter() {
+            if !out.contains(&layout) {
+                out.push(layout);
+            }
+        }
+        out
     }
 
     pub fn set_topology(&self, bytes: Vec<u8>) {
@@ -171,8 +183,9 @@ const IDS_INTERVAL: Duration = Duration::from_millis(100);
 /// Position buffers kept for reuse (published ones return once no client holds them).
 const POSITION_BUFFERS: usize = 4;
 
-/// The sink the simulation thread drives: publishes snapshots into a [`Live`]. It only copies
-/// (positions into a reused buffer; fragment ids when they changed); clients encode.
+/// The sink the simulation thread drives: publishes snapshots into a [`Live`]: the positions
+/// in a reused buffer with the layouts the clients asked for, the fragment ids when they
+/// changed; client tasks put the messages together.
 pub struct LiveSink {
     live: Arc<Live>,
     next_due: Option<Instant>,
@@ -181,6 +194,8 @@ pub struct LiveSink {
     /// The ids of `ids`, to compare the next labelling with.
     last_ids: Vec<u32>,
     buffers: Vec<Arc<Positions>>,
+    /// The seq of the snapshot published last (the base of the next one's q16 changes).
+    published: Option<u64>,
 }
 
 impl LiveSink {
@@ -192,16 +207,26 @@ impl LiveSink {
             ids: None,
             last_ids: Vec::new(),
             buffers: Vec::new(),
+            published: None,
         }
     }
 
-    /// `positions` in a buffer no client holds any more (or a new one).
+    /// `positions` in a buffer no client holds any more (or a new one), with q16 changes
+    /// against the buffer published last.
     fn positions(&mut self, positions: &[[f64; 3]]) -> Arc<Positions> {
-        let free = self.buffers.iter().position(|b| Arc::strong_count(b) == 1);
+        // The newest buffer is the last one; it stays (it is the base of the changes).
+        let reusable = self.buffers.len().saturating_sub(1);
+        let free = self.buffers[..reusable]
+            .iter()
+            .position(|b| Arc::strong_count(b) == 1);
         let mut buf = free
-            .and_then(|k| Arc::try_unwrap(self.buffers.swap_remove(k)).ok())
+            .and_then(|k| Arc::try_unwrap(self.buffers.remove(k)).ok())
             .unwrap_or_default();
-        buf.fill(positions);
+        buf.fill(
+            positions,
+            &self.live.layouts(),
+            self.buffers.last().map(|b| &**b),
+        );
         let buf = Arc::new(buf);
         if self.buffers.len() >= POSITION_BUFFERS {
             self.buffers.remove(0);
@@ -230,8 +255,12 @@ impl LiveSink {
                 let from = g.broken.len();
                 g.broken.extend(f.broken[from..].iter().map(|b| b.bond));
             }
+            let seq = self.live.take_seq();
+            let changes_base = positions.has_changes().then_some(self.published).flatten();
+            self.published = Some(seq);
             let snap = Snapshot {
-                seq: self.live.take_seq(),
+                seq,
+                changes_base,
                 step: f.step,
                 time: f.time,
                 scalars: f.scalars,

@@ -14,6 +14,7 @@
 
 mod api;
 mod live;
+pub(crate) mod positions;
 pub mod protocol;
 pub(crate) mod snapshot;
 mod state;

@@ -15,13 +15,16 @@ pub const FLAG_FINAL: u16 = 8;
 pub const FLAG_Q16: u16 = 16;
 /// Fragment ids as (node, id) pairs of the nodes that changed (asked for with `?ids=delta`).
 pub const FLAG_IDS_DELTA: u16 = 32;
+/// With `FLAG_Q16`: the codes as i8 changes against the client's frame before (asked for with
+/// `?positions=q16changes`).
+pub const FLAG_Q16_CHANGES: u16 = 64;
 
 /// Size of the fixed frame header.
 pub const FRAME_HEADER: usize = 104;
 /// Size of the fixed topology header.
 pub const TOPOLOGY_HEADER: usize = 48;
 
-fn put_f32s(out: &mut Vec<u8>, xs: impl Iterator<Item = f32>) {
+pub(crate) fn put_f32s(out: &mut Vec<u8>, xs: impl Iterator<Item = f32>) {
     for x in xs {
         out.extend_from_slice(&x.to_le_bytes());
     }
@@ -78,12 +81,15 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     out
 }
 
-/// How a client wants positions: the f32 default, or 16-bit quantised (`?positions=q16`).
+/// How a client wants positions (and the section a frame carries): the f32 default, 16-bit
+/// codes (`?positions=q16`), or those codes as changes against the frame before
+/// (`?positions=q16changes`; a frame without a base carries the q16 section).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PositionLayout {
     #[default]
     F32,
     Q16,
+    Q16Changes,
 }
 
 /// The fragment-id section of one frame.
@@ -106,64 +112,6 @@ pub struct FrameData<'a> {
     /// The positions section in `layout`.
     pub positions: &'a [u8],
     pub layout: PositionLayout,
-}
-
-/// The f32 positions section: x, y, z per node, LE (12 N bytes).
-pub fn positions_f32(xyz: &[f32]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(4 * xyz.len());
-    put_f32s(&mut out, xyz.iter().copied());
-    out
-}
-
-/// Largest quantised coordinate.
-const Q16_MAX: f64 = 65535.0;
-
-/// Smallest f32 step q with 65535 q >= hi - lo, so every coordinate of the box has a code.
-fn q16_step(lo: f32, hi: f32) -> f32 {
-    let extent = hi as f64 - lo as f64;
-    let mut q = (extent / Q16_MAX) as f32;
-    while (q as f64) * Q16_MAX < extent {
-        q = f32::from_bits(q.to_bits() + 1);
-    }
-    q
-}
-
-/// The q16 positions section (docs/protocol.md): the frame's bounding box origin and step per
-/// axis (f32 x 3 each), then per node and axis `round((x - lo) / q)` as u16, padded to 4 bytes.
-/// Half the bytes of f32, within q / 2 of the f32 positions.
-pub fn positions_q16(xyz: &[f32]) -> Vec<u8> {
-    let mut lo = [f32::INFINITY; 3];
-    let mut hi = [f32::NEG_INFINITY; 3];
-    for p in xyz.chunks_exact(3) {
-        for a in 0..3 {
-            if p[a].is_finite() {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-    }
-    for a in 0..3 {
-        if lo[a] > hi[a] {
-            (lo[a], hi[a]) = (0.0, 0.0);
-        }
-    }
-    let q = [0, 1, 2].map(|a| q16_step(lo[a], hi[a]));
-    let inv = q.map(|q| if q > 0.0 { 1.0 / q as f64 } else { 0.0 });
-    let codes = 2 * xyz.len();
-    let mut out = Vec::with_capacity(24 + codes.next_multiple_of(4));
-    put_f32s(&mut out, lo.iter().chain(q.iter()).copied());
-    out.resize(24 + codes.next_multiple_of(4), 0);
-    let lo = lo.map(f64::from);
-    for (p, o) in xyz.chunks_exact(3).zip(out[24..].chunks_exact_mut(6)) {
-        for a in 0..3 {
-            // The offset is >= 0, so + 0.5 and truncation round it to the nearest code (without
-            // SSE4.1, `round` is a libm call: 6x slower). `as` saturates: a non-finite
-            // coordinate of a diverged run lands on the box.
-            let k = ((p[a] as f64 - lo[a]) * inv[a] + 0.5) as u16;
-            o[2 * a..2 * a + 2].copy_from_slice(&k.to_le_bytes());
-        }
-    }
-    out
 }
 
 /// u32 LE bytes.
@@ -193,8 +141,10 @@ pub fn encode_frame(
             (b, b.len() / 8)
         }
     };
-    if f.layout == PositionLayout::Q16 {
-        flags |= FLAG_Q16;
+    match f.layout {
+        PositionLayout::F32 => {}
+        PositionLayout::Q16 => flags |= FLAG_Q16,
+        PositionLayout::Q16Changes => flags |= FLAG_Q16 | FLAG_Q16_CHANGES,
     }
     if key {
         flags |= FLAG_KEY;
@@ -232,33 +182,4 @@ pub fn encode_frame(
     out.extend_from_slice(ids);
     debug_assert_eq!(out.len(), size);
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn q16_codes_are_within_half_a_step() {
-        let xyz: Vec<f32> = (0..3000)
-            .map(|k| ((k as f32) * 0.7369).sin() * (1.0 + (k % 3) as f32))
-            .collect();
-        let b = positions_q16(&xyz);
-        assert_eq!(b.len(), 24 + 6000);
-        let f = |o: usize| f32::from_le_bytes(b[o..o + 4].try_into().unwrap()) as f64;
-        let (lo, q) = ([f(0), f(4), f(8)], [f(12), f(16), f(20)]);
-        for (i, &x) in xyz.iter().enumerate() {
-            let k = u16::from_le_bytes([b[24 + 2 * i], b[25 + 2 * i]]) as f64;
-            let a = i % 3;
-            assert!((lo[a] + k * q[a] - x as f64).abs() <= 0.5 * q[a] * (1.0 + 1e-9));
-        }
-    }
-
-    #[test]
-    fn q16_of_a_flat_or_odd_set_is_well_formed() {
-        let b = positions_q16(&[1.0, 2.0, 3.0]);
-        assert_eq!(b.len(), 24 + 8);
-        assert!(b[24..].iter().all(|&c| c == 0));
-        assert_eq!(positions_q16(&[]).len(), 24);
-    }
 }

@@ -1,50 +1,15 @@
 //! One published state of a live run, and the wire sections built from it.
 //!
-//! The simulation thread only copies: positions into a reused f32 buffer, fragment ids (when a
-//! labelling changed them) with the nodes that changed. Each wire encoding of the positions is
-//! built lazily, once per snapshot, by the first client task that needs it, so the encoding
-//! runs off the simulation thread and is shared by every client.
+//! The simulation thread copies the positions into a reused buffer with the encodings its
+//! clients asked for ([`Positions`]), and the fragment ids (when a labelling changed them) with
+//! the nodes that changed. Client tasks put the frame messages together, once for all clients
+//! in step.
 
-use super::protocol::{
-    encode_frame, positions_f32, positions_q16, u32s_le, FrameData, IdsSection, PositionLayout,
-};
+use super::positions::Positions;
+use super::protocol::{encode_frame, u32s_le, FrameData, IdsSection, PositionLayout};
 use axum::body::Bytes;
 use sim_core::Scalars;
-use std::sync::{Arc, OnceLock};
-
-/// Positions of one frame (x, y, z per node as f32) and their encodings.
-#[derive(Default)]
-pub struct Positions {
-    xyz: Vec<f32>,
-    f32_le: OnceLock<Bytes>,
-    q16: OnceLock<Bytes>,
-}
-
-impl Positions {
-    /// Overwrites the buffer with `positions` (reusing its allocation) and forgets the encodings.
-    pub fn fill(&mut self, positions: &[[f64; 3]]) {
-        self.xyz.resize(3 * positions.len(), 0.0);
-        for (o, p) in self.xyz.chunks_exact_mut(3).zip(positions) {
-            o[0] = p[0] as f32;
-            o[1] = p[1] as f32;
-            o[2] = p[2] as f32;
-        }
-        self.f32_le = OnceLock::new();
-        self.q16 = OnceLock::new();
-    }
-
-    /// The positions section in `layout`, encoded on first use.
-    pub fn section(&self, layout: PositionLayout) -> &Bytes {
-        match layout {
-            PositionLayout::F32 => self
-                .f32_le
-                .get_or_init(|| Bytes::from(positions_f32(&self.xyz))),
-            PositionLayout::Q16 => self
-                .q16
-                .get_or_init(|| Bytes::from(positions_q16(&self.xyz))),
-        }
-    }
-}
+use std::sync::Arc;
 
 /// A set of fragment ids that differs from the one before it, and how.
 pub struct Ids {
@@ -115,6 +80,8 @@ pub struct FrameKey {
 pub struct Snapshot {
     /// Publication counter (shared with topology and end events).
     pub seq: u64,
+    /// The snapshot whose q16 codes the q16 changes of this one are against, if built.
+    pub changes_base: Option<u64>,
     pub step: u64,
     pub time: f64,
     pub scalars: Scalars,
@@ -136,13 +103,18 @@ impl Snapshot {
             (Some(i), IdsPart::Delta) => i.changes_or_full(),
             _ => IdsSection::None,
         };
+        // Changes only where they were built (a client out of step asks for the full codes).
+        let layout = match k.layout {
+            PositionLayout::Q16Changes if !self.positions.has_changes() => PositionLayout::Q16,
+            l => l,
+        };
         let data = FrameData {
             step: self.step,
             time: self.time,
             scalars: &self.scalars,
             n_nodes: self.n_nodes,
-            positions: self.positions.section(k.layout),
-            layout: k.layout,
+            positions: self.positions.section(layout),
+            layout,
         };
         encode_frame(&data, bonds, ids, k.key, self.last)
     }

@@ -50,7 +50,7 @@ fn query_error(field: &str, msg: String) -> ApiError {
     ApiError::new(StatusCode::BAD_REQUEST, msg).field(field)
 }
 
-/// `fps=N`, `positions=f32|q16`, `ids=full|delta`; other parameters are ignored.
+/// `fps=N`, `positions=f32|q16|q16changes`, `ids=full|delta`; other parameters are ignored.
 fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
     let mut o = StreamOptions {
         fps: DEFAULT_FPS,
@@ -76,10 +76,11 @@ fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
                 o.layout = match v {
                     "f32" => PositionLayout::F32,
                     "q16" => PositionLayout::Q16,
+                    "q16changes" => PositionLayout::Q16Changes,
                     _ => {
                         return Err(query_error(
                             "positions",
-                            format!("positions must be `f32` or `q16`, got `{v}`"),
+                            format!("positions must be `f32`, `q16` or `q16changes`, got `{v}`"),
                         ))
                     }
                 }
@@ -291,7 +292,7 @@ async fn write_loop(
     let Some(live) = run.live() else {
         return send_from_disk(tx, run).await;
     };
-    let client = live.join(opts.fps);
+    let client = live.join(opts.fps, opts.layout);
     struct Leave<'a>(&'a Live, u64);
     impl Drop for Leave<'_> {
         fn drop(&mut self) {
@@ -363,12 +364,19 @@ async fn write_loop(
                         }
                         Some(_) => IdsPart::Full,
                     };
+                    // q16 changes only against the frame this client got last.
+                    let layout = match opts.layout {
+                        PositionLayout::Q16Changes if first || s.changes_base != Some(last_seq) => {
+                            PositionLayout::Q16
+                        }
+                        l => l,
+                    };
                     let key = FrameKey {
                         seq: s.seq,
                         from,
                         ids,
                         key: first,
-                        layout: opts.layout,
+                        layout,
                     };
                     let bonds = g.broken[from..s.broken_len].to_vec();
                     let s = s.clone();

@@ -1,0 +1,513 @@
+//! The positions of one published frame and their wire layouts (docs/protocol.md): f32, q16
+//! (16-bit codes on a grid that holds every finite coordinate), and q16 changes (the codes as
+//! i8 changes against the frame before where the grid stayed the same: half the bytes again).
+//!
+//! The simulation thread fills the buffer and encodes the layouts its clients asked for in
+//! blocks on its own rayon pool, between two time steps: the work is short and split over the
+//! cores the simulation already holds, so a stream client does not preempt a time step for a
+//! millisecond of encoding (a preempted thread holds up the whole step). A layout nobody had
+//! asked for is encoded on first use by the client task that needs it.
+
+use super::protocol::{put_f32s, PositionLayout};
+use axum::body::Bytes;
+use rayon::prelude::*;
+use std::sync::OnceLock;
+
+/// Nodes per block of the parallel passes (a multiple of 4, see [`q16_codes`]).
+const BLOCK: usize = 4096;
+
+/// Largest quantised coordinate.
+const Q16_MAX: f64 = 65535.0;
+
+/// Largest code change sent as an i8 (-128 is not used).
+const MAX_CHANGE: i32 = 127;
+
+/// Per-axis (lo, hi) of finite coordinates; lo > hi on an axis without any.
+type Bounds = ([f32; 3], [f32; 3]);
+
+const NO_BOUNDS: Bounds = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+
+fn merge(a: Bounds, b: Bounds) -> Bounds {
+    (
+        std::array::from_fn(|k| a.0[k].min(b.0[k])),
+        std::array::from_fn(|k| a.1[k].max(b.1[k])),
+    )
+}
+
+/// The q16 grid: origin and step per axis; code k of axis a stands for lo[a] + k q[a].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    lo: [f32; 3],
+    q: [f32; 3],
+}
+
+impl Grid {
+    /// A grid over `bounds` widened by an eighth of the largest extent on every side, so that
+    /// the next frames, whose nodes have moved a little, still fit it and go as changes.
+    fn around((lo, hi): Bounds) -> Grid {
+        let (lo, hi): (Vec<f64>, Vec<f64>) = (0..3)
+            .map(|a| {
+                if lo[a] > hi[a] {
+                    (0.0, 0.0)
+                } else {
+                    (f64::from(lo[a]), f64::from(hi[a]))
+                }
+            })
+            .unzip();
+        let margin = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max) / 8.0;
+        let lo = [0, 1, 2].map(|a| (lo[a] - margin) as f32);
+        let q = [0, 1, 2].map(|a| q16_step(lo[a], hi[a] + margin));
+        Grid { lo, q }
+    }
+
+    /// Whether every finite coordinate within `bounds` has a code on this grid.
+    fn holds(&self, (lo, hi): Bounds) -> bool {
+        (0..3).all(|a| {
+            lo[a] > hi[a]
+                || (lo[a] >= self.lo[a]
+                    && f64::from(hi[a]) <= f64::from(self.lo[a]) + Q16_MAX * f64::from(self.q[a]))
+        })
+    }
+}
+
+/// Positions of one frame (x, y, z per node as f32) and their encodings.
+#[derive(Default)]
+pub struct Positions {
+    xyz: Vec<f32>,
+    bounds: Option<Bounds>,
+    /// The q16 codes and their grid, when a client wanted a q16 layout at the fill.
+    codes: Vec<u16>,
+    grid: Option<Grid>,
+    f32_le: OnceLock<Bytes>,
+    q16: OnceLock<Bytes>,
+    /// The q16 changes against the frame before (same grid), when a client wanted them.
+    changes: Option<Bytes>,
+}
+
+impl Positions {
+    /// Overwrites the buffer with `positions` (reusing its allocations), forgets the old
+    /// encodings and builds those of `layouts` now; q16 changes are taken against `before`
+    /// (the frame published last) if it has codes on a grid that holds these positions.
+    /// Runs in parallel blocks on the calling thread's rayon pool; the result does not depend
+    /// on the pool.
+    pub fn fill(
+        &mut self,
+        positions: &[[f64; 3]],
+        layouts: &[PositionLayout],
+        before: Option<&Positions>,
+    ) {
+        self.xyz.resize(3 * positions.len(), 0.0);
+        let bounds = self
+            .xyz
+            .par_chunks_mut(3 * BLOCK)
+            .zip(positions.par_chunks(BLOCK))
+            .map(|(o, p)| {
+                for (o, p) in o.chunks_exact_mut(3).zip(p) {
+                    o.copy_from_slice(&[p[0] as f32, p[1] as f32, p[2] as f32]);
+                }
+                finite_bounds(o)
+            })
+            .reduce(|| NO_BOUNDS, merge);
+        self.bounds = Some(bounds);
+        self.f32_le = OnceLock::new();
+        self.q16 = OnceLock::new();
+        self.changes = None;
+        self.grid = None;
+        let q16 = layouts.contains(&PositionLayout::Q16);
+        let changes = layouts.contains(&PositionLayout::Q16Changes);
+        if q16 || changes {
+            // The grid of the frame before if it still fits (so changes can be sent).
+            let base = before.filter(|b| {
+                b.grid.is_some_and(|g| g.holds(bounds)) && b.codes.len() == self.xyz.len()
+            });
+            let grid = base
+                .and_then(|b| b.grid)
+                .unwrap_or_else(|| Grid::around(bounds));
+            self.codes.resize(self.xyz.len(), 0);
+            by_blocks(true, &mut self.codes, 3, &self.xyz, 3, |(c, p)| {
+                q16_codes(p, &grid, c)
+            });
+            self.grid = Some(grid);
+            if changes {
+                self.changes = base
+                    .and_then(|b| q16_changes(&grid, &b.codes, &self.codes))
+                    .map(Bytes::from);
+            }
+            if q16 {
+                let _ = self
+                    .q16
+                    .set(Bytes::from(q16_section(&grid, &self.codes, true)));
+            }
+        }
+        if layouts.contains(&PositionLayout::F32) {
+            let f32_le = positions_f32(&self.xyz, true);
+            let _ = self.f32_le.set(Bytes::from(f32_le));
+        }
+    }
+
+    /// Whether the q16 changes against the frame before were built.
+    pub fn has_changes(&self) -> bool {
+        self.changes.is_some()
+    }
+
+    /// The positions section in `layout`, encoded on first use (on this thread). `Q16Changes`
+    /// only if [`Positions::has_changes`]; otherwise it gives the full q16 section.
+    pub fn section(&self, layout: PositionLayout) -> &Bytes {
+        match layout {
+            PositionLayout::F32 => self
+                .f32_le
+                .get_or_init(|| Bytes::from(positions_f32(&self.xyz, false))),
+            PositionLayout::Q16Changes if self.changes.is_some() => {
+                self.changes.as_ref().expect("checked")
+            }
+            PositionLayout::Q16 | PositionLayout::Q16Changes => self.q16.get_or_init(|| {
+                Bytes::from(match self.grid {
+                    Some(g) => q16_section(&g, &self.codes, false),
+                    None => {
+                        let bounds = self.bounds.unwrap_or_else(|| finite_bounds(&self.xyz));
+                        let g = Grid::around(bounds);
+                        let mut codes = vec![0; self.xyz.len()];
+                        q16_codes(&self.xyz, &g, &mut codes);
+                        q16_section(&g, &codes, false)
+                    }
+                })
+            }),
+        }
+    }
+}
+
+/// The f32 positions section: x, y, z per node, LE (12 N bytes).
+pub fn positions_f32(xyz: &[f32], parallel: bool) -> Vec<u8> {
+    let mut out = vec![0u8; 4 * xyz.len()];
+    let block = |(o, p): (&mut [u8], &[f32])| {
+        for (o, x) in o.chunks_exact_mut(4).zip(p) {
+            o.copy_from_slice(&x.to_le_bytes());
+        }
+    };
+    by_blocks(parallel, &mut out, 12, xyz, 3, block);
+    out
+}
+
+/// `f` on each block of BLOCK nodes: `out` has `out_per_node` items per node, `input`
+/// `in_per_node`; in parallel on the calling thread's rayon pool, or in order on this thread.
+fn by_blocks<A: Send, B: Sync>(
+    parallel: bool,
+    out: &mut [A],
+    out_per_node: usize,
+    input: &[B],
+    in_per_node: usize,
+    f: impl Fn((&mut [A], &[B])) + Send + Sync,
+) {
+    let (o, i) = (out_per_node * BLOCK, in_per_node * BLOCK);
+    if parallel {
+        out.par_chunks_mut(o).zip(input.par_chunks(i)).for_each(f);
+    } else {
+        out.chunks_mut(o).zip(input.chunks(i)).for_each(f);
+    }
+}
+
+/// Smallest f32 step q with 65535 q >= hi - lo, so every coordinate of the box has a code.
+fn q16_step(lo: f32, hi: f64) -> f32 {
+    let extent = hi - lo as f64;
+    let mut q = (extent / Q16_MAX) as f32;
+    while (q as f64) * Q16_MAX < extent {
+        q = f32::from_bits(q.to_bits() + 1);
+    }
+    q
+}
+
+/// The grid (origin and step per axis, f32 x 3 each).
+fn put_grid(out: &mut Vec<u8>, g: &Grid) {
+    put_f32s(out, g.lo.iter().chain(g.q.iter()).copied());
+}
+
+/// The q16 positions section (docs/protocol.md): the grid, then the u16 LE codes per node and
+/// axis, padded to 4 bytes.
+fn q16_section(g: &Grid, codes: &[u16], parallel: bool) -> Vec<u8> {
+    let mut out = Vec::with_capacity(24 + (2 * codes.len()).next_multiple_of(4));
+    put_grid(&mut out, g);
+    out.resize(24 + (2 * codes.len()).next_multiple_of(4), 0);
+    let body = &mut out[24..24 + 2 * codes.len()];
+    let block = |(o, c): (&mut [u8], &[u16])| {
+        for (o, c) in o.chunks_exact_mut(2).zip(c) {
+            o.copy_from_slice(&c.to_le_bytes());
+        }
+    };
+    by_blocks(parallel, body, 6, codes, 3, block);
+    out
+}
+
+/// The q16 changes section (docs/protocol.md): the grid, the number E of nodes sent whole,
+/// the i8 change of every code against `before` (0 for those nodes), padded to 4 bytes, then
+/// per such node its index (u32) and its three codes (u16, then a zero u16). `None` where that
+/// would not be smaller than the q16 section (when most nodes moved by more than 127 codes).
+fn q16_changes(g: &Grid, before: &[u16], codes: &[u16]) -> Option<Vec<u8>> {
+    // Per block: the changes and the nodes whose change does not fit an i8.
+    let blocks: Vec<(Vec<u8>, Vec<u32>)> = codes
+        .par_chunks(3 * BLOCK)
+        .zip(before.par_chunks(3 * BLOCK))
+        .enumerate()
+        .map(|(b, (c, p))| {
+            let mut changes = vec![0u8; c.len()];
+            let mut whole = Vec::new();
+            for (k, ((c, p), o)) in c
+                .chunks_exact(3)
+                .zip(p.chunks_exact(3))
+                .zip(changes.chunks_exact_mut(3))
+                .enumerate()
+            {
+                let d = [0, 1, 2].map(|a| c[a] as i32 - p[a] as i32);
+                if d.iter().all(|d| d.abs() <= MAX_CHANGE) {
+                    o.copy_from_slice(&d.map(|d| d as i8 as u8));
+                } else {
+                    whole.push((b * BLOCK + k) as u32);
+                }
+            }
+            (changes, whole)
+        })
+        .collect();
+    let n_whole: usize = blocks.iter().map(|b| b.1.len()).sum();
+    let padded = codes.len().next_multiple_of(4);
+    if 28 + padded + 12 * n_whole >= 24 + (2 * codes.len()).next_multiple_of(4) {
+        return None;
+    }
+    let mut out = Vec::with_capacity(28 + padded + 12 * n_whole);
+    put_grid(&mut out, g);
+    out.extend_from_slice(&(n_whole as u32).to_le_bytes());
+    for (changes, _) in &blocks {
+        out.extend_from_slice(changes);
+    }
+    out.resize(28 + padded, 0);
+    for i in blocks.iter().flat_map(|b| &b.1) {
+        out.extend_from_slice(&i.to_le_bytes());
+        for a in 0..3 {
+            out.extend_from_slice(&codes[3 * *i as usize + a].to_le_bytes());
+        }
+        out.extend_from_slice(&[0, 0]);
+    }
+    Some(out)
+}
+
+/// The u16 codes of `xyz` (starting at a node) on grid `g`. Four nodes (12 coordinates) at a
+/// time with the per-axis constants laid out to match, so the loop has no axis index and
+/// compiles to vector instructions. The offset is >= 0 for a coordinate the grid holds, so
+/// adding 0.5 and truncating rounds it to the nearest code (without SSE4.1, `round` is a libm
+/// call); a non-finite coordinate of a diverged run lands on the grid's edge (NaN and -inf on lo).
+fn q16_codes(xyz: &[f32], g: &Grid, out: &mut [u16]) {
+    let lo12: [f64; 12] = std::array::from_fn(|k| f64::from(g.lo[k % 3]));
+    let inv12: [f64; 12] = std::array::from_fn(|k| {
+        let q = g.q[k % 3];
+        if q > 0.0 {
+            1.0 / q as f64
+        } else {
+            0.0
+        }
+    });
+    let code = |x: f32, lo: f64, inv: f64| {
+        let v = (x as f64 - lo) * inv + 0.5;
+        let v = if v > 0.0 { v } else { 0.0 };
+        (if v < Q16_MAX { v } else { Q16_MAX }) as u16
+    };
+    let split = xyz.len() / 12 * 12;
+    let (body, tail) = xyz.split_at(split);
+    let (out_body, out_tail) = out.split_at_mut(split);
+    for (p, o) in body.chunks_exact(12).zip(out_body.chunks_exact_mut(12)) {
+        for k in 0..12 {
+            o[k] = code(p[k], lo12[k], inv12[k]);
+        }
+    }
+    for (k, (&x, o)) in tail.iter().zip(out_tail).enumerate() {
+        *o = code(x, lo12[k], inv12[k]);
+    }
+}
+
+/// Per-axis bounds of the finite coordinates of `xyz` (x, y, z per node).
+fn finite_bounds(xyz: &[f32]) -> Bounds {
+    // Twelve running bounds (four nodes' worth) for vector min/max, folded per axis at the
+    // end; a non-finite value is replaced by a neutral one (+inf for lo, -inf for hi).
+    let mut lo = [f32::INFINITY; 12];
+    let mut hi = [f32::NEG_INFINITY; 12];
+    let split = xyz.len() / 12 * 12;
+    let mut take = |k: usize, x: f32| {
+        let finite = x.abs() < f32::INFINITY;
+        let (l, h) = if finite {
+            (x, x)
+        } else {
+            (f32::INFINITY, f32::NEG_INFINITY)
+        };
+        lo[k] = if l < lo[k] { l } else { lo[k] };
+        hi[k] = if h > hi[k] { h } else { hi[k] };
+    };
+    for p in xyz[..split].chunks_exact(12) {
+        for (k, &x) in p.iter().enumerate() {
+            take(k, x);
+        }
+    }
+    for (k, &x) in xyz[split..].iter().enumerate() {
+        take(k, x);
+    }
+    let mut b = NO_BOUNDS;
+    for k in 0..12 {
+        b.0[k % 3] = b.0[k % 3].min(lo[k]);
+        b.1[k % 3] = b.1[k % 3].max(hi[k]);
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn filled(xyz: &[f32], layouts: &[PositionLayout], before: Option<&Positions>) -> Positions {
+        let p: Vec<[f64; 3]> = xyz
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]].map(f64::from))
+            .collect();
+        let mut pos = Positions::default();
+        pos.fill(&p, layouts, before);
+        pos
+    }
+
+    fn f32_at(b: &[u8], o: usize) -> f64 {
+        f32::from_le_bytes(b[o..o + 4].try_into().unwrap()) as f64
+    }
+
+    /// The codes of a q16 section.
+    fn codes_of(b: &[u8], n: usize) -> Vec<u16> {
+        (0..3 * n)
+            .map(|i| u16::from_le_bytes([b[24 + 2 * i], b[25 + 2 * i]]))
+            .collect()
+    }
+
+    #[test]
+    fn q16_codes_are_within_half_a_step() {
+        // Two blocks and a part block of 1001 nodes: the encoder's groups of four nodes and a
+        // tail of one. Diverged nodes (non-finite) in a group and in the tail are left out of
+        // the grid.
+        let n = 2 * BLOCK + 1001;
+        let mut xyz: Vec<f32> = (0..3 * n)
+            .map(|k| ((k as f32) * 0.7369).sin() * (1.0 + (k % 3) as f32))
+            .collect();
+        let last = 3 * n - 1;
+        xyz[1500] = f32::NAN;
+        xyz[1501] = f32::INFINITY;
+        xyz[last] = f32::NEG_INFINITY;
+        let pos = filled(&xyz, &[PositionLayout::Q16], None);
+        let b = pos.section(PositionLayout::Q16);
+        assert_eq!(b.len(), 24 + (6 * n).next_multiple_of(4));
+        // Encoded at the fill (in parallel blocks) or on first use (one pass): the same bytes.
+        assert_eq!(b, filled(&xyz, &[], None).section(PositionLayout::Q16));
+        let (lo, q) = (
+            [0, 4, 8].map(|o| f32_at(b, o)),
+            [12, 16, 20].map(|o| f32_at(b, o)),
+        );
+        let finite = |a: usize| xyz.iter().skip(a).step_by(3).filter(|x| x.is_finite());
+        let min = [0, 1, 2].map(|a| finite(a).fold(f32::INFINITY, |m, &x| m.min(x)) as f64);
+        let max = [0, 1, 2].map(|a| finite(a).fold(f32::NEG_INFINITY, |m, &x| m.max(x)) as f64);
+        let margin = (0..3).map(|a| max[a] - min[a]).fold(0.0, f64::max) / 8.0;
+        for a in 0..3 {
+            // The grid holds every finite coordinate, with a margin of an eighth of the
+            // largest extent on each side.
+            assert!(
+                lo[a] <= min[a] && min[a] - lo[a] <= margin + 1e-6,
+                "{a}: {lo:?}"
+            );
+            assert!(lo[a] + 65535.0 * q[a] >= max[a]);
+            assert!(65535.0 * q[a] <= max[a] - min[a] + 2.0 * margin + 1e-5);
+        }
+        let code = codes_of(b, n);
+        for (i, &x) in xyz.iter().enumerate() {
+            let a = i % 3;
+            if x.is_finite() {
+                let k = code[i] as f64;
+                assert!((lo[a] + k * q[a] - x as f64).abs() <= 0.5 * q[a] * (1.0 + 1e-9));
+            }
+        }
+        // NaN and -inf land on the low edge of the grid, +inf on the high one.
+        assert_eq!([code[1500], code[1501], code[last]], [0, 65535, 0]);
+    }
+
+    #[test]
+    fn q16_of_a_flat_or_odd_set_is_well_formed() {
+        let b = filled(&[1.0, 2.0, 3.0], &[], None);
+        let b = b.section(PositionLayout::Q16);
+        assert_eq!(b.len(), 24 + 8);
+        assert!(b[24..].iter().all(|&c| c == 0));
+        assert_eq!(
+            filled(&[], &[], None).section(PositionLayout::Q16).len(),
+            24
+        );
+    }
+
+    #[test]
+    fn q16_changes_rebuild_the_next_codes() {
+        let n = BLOCK + 3;
+        let a: Vec<f32> = (0..3 * n).map(|k| ((k as f32) * 0.31).cos()).collect();
+        // Small moves, and two nodes (in the first and the second block) that jump far.
+        let mut b: Vec<f32> = a
+            .iter()
+            .enumerate()
+            .map(|(k, x)| x + 1e-4 * (k % 7) as f32)
+            .collect();
+        let inward = |x: f32| x - 0.5 * x.signum();
+        b[3 * 5] = inward(b[3 * 5]);
+        b[3 * (BLOCK + 1) + 2] = inward(b[3 * (BLOCK + 1) + 2]);
+        let want = [PositionLayout::Q16Changes];
+        let first = filled(&a, &want, None);
+        assert!(!first.has_changes(), "nothing to take changes against");
+        let second = filled(&b, &want, Some(&first));
+        assert!(second.has_changes());
+        let full = second.section(PositionLayout::Q16);
+        let c = second.section(PositionLayout::Q16Changes);
+        // Same grid as the frame before.
+        assert_eq!(c[..24], first.section(PositionLayout::Q16)[..24]);
+        assert_eq!(c[..24], full[..24]);
+        let whole = u32::from_le_bytes(c[24..28].try_into().unwrap()) as usize;
+        assert_eq!(whole, 2);
+        assert_eq!(c.len(), 28 + (3 * n).next_multiple_of(4) + 12 * whole);
+        // Apply: the changes, then the nodes sent whole.
+        let mut codes = codes_of(first.section(PositionLayout::Q16), n);
+        for (i, k) in codes.iter_mut().enumerate() {
+            *k = (*k as i32 + c[28 + i] as i8 as i32) as u16;
+        }
+        let mut o = 28 + (3 * n).next_multiple_of(4);
+        let mut nodes = Vec::new();
+        for _ in 0..whole {
+            let i = u32::from_le_bytes(c[o..o + 4].try_into().unwrap()) as usize;
+            nodes.push(i);
+            for a in 0..3 {
+                codes[3 * i + a] = u16::from_le_bytes([c[o + 4 + 2 * a], c[o + 5 + 2 * a]]);
+            }
+            assert_eq!(c[o + 10..o + 12], [0, 0]);
+            o += 12;
+        }
+        assert_eq!(nodes, [5, BLOCK + 1]);
+        assert_eq!(codes, codes_of(full, n));
+        // Most nodes moving by more than 127 codes: the changes would be larger than the codes.
+        let jumped: Vec<f32> = b.iter().map(|x| x * 0.9).collect();
+        let fourth = filled(&jumped, &want, Some(&second));
+        assert!(!fourth.has_changes());
+        assert_eq!(fourth.section(PositionLayout::Q16)[..24], full[..24]);
+        // A frame that leaves the grid gets a new one, and no changes.
+        let far: Vec<f32> = b.iter().map(|x| x * 3.0).collect();
+        let third = filled(&far, &want, Some(&second));
+        assert!(!third.has_changes());
+        assert_ne!(third.section(PositionLayout::Q16)[..24], full[..24]);
+    }
+
+    #[test]
+    fn f32_section_is_the_positions_as_f32_le() {
+        let p: Vec<[f64; 3]> = (0..BLOCK + 7)
+            .map(|i| [i as f64, -0.1 * i as f64, 1e30])
+            .collect();
+        let want: Vec<u8> = p
+            .iter()
+            .flat_map(|x| x.iter().flat_map(|&c| (c as f32).to_le_bytes()))
+            .collect();
+        for layouts in [&[PositionLayout::F32][..], &[]] {
+            let mut pos = Positions::default();
+            pos.fill(&p, layouts, None);
+            assert!(pos.section(PositionLayout::F32)[..] == want[..]);
+        }
+    }
+}
