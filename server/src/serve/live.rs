@@ -174,11 +174,10 @@ impl Live {
     }
 }
 
-/// How often the live sink asks for fragment ids at most: a labelling costs one to two time
-/// steps at 10^5 nodes (4 ms), so at 30 frames per second it alone slowed the run by a tenth;
-/// colours and fragment counts at 10 per second look the same (the page applies them every
-/// 150 ms anyway).
-const IDS_INTERVAL: Duration = Duration::from_millis(100);
+/// How often the live sink asks for fragment ids at most: a labelling costs about four time
+/// steps at 10^5 nodes (3 ms), so at 30 frames per second it alone slowed the run by a tenth;
+/// the page applies new ids every 150 ms, so more often would be labelled for nothing.
+const IDS_INTERVAL: Duration = Duration::from_millis(150);
 
 /// Position buffers kept for reuse (published ones return once no client holds them).
 const POSITION_BUFFERS: usize = 4;
