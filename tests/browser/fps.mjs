@@ -33,6 +33,8 @@ try {
     if (i === 0) console.log('lod', JSON.stringify(s.lod), 'resolution', s.resolutionScale);
     console.log(`t=${i + 1}s fps=${s.fps.toFixed(1)} renders/s=${s.renderFps.toFixed(1)} frames/s=${s.framesPerSec.toFixed(1)} render=${s.renderMs.toFixed(1)}ms parse=${s.frameParseMs.toFixed(1)}ms state=${s.state}`);
   }
+  const lastSample = samples[samples.length - 1];
+  console.log('lod at the end', JSON.stringify(lastSample.lod), 'resolution', lastSample.resolutionScale);
   const live = samples.filter((s) => s.state === 'running');
   const use = live.length ? live : samples;
   const med = (xs) => xs.slice().sort((a, b) => a - b)[Math.floor(xs.length / 2)];
