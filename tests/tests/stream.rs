@@ -215,13 +215,8 @@ fn compact_encodings_reconstruct_the_same_run() {
     }
     // The ids changed while the run fragmented: deltas were sent.
     assert!(logs[1].delta_frames > 0 && logs[3].delta_frames > 0);
-    // Changes were sent to the client in step, and q16 frames after the slow one's skips.
-    assert!(
-        logs[4].q16_change_frames > 0,
-        "{} of {} frames as changes",
-        logs[4].q16_change_frames,
-        logs[4].frames
-    );
+    // The slow client got the whole codes after its skips (this small shell moves fast, so
+    // changes may not pay at all: q16_changes_follow_a_gently_loaded_shell has them).
     assert!(logs[5].q16_change_frames < logs[5].frames);
     // Same frames (at least the final one) in both layouts: within half a step per axis (the
     // changes rebuild the codes exactly).
@@ -245,6 +240,63 @@ fn compact_encodings_reconstruct_the_same_run() {
     late.assert_clean();
     assert_eq!(late.frames, 1);
     compare_with_fragments(&late, &fragments).unwrap();
+}
+
+/// Under a pressure below the threshold the shell only breathes: from frame to frame its nodes
+/// move by a few q16 codes, so nearly every frame after the key frame goes as changes, at about
+/// half the bytes of the codes, and rebuilds the positions as exactly as the codes do.
+#[test]
+fn q16_changes_follow_a_gently_loaded_shell() {
+    let dir = TempDir::new("changes");
+    let s = Server::start(dir.path(), &[]);
+    let cfg = serde_json::json!({
+        "nodes": 4000,
+        "seed": 3,
+        "max_time": 30,
+        "quiet_time": 30,
+        "loading": {"kind": "pressure", "pressure_ratio": 0.3},
+    });
+    let id = s.submit(&cfg);
+    let queries = ["fps=30", "fps=30&positions=q16changes"];
+    let clients: Vec<_> = queries
+        .iter()
+        .map(|q| {
+            let (addr, id, q) = (s.addr, id.clone(), q.to_string());
+            std::thread::spawn(move || watch_query(addr, &id, &q, true))
+        })
+        .collect();
+    let logs: Vec<StreamLog> = clients.into_iter().map(|c| c.join().unwrap()).collect();
+    let status = s.wait_done(&id, Duration::from_secs(60));
+    assert_eq!(status["state"], "completed", "{status}");
+    let fragments = get(s.addr, &format!("/api/runs/{id}/fragments")).json();
+    for log in &logs {
+        log.assert_clean();
+        compare_with_fragments(log, &fragments).unwrap();
+    }
+    let (f32_log, changes) = (&logs[0], &logs[1]);
+    assert!(changes.frames >= 10, "{} frames", changes.frames);
+    assert!(
+        changes.q16_change_frames >= changes.frames * 3 / 4,
+        "{} of {} frames as changes",
+        changes.q16_change_frames,
+        changes.frames
+    );
+    let (worst, common) = q16_error_in_steps(f32_log, changes);
+    assert!(
+        common >= 1 && worst <= 0.5 + 1e-6,
+        "q16 error {worst} steps"
+    );
+    // 3 bytes per node instead of 6 (and 12 for f32) in the frames with changes: the frames
+    // (all bytes but the topology's) take about a quarter of the f32 ones.
+    let t = changes.topology.as_ref().unwrap();
+    let topology = 48 + 16 * t.n + 8 * t.bonds.len() + 12 * t.triangles.len() + 24 * t.bonds.len();
+    let frames = |l: &StreamLog| (l.bytes - topology) as f64 / l.frames as f64;
+    assert!(
+        frames(changes) < 0.35 * frames(f32_log),
+        "{} against {} bytes per frame",
+        frames(changes),
+        frames(f32_log)
+    );
 }
 
 #[test]
