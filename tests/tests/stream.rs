@@ -169,28 +169,14 @@ fn q16_error_in_steps(f32_log: &StreamLog, q16_log: &StreamLog) -> (f64, usize) 
     (worst, common)
 }
 
-#[test]
-fn compact_encodings_reconstruct_the_same_run() {
-    let dir = TempDir::new("compact");
-    let s = Server::start(dir.path(), &[]);
-    let cfg = serde_json::json!({
-        "nodes": 5000,
-        "seed": 5,
-        "max_time": 60,
-        "quiet_time": 60,
-        "loading": {"kind": "impact", "energy_ratio": 1.0},
-    });
-    let id = s.submit(&cfg);
-    let queries = [
-        "fps=30",
-        "fps=30&positions=q16&ids=delta",
-        "fps=30&positions=q16",
-        "fps=7&ids=delta&positions=f32",
-        "fps=30&positions=q16changes&ids=delta",
-        // Slower than the frames are published: it skips some, so it must get the whole codes
-        // after a skip (changes are against the frame the client got last).
-        "fps=7&positions=q16changes",
-    ];
+/// Submits `cfg` and follows its stream with one client per query (positions kept); returns
+/// the run id, the logs and the run's fragments once it completed.
+fn run_watched_by(
+    s: &Server,
+    cfg: &serde_json::Value,
+    queries: &[&str],
+) -> (String, Vec<StreamLog>, serde_json::Value) {
+    let id = s.submit(cfg);
     let clients: Vec<_> = queries
         .iter()
         .map(|q| {
@@ -202,6 +188,31 @@ fn compact_encodings_reconstruct_the_same_run() {
     let status = s.wait_done(&id, Duration::from_secs(60));
     assert_eq!(status["state"], "completed", "{status}");
     let fragments = get(s.addr, &format!("/api/runs/{id}/fragments")).json();
+    (id, logs, fragments)
+}
+
+#[test]
+fn compact_encodings_reconstruct_the_same_run() {
+    let dir = TempDir::new("compact");
+    let s = Server::start(dir.path(), &[]);
+    let cfg = serde_json::json!({
+        "nodes": 5000,
+        "seed": 5,
+        "max_time": 60,
+        "quiet_time": 60,
+        "loading": {"kind": "impact", "energy_ratio": 1.0},
+    });
+    let queries = [
+        "fps=30",
+        "fps=30&positions=q16&ids=delta",
+        "fps=30&positions=q16",
+        "fps=7&ids=delta&positions=f32",
+        "fps=30&positions=q16changes&ids=delta",
+        // Slower than the frames are published: it skips some, so it must get the whole codes
+        // after a skip (changes are against the frame the client got last).
+        "fps=7&positions=q16changes",
+    ];
+    let (id, logs, fragments) = run_watched_by(&s, &cfg, &queries);
     for (q, log) in queries.iter().zip(&logs) {
         log.assert_clean();
         assert_eq!(log.close_code, Some(1000), "{q}");
@@ -256,19 +267,7 @@ fn q16_changes_follow_a_gently_loaded_shell() {
         "quiet_time": 30,
         "loading": {"kind": "pressure", "pressure_ratio": 0.3},
     });
-    let id = s.submit(&cfg);
-    let queries = ["fps=30", "fps=30&positions=q16changes"];
-    let clients: Vec<_> = queries
-        .iter()
-        .map(|q| {
-            let (addr, id, q) = (s.addr, id.clone(), q.to_string());
-            std::thread::spawn(move || watch_query(addr, &id, &q, true))
-        })
-        .collect();
-    let logs: Vec<StreamLog> = clients.into_iter().map(|c| c.join().unwrap()).collect();
-    let status = s.wait_done(&id, Duration::from_secs(60));
-    assert_eq!(status["state"], "completed", "{status}");
-    let fragments = get(s.addr, &format!("/api/runs/{id}/fragments")).json();
+    let (_, logs, fragments) = run_watched_by(&s, &cfg, &["fps=30", "fps=30&positions=q16changes"]);
     for log in &logs {
         log.assert_clean();
         compare_with_fragments(log, &fragments).unwrap();
