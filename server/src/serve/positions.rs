@@ -153,14 +153,12 @@ impl Positions {
     /// The positions section in `layout`, encoded on first use (on this thread). `Q16Changes`
     /// only if [`Positions::has_changes`]; otherwise it gives the full q16 section.
     pub fn section(&self, layout: PositionLayout) -> &Bytes {
-        match layout {
-            PositionLayout::F32 => self
+        match (layout, &self.changes) {
+            (PositionLayout::F32, _) => self
                 .f32_le
                 .get_or_init(|| Bytes::from(positions_f32(&self.xyz, false))),
-            PositionLayout::Q16Changes if self.changes.is_some() => {
-                self.changes.as_ref().expect("checked")
-            }
-            PositionLayout::Q16 | PositionLayout::Q16Changes => self.q16.get_or_init(|| {
+            (PositionLayout::Q16Changes, Some(changes)) => changes,
+            (PositionLayout::Q16 | PositionLayout::Q16Changes, _) => self.q16.get_or_init(|| {
                 Bytes::from(match self.grid {
                     Some(g) => q16_section(&g, &self.codes, false),
                     None => {
