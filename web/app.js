@@ -1,6 +1,6 @@
 // The shellfrag viewer: form -> POST /api/runs, the live stream -> 3D view, counters, plots.
 
-import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY, FLAG_Q16_CHANGES } from './protocol.js';
+import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS } from './protocol.js';
 import { ShellView } from './view3d.js';
 import { SeriesPlots, MassPlot } from './plots.js';
 
@@ -219,7 +219,7 @@ function onFrame(buf) {
   const t0 = performance.now();
   const f = parseFrame(buf);
   hook.frames++;
-  if (f.flags & FLAG_Q16_CHANGES) hook.q16ChangeFrames++;
+  if (f.flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS)) hook.q16ChangeFrames++;
   if (f.key) {
     hook.keyFrames++;
     // A key frame lists every broken bond: add the ones not yet drawn.

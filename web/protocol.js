@@ -1,7 +1,7 @@
 // Decoder of the live stream (docs/protocol.md, version 1). Binary messages are viewed in place
 // with typed arrays on the received ArrayBuffer; only q16 positions are decoded (into one
-// reused buffer, which the view copies at its next render). q16 changes apply to the codes of
-// the frame before, so every frame must be parsed, in order.
+// reused buffer, which the view copies at its next render). q16 changes and residuals apply to
+// the codes of the frames before, so every frame must be parsed, in order.
 
 export const MSG_TOPOLOGY = 1;
 export const MSG_FRAME = 2;
@@ -14,14 +14,18 @@ export const FLAG_FINAL = 8;
 export const FLAG_Q16 = 16;
 export const FLAG_IDS_DELTA = 32;
 export const FLAG_Q16_CHANGES = 64;
+export const FLAG_Q16_RESIDUALS = 128;
 
 /** The stream options this decoder understands beyond the default layout (docs/protocol.md). */
 export const COMPACT_QUERY = 'positions=q16changes&ids=delta';
 
-// q16 decoding state: the codes of the frame before (q16 changes apply to them) and the
+// q16 decoding state: the codes of the frame before and of the one before that (q16 changes
+// apply to the first; residuals to the first plus its change from the second), and the
 // positions decoded from them (one reused buffer).
 let q16Positions = new Float32Array(0);
 let q16Codes = new Uint16Array(0);
+let q16Prev = new Uint16Array(0);
+let q16PrevValid = false; // q16Prev holds the codes of the frame before, on the same grid
 let q16Grid = null;
 
 /** Positions from the current codes and a grid (lo, step per axis). */
@@ -37,37 +41,62 @@ function positionsFromCodes(n, head) {
   return p;
 }
 
+const sameGrid = (head) => q16Grid !== null && q16Grid.every((v, k) => v === head[k]);
+
 /** Decodes a q16 positions section at `off` (grid, then u16 codes); returns its length. */
 function decodeQ16(buf, off, n) {
   const head = new Float32Array(buf, off, 6);
-  if (q16Codes.length !== 3 * n) q16Codes = new Uint16Array(3 * n);
+  const keep = sameGrid(head) && q16Codes.length === 3 * n;
+  if (q16Codes.length !== 3 * n) { q16Codes = new Uint16Array(3 * n); q16Prev = new Uint16Array(3 * n); }
+  if (keep) q16Prev.set(q16Codes);
+  q16PrevValid = keep;
   q16Codes.set(new Uint16Array(buf, off + 24, 3 * n));
   q16Grid = Array.from(head);
   return { positions: positionsFromCodes(n, head), length: 24 + 6 * n + (n % 2) * 2 };
 }
 
 /**
- * Applies a q16 changes section at `off` (the grid of the frame before, the count E of nodes
- * sent whole, an i8 change per code, padded to 4 bytes, then per such node its index and three
- * u16 codes) to the codes of the frame before; returns the positions and the section length.
+ * Applies a q16 changes section (i8 per code) or residuals section (4 bits per code, residual
+ * + 8, low nibble first) at `off` to the codes of the frame before (and, for residuals, its
+ * change from the frame before that). Layout: the grid (that of the frame before), the count E
+ * of nodes sent whole, the packed values padded to 4 bytes, then per such node its index and
+ * three u16 codes. Returns the positions and the section length.
  */
-function decodeQ16Changes(buf, off, n) {
+function decodeQ16Packed(buf, off, n, residuals) {
   const head = new Float32Array(buf, off, 6);
-  if (!q16Grid || q16Codes.length !== 3 * n || q16Grid.some((v, k) => v !== head[k])) {
-    throw new Error('q16 changes without the frame they are against');
+  if (!sameGrid(head) || q16Codes.length !== 3 * n || (residuals && !q16PrevValid)) {
+    throw new Error('q16 changes without the frames they are against');
   }
   const dv = new DataView(buf);
   const whole = dv.getUint32(off + 24, true);
-  const changes = new Int8Array(buf, off + 28, 3 * n);
-  const codes = q16Codes;
-  for (let k = 0; k < 3 * n; k++) codes[k] += changes[k];
-  const start = off + 28 + Math.ceil((3 * n) / 4) * 4;
+  const codes = q16Codes, prev = q16Prev;
+  const m = 3 * n;
+  let start;
+  if (residuals) {
+    const packed = new Uint8Array(buf, off + 28, Math.ceil(m / 2));
+    for (let k = 0; k < m; k++) {
+      const r = ((packed[k >> 1] >> ((k & 1) << 2)) & 15) - 8;
+      const c = codes[k];
+      codes[k] = c + (c - prev[k]) + r;
+      prev[k] = c;
+    }
+    start = off + 28 + Math.ceil(Math.ceil(m / 2) / 4) * 4;
+  } else {
+    const changes = new Int8Array(buf, off + 28, m);
+    for (let k = 0; k < m; k++) {
+      const c = codes[k];
+      codes[k] = c + changes[k];
+      prev[k] = c;
+    }
+    start = off + 28 + Math.ceil(m / 4) * 4;
+  }
   for (let w = 0; w < whole; w++) {
     const o = start + 12 * w;
     const i = dv.getUint32(o, true);
     if (i >= n) throw new Error(`q16 changes: node ${i} out of range`);
     for (let a = 0; a < 3; a++) codes[3 * i + a] = dv.getUint16(o + 4 + 2 * a, true);
   }
+  q16PrevValid = true;
   return { positions: positionsFromCodes(n, head), length: start - off + 12 * whole };
 }
 
@@ -138,7 +167,8 @@ export function parseFrame(buf) {
   const nf = dv.getUint32(100, true);
   let off = 104;
   if (flags & FLAG_POSITIONS && flags & FLAG_Q16) {
-    const d = flags & FLAG_Q16_CHANGES ? decodeQ16Changes(buf, off, n) : decodeQ16(buf, off, n);
+    const packed = flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS);
+    const d = packed ? decodeQ16Packed(buf, off, n, (flags & FLAG_Q16_RESIDUALS) !== 0) : decodeQ16(buf, off, n);
     frame.positions = d.positions;
     off += d.length;
   } else if (flags & FLAG_POSITIONS) {

@@ -2,7 +2,8 @@
 //! and layout of docs/protocol.md, and reconstructs the broken bonds and fragment ids.
 
 use crate::protocol::{
-    decode_frame, decode_topology, FragmentIds, Frame, Q16Box, Q16State, Topology, FLAG_Q16_CHANGES,
+    decode_frame, decode_topology, FragmentIds, Frame, Q16Box, Q16State, Topology,
+    FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS,
 };
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
@@ -18,12 +19,15 @@ pub struct StreamLog {
     /// Every broken bond received, in order (key frame lists, then deltas).
     pub broken: Vec<u32>,
     pub fragment_ids: Option<Vec<u32>>,
-    /// Frames with ids as deltas, with q16 positions, and with those as changes.
+    /// Frames with ids as deltas, with q16 positions, and with those as changes or residuals.
     pub delta_frames: usize,
     pub q16_frames: usize,
     pub q16_change_frames: usize,
+    pub q16_residual_frames: usize,
     /// (step, positions, q16 box) of every frame, if asked for ([`watch_query`]).
     pub positions: Vec<(u64, Vec<f64>, Option<Q16Box>)>,
+    /// Every binary message as received, if positions are kept.
+    pub messages: Vec<Vec<u8>>,
     /// The summary (or end) message.
     pub end: Option<serde_json::Value>,
     pub errors: Vec<serde_json::Value>,
@@ -111,6 +115,9 @@ fn follow_inner(mut ws: Ws, keep_positions: bool) -> StreamLog {
             }
             Message::Binary(b) => {
                 log.bytes += b.len();
+                if keep_positions {
+                    log.messages.push(b.to_vec());
+                }
                 if log.hello.is_none() {
                     log.violations.push("binary before hello".into());
                 }
@@ -214,6 +221,9 @@ fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f
     if f.flags & FLAG_Q16_CHANGES != 0 {
         log.q16_change_frames += 1;
     }
+    if f.flags & FLAG_Q16_RESIDUALS != 0 {
+        log.q16_residual_frames += 1;
+    }
     log.frames += 1;
     if f.is_key() {
         log.key_frames += 1;
@@ -233,7 +243,7 @@ pub fn watch(addr: SocketAddr, id: &str, fps: u32) -> StreamLog {
 }
 
 /// Connects with a query string (e.g. "positions=q16&ids=delta") and follows the stream,
-/// optionally keeping every frame's positions.
+/// optionally keeping every frame's positions and every binary message.
 pub fn watch_query(addr: SocketAddr, id: &str, query: &str, keep_positions: bool) -> StreamLog {
     match connect(addr, id, query) {
         Ok(ws) => follow_inner(ws, keep_positions),

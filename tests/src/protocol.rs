@@ -98,13 +98,16 @@ pub const FLAG_FINAL: u16 = 8;
 pub const FLAG_Q16: u16 = 16;
 pub const FLAG_IDS_DELTA: u16 = 32;
 pub const FLAG_Q16_CHANGES: u16 = 64;
+pub const FLAG_Q16_RESIDUALS: u16 = 128;
 
-/// What a client keeps between frames to decode q16 changes: the codes and grid of the frame
-/// before (none after an f32 frame).
+/// What a client keeps between frames to decode q16 changes and residuals: the codes and grid
+/// of the frame before (none after an f32 frame), and how far each code moved from the frame
+/// before that (if both were on the same grid).
 #[derive(Debug, Default, Clone)]
 pub struct Q16State {
     pub codes: Vec<u16>,
     pub grid: Option<Q16Box>,
+    pub changes: Option<Vec<i32>>,
 }
 
 /// The q16 positions section's box: origin and step per axis.
@@ -198,17 +201,30 @@ fn decode_positions(
     {
         return Err(format!("frame: bad q16 box {bx:?}"));
     }
-    let len = if flags & FLAG_Q16_CHANGES == 0 {
+    let packed = flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS);
+    let len = if packed == 0 {
         let len = 24 + (6 * n).next_multiple_of(4);
         let p = b.get(o..o + len).ok_or("frame: q16 positions cut short")?;
         if p[24 + 6 * n..].iter().any(|&z| z != 0) {
             return Err("frame: q16 padding not zero".into());
         }
-        state.codes = (0..3 * n)
+        let codes: Vec<u16> = (0..3 * n)
             .map(|k| u16::from_le_bytes([p[24 + 2 * k], p[25 + 2 * k]]))
             .collect();
+        // On the grid of the frame before, the codes tell how far each moved since.
+        state.changes = (state.grid == Some(bx) && state.codes.len() == codes.len()).then(|| {
+            codes
+                .iter()
+                .zip(&state.codes)
+                .map(|(&c, &p)| c as i32 - p as i32)
+                .collect()
+        });
+        state.codes = codes;
         len
     } else {
+        if packed == FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS {
+            return Err("frame: q16 changes and residuals flags together".into());
+        }
         if state.grid != Some(bx) || state.codes.len() != 3 * n {
             return Err(format!(
                 "frame: q16 changes against {:?} ({} codes), the frame before had {:?} ({})",
@@ -218,35 +234,79 @@ fn decode_positions(
                 state.codes.len()
             ));
         }
+        let residuals = packed == FLAG_Q16_RESIDUALS;
+        let before = match (residuals, &state.changes) {
+            (false, _) => vec![0; 3 * n],
+            (true, Some(c)) => c.clone(),
+            (true, None) => {
+                return Err("frame: q16 residuals without two frames before on this grid".into())
+            }
+        };
         let whole = b.get(o + 24..o + 28).map(|w| u32_at(w, 0) as usize);
         let whole = whole.ok_or("frame: q16 changes cut short")?;
         if whole > n {
             return Err(format!("frame: {whole} nodes sent whole of N = {n}"));
         }
-        let changes_end = 28 + (3 * n).next_multiple_of(4);
-        let len = changes_end + 12 * whole;
+        let packed_len = if residuals {
+            (3 * n).div_ceil(2)
+        } else {
+            3 * n
+        };
+        let values_end = 28 + packed_len.next_multiple_of(4);
+        let len = values_end + 12 * whole;
         let p = b.get(o..o + len).ok_or("frame: q16 changes cut short")?;
-        if p[28 + 3 * n..changes_end].iter().any(|&z| z != 0) {
+        if p[28 + packed_len..values_end].iter().any(|&z| z != 0) {
             return Err("frame: q16 changes padding not zero".into());
         }
-        for (k, c) in state.codes.iter_mut().enumerate() {
-            let d = p[28 + k] as i8;
-            if d == -128 {
-                return Err(format!("frame: q16 change -128 at code {k}"));
-            }
-            let next = *c as i32 + d as i32;
-            *c = u16::try_from(next).map_err(|_| format!("frame: code {k} changed to {next}"))?;
+        if residuals && 3 * n % 2 == 1 && p[28 + packed_len - 1] >> 4 != 0 {
+            return Err("frame: q16 residuals: last nibble not zero".into());
         }
+        // The value of code k: an i8 change, or a residual stored as residual + 8.
+        let value = |k: usize| -> Result<i32, String> {
+            if residuals {
+                let v = ((p[28 + k / 2] >> (4 * (k % 2))) & 15) as i32 - 8;
+                if v == -8 {
+                    return Err(format!("frame: q16 residual nibble 0 at code {k}"));
+                }
+                Ok(v)
+            } else {
+                let v = p[28 + k] as i8 as i32;
+                if v == -128 {
+                    return Err(format!("frame: q16 change -128 at code {k}"));
+                }
+                Ok(v)
+            }
+        };
+        let mut whole_nodes = vec![None; n];
         for w in 0..whole {
-            let e = &p[changes_end + 12 * w..changes_end + 12 * (w + 1)];
+            let e = &p[values_end + 12 * w..values_end + 12 * (w + 1)];
             let i = u32_at(e, 0) as usize;
-            if i >= n || e[10..12] != [0, 0] || p[28 + 3 * i..31 + 3 * i] != [0, 0, 0] {
+            if i >= n || e[10..12] != [0, 0] || whole_nodes[i].is_some() {
                 return Err(format!("frame: bad node sent whole: {e:?}"));
             }
-            for a in 0..3 {
-                state.codes[3 * i + a] = u16::from_le_bytes([e[4 + 2 * a], e[5 + 2 * a]]);
-            }
+            whole_nodes[i] =
+                Some([0, 1, 2].map(|a| u16::from_le_bytes([e[4 + 2 * a], e[5 + 2 * a]])));
         }
+        let mut changes = before;
+        for (k, change) in changes.iter_mut().enumerate() {
+            let v = value(k)?;
+            let (i, a) = (k / 3, k % 3);
+            let d = match whole_nodes[i] {
+                Some(c) => {
+                    // Its packed values are placeholders: 0 (a change) or 8 (a residual).
+                    if v != 0 {
+                        return Err(format!("frame: node {i} sent whole has value {v}"));
+                    }
+                    c[a] as i32 - state.codes[k] as i32
+                }
+                None => *change + v,
+            };
+            let next = state.codes[k] as i32 + d;
+            state.codes[k] =
+                u16::try_from(next).map_err(|_| format!("frame: code {k} changed to {next}"))?;
+            *change = d;
+        }
+        state.changes = Some(changes);
         len
     };
     state.grid = Some(bx);
@@ -268,7 +328,7 @@ pub fn decode_frame(b: &[u8], state: &mut Q16State) -> Result<Frame, String> {
         return Err(format!("frame: bad type/version {:?}", &b[..2]));
     }
     let flags = u16_at(b, 2);
-    if flags & !0x7f != 0 {
+    if flags & !0xff != 0 {
         return Err(format!("frame: unknown flags {flags:#x}"));
     }
     let n = u32_at(b, 4) as usize;
@@ -283,10 +343,11 @@ pub fn decode_frame(b: &[u8], state: &mut Q16State) -> Result<Frame, String> {
     if flags & FLAG_Q16 != 0 && !has_pos {
         return Err("frame: q16 flag without positions".into());
     }
-    if flags & FLAG_Q16_CHANGES != 0 && flags & FLAG_Q16 == 0 {
+    let packed = flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS);
+    if packed != 0 && flags & FLAG_Q16 == 0 {
         return Err("frame: q16 changes flag without the q16 flag".into());
     }
-    if flags & FLAG_Q16_CHANGES != 0 && flags & FLAG_KEY != 0 {
+    if packed != 0 && flags & FLAG_KEY != 0 {
         return Err("frame: a key frame with q16 changes".into());
     }
     if delta {

@@ -229,6 +229,10 @@ fn compact_encodings_reconstruct_the_same_run() {
     // The slow client got the whole codes after its skips (this small shell moves fast, so
     // changes may not pay at all: q16_changes_follow_a_gently_loaded_shell has them).
     assert!(logs[5].q16_change_frames < logs[5].frames);
+    eprintln!(
+        "impact: c {} r {} f {}",
+        logs[4].q16_change_frames, logs[4].q16_residual_frames, logs[4].frames
+    );
     // Same frames (at least the final one) in both layouts: within half a step per axis (the
     // changes rebuild the codes exactly).
     for q16_log in [&logs[1], &logs[2], &logs[4], &logs[5]] {
@@ -253,9 +257,11 @@ fn compact_encodings_reconstruct_the_same_run() {
     compare_with_fragments(&late, &fragments).unwrap();
 }
 
-/// Under a pressure below the threshold the shell only breathes: from frame to frame its nodes
-/// move by a few q16 codes, so nearly every frame after the key frame goes as changes, at about
-/// half the bytes of the codes, and rebuilds the positions as exactly as the codes do.
+/// Under a pressure below the threshold the shell only breathes: from frame to frame (at 120
+/// frames per second) its nodes move by a few q16 codes, and the change from one frame to the
+/// next is nearly the one before (constant velocity), so after the key frame and one frame of
+/// changes most frames go as 4-bit residuals, at a fraction of the bytes, and rebuild the
+/// positions exactly as the codes do.
 #[test]
 fn q16_changes_follow_a_gently_loaded_shell() {
     let dir = TempDir::new("changes");
@@ -267,35 +273,88 @@ fn q16_changes_follow_a_gently_loaded_shell() {
         "quiet_time": 30,
         "loading": {"kind": "pressure", "pressure_ratio": 0.3},
     });
-    let (_, logs, fragments) = run_watched_by(&s, &cfg, &["fps=30", "fps=30&positions=q16changes"]);
+    let (_, logs, fragments) =
+        run_watched_by(&s, &cfg, &["fps=120", "fps=120&positions=q16changes"]);
     for log in &logs {
         log.assert_clean();
         compare_with_fragments(log, &fragments).unwrap();
     }
     let (f32_log, changes) = (&logs[0], &logs[1]);
     assert!(changes.frames >= 10, "{} frames", changes.frames);
+    // After the key frame: changes once, then residuals against them (nearly every frame).
+    assert!(changes.q16_change_frames >= 1);
     assert!(
-        changes.q16_change_frames >= changes.frames * 3 / 4,
-        "{} of {} frames as changes",
+        changes.q16_change_frames + changes.q16_residual_frames >= changes.frames * 3 / 4,
+        "{} changes and {} residuals frames of {}",
         changes.q16_change_frames,
+        changes.q16_residual_frames,
         changes.frames
     );
+    eprintln!(
+        "c {} r {} f {}",
+        changes.q16_change_frames, changes.q16_residual_frames, changes.frames
+    );
+    assert!(changes.q16_residual_frames >= changes.frames / 2);
     let (worst, common) = q16_error_in_steps(f32_log, changes);
     assert!(
         common >= 1 && worst <= 0.5 + 1e-6,
         "q16 error {worst} steps"
     );
-    // 3 bytes per node instead of 6 (and 12 for f32) in the frames with changes: the frames
-    // (all bytes but the topology's) take about a quarter of the f32 ones.
+    // 1.5 bytes per node (residuals) or 3 (changes) instead of 6 (and 12 for f32): the frames
+    // (all bytes but the topology's) take well under a quarter of the f32 ones.
     let t = changes.topology.as_ref().unwrap();
     let topology = 48 + 16 * t.n + 8 * t.bonds.len() + 12 * t.triangles.len() + 24 * t.bonds.len();
     let frames = |l: &StreamLog| (l.bytes - topology) as f64 / l.frames as f64;
     assert!(
-        frames(changes) < 0.35 * frames(f32_log),
+        frames(changes) < 0.2 * frames(f32_log),
         "{} against {} bytes per frame",
         frames(changes),
         frames(f32_log)
     );
+    page_decoder_agrees(&dir, f32_log, changes);
+}
+
+/// The page's decoder (web/protocol.js, in node) rebuilds the compact stream's positions within
+/// half a q16 step of the f32 stream's, changes and residuals included. Needs node (installed
+/// for the browser test); skipped without it unless CI is set.
+fn page_decoder_agrees(dir: &TempDir, reference: &StreamLog, compact: &StreamLog) {
+    let save = |name: &str, log: &StreamLog| {
+        let mut bytes = Vec::new();
+        for m in &log.messages {
+            bytes.extend_from_slice(&(m.len() as u32).to_le_bytes());
+            bytes.extend_from_slice(m);
+        }
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    };
+    let (a, b) = (save("f32.bin", reference), save("compact.bin", compact));
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/browser/decode_check.mjs");
+    let out = match std::process::Command::new("node")
+        .arg(script)
+        .arg(&a)
+        .arg(&b)
+        .output()
+    {
+        Ok(o) => o,
+        Err(e) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipped the page decoder check: node: {e}");
+            return;
+        }
+        Err(e) => panic!("node: {e}"),
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+    assert_eq!(r["frames"], compact.frames, "{r}");
+    assert_eq!(r["residuals"], compact.q16_residual_frames, "{r}");
+    assert!(r["common"].as_u64().unwrap() >= 10, "{r}");
+    // Half a step, plus the f32 rounding of lo + k q in a Float32Array.
+    assert!(r["worstSteps"].as_f64().unwrap() <= 0.5 + 1e-3, "{r}");
 }
 
 #[test]

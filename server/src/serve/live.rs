@@ -255,7 +255,7 @@ impl LiveSink {
                 g.broken.extend(f.broken[from..].iter().map(|b| b.bond));
             }
             let seq = self.live.take_seq();
-            let changes_base = positions.has_changes().then_some(self.published).flatten();
+            let changes_base = positions.has_deltas().then_some(self.published).flatten();
             self.published = Some(seq);
             let snap = Snapshot {
                 seq,

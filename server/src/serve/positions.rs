@@ -22,6 +22,9 @@ const Q16_MAX: f64 = 65535.0;
 /// Largest code change sent as an i8 (-128 is not used).
 const MAX_CHANGE: i32 = 127;
 
+/// Largest residual sent in 4 bits (stored as residual + 8, so 1 ..= 15).
+const MAX_RESIDUAL: i32 = 7;
+
 /// Per-axis (lo, hi) of finite coordinates; lo > hi on an axis without any.
 type Bounds = ([f32; 3], [f32; 3]);
 
@@ -80,8 +83,17 @@ pub struct Positions {
     grid: Option<Grid>,
     f32_le: OnceLock<Bytes>,
     q16: OnceLock<Bytes>,
-    /// The q16 changes against the frame before (same grid), when a client wanted them.
-    changes: Option<Bytes>,
+    /// Code changes against the frame before (same grid), when a client wanted changes: what
+    /// the next frame's residuals are taken against.
+    deltas: Vec<i32>,
+    has_deltas: bool,
+    /// Whether the q16 changes against the frame before are smaller than the codes; they are
+    /// built on first use (a client gets them once after a key frame, then residuals).
+    changes_fit: bool,
+    changes: OnceLock<Bytes>,
+    /// The q16 residuals (changes less the frame before's changes), when those were known
+    /// and the residuals are smaller still.
+    residuals: Option<Bytes>,
 }
 
 impl Positions {
@@ -111,7 +123,10 @@ impl Positions {
         self.bounds = Some(bounds);
         self.f32_le = OnceLock::new();
         self.q16 = OnceLock::new();
-        self.changes = None;
+        self.changes = OnceLock::new();
+        self.changes_fit = false;
+        self.residuals = None;
+        self.has_deltas = false;
         self.grid = None;
         let q16 = layouts.contains(&PositionLayout::Q16);
         let changes = layouts.contains(&PositionLayout::Q16Changes);
@@ -128,10 +143,24 @@ impl Positions {
                 q16_codes(p, &grid, c)
             });
             self.grid = Some(grid);
-            if changes {
-                self.changes = base
-                    .and_then(|b| q16_changes(&grid, &b.codes, &self.codes))
-                    .map(Bytes::from);
+            if let (true, Some(b)) = (changes, base) {
+                self.deltas.resize(self.codes.len(), 0);
+                let too_far = code_changes(&mut self.deltas, &self.codes, &b.codes);
+                self.has_deltas = true;
+                let q16_len = 24 + (2 * self.codes.len()).next_multiple_of(4);
+                let changes_len = 28 + self.codes.len().next_multiple_of(4) + 12 * too_far;
+                self.changes_fit = changes_len < q16_len;
+                if b.has_deltas {
+                    let (d, before) = (&self.deltas, &b.deltas);
+                    let residual = |k: usize| d[k] - before[k];
+                    let cap = if self.changes_fit {
+                        changes_len
+                    } else {
+                        q16_len
+                    };
+                    self.residuals = packed_section(&grid, &self.codes, residual, Packing::I4, cap)
+                        .map(Bytes::from);
+                }
             }
             if q16 {
                 let _ = self
@@ -147,18 +176,42 @@ impl Positions {
 
     /// Whether the q16 changes against the frame before were built.
     pub fn has_changes(&self) -> bool {
-        self.changes.is_some()
+        self.changes_fit
+    }
+
+    /// Whether the code changes against the frame before were taken (it had codes on the same
+    /// grid), whether or not a changes section was worth building.
+    pub fn has_deltas(&self) -> bool {
+        self.has_deltas
+    }
+
+    /// Whether the q16 residuals against the frame before and its changes were built.
+    pub fn has_residuals(&self) -> bool {
+        self.residuals.is_some()
     }
 
     /// The positions section in `layout`, encoded on first use (on this thread). `Q16Changes`
     /// only if [`Positions::has_changes`]; otherwise it gives the full q16 section.
     pub fn section(&self, layout: PositionLayout) -> &Bytes {
-        match (layout, &self.changes) {
+        let changes = || {
+            self.changes.get_or_init(|| {
+                let (g, d) = (self.grid.expect("changes come with a grid"), &self.deltas);
+                let s = packed_section(&g, &self.codes, |k| d[k], Packing::I8, usize::MAX);
+                Bytes::from(s.expect("no size cap"))
+            })
+        };
+        match (layout, &self.residuals) {
             (PositionLayout::F32, _) => self
                 .f32_le
                 .get_or_init(|| Bytes::from(positions_f32(&self.xyz, false))),
-            (PositionLayout::Q16Changes, Some(changes)) => changes,
-            (PositionLayout::Q16 | PositionLayout::Q16Changes, _) => self.q16.get_or_init(|| {
+            (PositionLayout::Q16Residuals, Some(r)) => r,
+            (PositionLayout::Q16Changes | PositionLayout::Q16Residuals, _) if self.changes_fit => {
+                changes()
+            }
+            (
+                PositionLayout::Q16 | PositionLayout::Q16Changes | PositionLayout::Q16Residuals,
+                _,
+            ) => self.q16.get_or_init(|| {
                 Bytes::from(match self.grid {
                     Some(g) => q16_section(&g, &self.codes, false),
                     None => {
@@ -204,6 +257,28 @@ fn by_blocks<A: Send, B: Sync>(
     }
 }
 
+/// `out[k] = now[k] - before[k]` in parallel blocks; returns the number of nodes with a change
+/// that does not fit an i8.
+fn code_changes(out: &mut [i32], now: &[u16], before: &[u16]) -> usize {
+    out.par_chunks_mut(3 * BLOCK)
+        .zip(now.par_chunks(3 * BLOCK))
+        .zip(before.par_chunks(3 * BLOCK))
+        .map(|((o, n), b)| {
+            let mut too_far = 0;
+            for ((o, n), b) in o
+                .chunks_exact_mut(3)
+                .zip(n.chunks_exact(3))
+                .zip(b.chunks_exact(3))
+            {
+                let d = [0, 1, 2].map(|a| n[a] as i32 - b[a] as i32);
+                too_far += d.iter().any(|d| d.abs() > MAX_CHANGE) as usize;
+                o.copy_from_slice(&d);
+            }
+            too_far
+        })
+        .sum()
+}
+
 /// Smallest f32 step q with 65535 q >= hi - lo, so every coordinate of the box has a code.
 fn q16_step(lo: f32, hi: f64) -> f32 {
     let extent = hi - lo as f64;
@@ -235,45 +310,76 @@ fn q16_section(g: &Grid, codes: &[u16], parallel: bool) -> Vec<u8> {
     out
 }
 
-/// The q16 changes section (docs/protocol.md): the grid, the number E of nodes sent whole,
-/// the i8 change of every code against `before` (0 for those nodes), padded to 4 bytes, then
-/// per such node its index (u32) and its three codes (u16, then a zero u16). `None` where that
-/// would not be smaller than the q16 section (when most nodes moved by more than 127 codes).
-fn q16_changes(g: &Grid, before: &[u16], codes: &[u16]) -> Option<Vec<u8>> {
-    // Per block: the changes and the nodes whose change does not fit an i8.
-    let blocks: Vec<(Vec<u8>, Vec<u32>)> = codes
-        .par_chunks(3 * BLOCK)
-        .zip(before.par_chunks(3 * BLOCK))
-        .enumerate()
-        .map(|(b, (c, p))| {
-            let mut changes = vec![0u8; c.len()];
+/// How the per-code values of a q16 changes or residuals section are packed.
+#[derive(Clone, Copy, PartialEq)]
+enum Packing {
+    /// One i8 per code, -127 ..= 127.
+    I8,
+    /// Four bits per code (value + 8, low nibble first), -7 ..= 7.
+    I4,
+}
+
+/// A q16 changes (I8) or residuals (I4) section (docs/protocol.md): the grid, the number E of
+/// nodes sent whole, the packed values `value(k)` of the codes k (0 for the nodes sent whole) padded to
+/// 4 bytes, then per such node (one of whose values does not fit) its index (u32) and its
+/// three `codes` (u16, then a zero u16). `None` unless it is shorter than `cap` bytes.
+fn packed_section(
+    g: &Grid,
+    codes: &[u16],
+    value: impl Fn(usize) -> i32 + Sync,
+    packing: Packing,
+    cap: usize,
+) -> Option<Vec<u8>> {
+    let limit = match packing {
+        Packing::I8 => MAX_CHANGE,
+        Packing::I4 => MAX_RESIDUAL,
+    };
+    // Bytes for n packed values.
+    let bytes = |n: usize| match packing {
+        Packing::I8 => n,
+        Packing::I4 => n.div_ceil(2),
+    };
+    // Per block (a multiple of 2 codes, so nibbles never straddle blocks): the packed values
+    // and the nodes with a value that does not fit.
+    let blocks: Vec<(Vec<u8>, Vec<u32>)> = (0..codes.len().div_ceil(3 * BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let start = 3 * BLOCK * b;
+            let len = (codes.len() - start).min(3 * BLOCK);
+            let mut packed = vec![0u8; bytes(len)];
             let mut whole = Vec::new();
-            for (k, ((c, p), o)) in c
-                .chunks_exact(3)
-                .zip(p.chunks_exact(3))
-                .zip(changes.chunks_exact_mut(3))
-                .enumerate()
-            {
-                let d = [0, 1, 2].map(|a| c[a] as i32 - p[a] as i32);
-                if d.iter().all(|d| d.abs() <= MAX_CHANGE) {
-                    o.copy_from_slice(&d.map(|d| d as i8 as u8));
+            for k in 0..len / 3 {
+                let v = [0, 1, 2].map(|a| value(start + 3 * k + a));
+                if v.iter().all(|v| v.abs() <= limit) {
+                    for (a, &v) in v.iter().enumerate() {
+                        let at = 3 * k + a;
+                        match packing {
+                            Packing::I8 => packed[at] = v as i8 as u8,
+                            Packing::I4 => packed[at / 2] |= ((v + 8) as u8) << (4 * (at % 2)),
+                        }
+                    }
                 } else {
                     whole.push((b * BLOCK + k) as u32);
+                    if packing == Packing::I4 {
+                        for at in 3 * k..3 * k + 3 {
+                            packed[at / 2] |= 8 << (4 * (at % 2));
+                        }
+                    }
                 }
             }
-            (changes, whole)
+            (packed, whole)
         })
         .collect();
     let n_whole: usize = blocks.iter().map(|b| b.1.len()).sum();
-    let padded = codes.len().next_multiple_of(4);
-    if 28 + padded + 12 * n_whole >= 24 + (2 * codes.len()).next_multiple_of(4) {
+    let padded = bytes(codes.len()).next_multiple_of(4);
+    if 28 + padded + 12 * n_whole >= cap {
         return None;
     }
     let mut out = Vec::with_capacity(28 + padded + 12 * n_whole);
     put_grid(&mut out, g);
     out.extend_from_slice(&(n_whole as u32).to_le_bytes());
-    for (changes, _) in &blocks {
-        out.extend_from_slice(changes);
+    for (packed, _) in &blocks {
+        out.extend_from_slice(packed);
     }
     out.resize(28 + padded, 0);
     for i in blocks.iter().flat_map(|b| &b.1) {
@@ -491,6 +597,48 @@ mod tests {
         let third = filled(&far, &want, Some(&second));
         assert!(!third.has_changes());
         assert_ne!(third.section(PositionLayout::Q16)[..24], full[..24]);
+    }
+
+    #[test]
+    fn q16_residuals_rebuild_codes_moving_at_constant_speed() {
+        // Three frames moving at (nearly) constant speed, by more than an i8 of codes per
+        // frame: changes would send every node whole, residuals fit in 4 bits but for one node.
+        let n = BLOCK + 5;
+        let at = |t: f32| -> Vec<f32> {
+            (0..3 * n)
+                .map(|k| ((k as f32) * 0.37).sin() * 0.5 + t * 0.01 * (1.0 + (k % 3) as f32))
+                .collect()
+        };
+        let want = [PositionLayout::Q16Changes];
+        let mut c = at(2.0);
+        c[3 * 7 + 1] -= 0.01; // about 400 codes off the straight line
+        let f0 = filled(&at(0.0), &want, None);
+        let f1 = filled(&at(1.0), &want, Some(&f0));
+        let f2 = filled(&c, &want, Some(&f1));
+        assert!(f1.has_deltas() && !f1.has_changes() && !f1.has_residuals());
+        assert!(f2.has_residuals());
+        let r = f2.section(PositionLayout::Q16Residuals);
+        assert_eq!(r[..24], f0.section(PositionLayout::Q16)[..24], "one grid");
+        let whole = u32::from_le_bytes(r[24..28].try_into().unwrap()) as usize;
+        assert_eq!(whole, 1);
+        let end = 28 + (3 * n).div_ceil(2).next_multiple_of(4);
+        assert_eq!(r.len(), end + 12);
+        // Rebuild: codes of frame 1 plus its change from frame 0 plus the residual.
+        let (c0, c1) = (
+            codes_of(f0.section(PositionLayout::Q16), n),
+            codes_of(f1.section(PositionLayout::Q16), n),
+        );
+        let mut codes: Vec<u16> = (0..3 * n)
+            .map(|k| {
+                let nib = ((r[28 + k / 2] >> (4 * (k % 2))) & 15) as i32 - 8;
+                (2 * c1[k] as i32 - c0[k] as i32 + nib) as u16
+            })
+            .collect();
+        assert_eq!(u32::from_le_bytes(r[end..end + 4].try_into().unwrap()), 7);
+        for a in 0..3 {
+            codes[21 + a] = u16::from_le_bytes([r[end + 4 + 2 * a], r[end + 5 + 2 * a]]);
+        }
+        assert_eq!(codes, codes_of(f2.section(PositionLayout::Q16), n));
     }
 
     #[test]

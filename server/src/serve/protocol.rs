@@ -18,6 +18,9 @@ pub const FLAG_IDS_DELTA: u16 = 32;
 /// With `FLAG_Q16`: the codes as i8 changes against the client's frame before (asked for with
 /// `?positions=q16changes`).
 pub const FLAG_Q16_CHANGES: u16 = 64;
+/// With `FLAG_Q16`: the codes as 4-bit residuals against the client's frame before and that
+/// frame's changes (sent to clients that asked for `?positions=q16changes`).
+pub const FLAG_Q16_RESIDUALS: u16 = 128;
 
 /// Size of the fixed frame header.
 pub const FRAME_HEADER: usize = 104;
@@ -90,6 +93,9 @@ pub enum PositionLayout {
     F32,
     Q16,
     Q16Changes,
+    /// Not asked for: what a `Q16Changes` client gets when it has the changes of its frame
+    /// before (residuals against constant velocity).
+    Q16Residuals,
 }
 
 /// The fragment-id section of one frame.
@@ -145,6 +151,7 @@ pub fn encode_frame(
         PositionLayout::F32 => {}
         PositionLayout::Q16 => flags |= FLAG_Q16,
         PositionLayout::Q16Changes => flags |= FLAG_Q16 | FLAG_Q16_CHANGES,
+        PositionLayout::Q16Residuals => flags |= FLAG_Q16 | FLAG_Q16_RESIDUALS,
     }
     if key {
         flags |= FLAG_KEY;

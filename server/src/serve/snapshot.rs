@@ -80,7 +80,8 @@ pub struct FrameKey {
 pub struct Snapshot {
     /// Publication counter (shared with topology and end events).
     pub seq: u64,
-    /// The snapshot whose q16 codes the q16 changes of this one are against, if built.
+    /// The snapshot whose q16 codes the q16 changes of this one are against (the one published
+    /// before, on the same grid), if they were taken.
     pub changes_base: Option<u64>,
     pub step: u64,
     pub time: f64,
@@ -96,6 +97,32 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// The positions section a client that asked for `wanted` gets of this snapshot: q16
+    /// changes only against the frame it got last (`in_step`: that frame is `changes_base`),
+    /// residuals only if that frame was in step too (so the client's last two frames are the
+    /// ones the residuals' changes are taken from), each where it was built.
+    pub fn layout_for(
+        &self,
+        wanted: PositionLayout,
+        in_step: bool,
+        was_in_step: bool,
+    ) -> PositionLayout {
+        let p = &self.positions;
+        match wanted {
+            PositionLayout::Q16Changes | PositionLayout::Q16Residuals if in_step => {
+                if was_in_step && p.has_residuals() {
+                    PositionLayout::Q16Residuals
+                } else if p.has_changes() {
+                    PositionLayout::Q16Changes
+                } else {
+                    PositionLayout::Q16
+                }
+            }
+            PositionLayout::Q16Changes | PositionLayout::Q16Residuals => PositionLayout::Q16,
+            l => l,
+        }
+    }
+
     /// The frame message of this snapshot for `k`, listing `bonds` (the log from `k.from`).
     pub fn encode(&self, k: FrameKey, bonds: &[u32]) -> Vec<u8> {
         let ids = match (&self.ids, k.ids) {
@@ -103,9 +130,14 @@ impl Snapshot {
             (Some(i), IdsPart::Delta) => i.changes_or_full(),
             _ => IdsSection::None,
         };
-        // Changes only where they were built (a client out of step asks for the full codes).
+        // Changes or residuals only where they were built.
+        let p = &self.positions;
         let layout = match k.layout {
-            PositionLayout::Q16Changes if !self.positions.has_changes() => PositionLayout::Q16,
+            PositionLayout::Q16Residuals if !p.has_residuals() => match p.has_changes() {
+                true => PositionLayout::Q16Changes,
+                false => PositionLayout::Q16,
+            },
+            PositionLayout::Q16Changes if !p.has_changes() => PositionLayout::Q16,
             l => l,
         };
         let data = FrameData {

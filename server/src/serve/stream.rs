@@ -265,8 +265,8 @@ async fn session(socket: WebSocket, app: Arc<App>, run: Arc<Run>, opts: StreamOp
 /// What the writer does next.
 enum Next {
     Topology(axum::body::Bytes),
-    /// Message, seq, broken-log length, ids version, last.
-    Frame(axum::body::Bytes, u64, usize, Option<u64>, bool),
+    /// Message, seq, broken-log length, ids version, last, in step (see `write_loop`).
+    Frame(axum::body::Bytes, u64, usize, Option<u64>, bool, bool),
     End(String),
     Wait(Option<Instant>),
 }
@@ -311,6 +311,9 @@ async fn write_loop(
     let mut sent_version: Option<u64> = None;
     let mut first = true;
     let mut final_sent = false;
+    // Whether the last frame sent was in step (against the one before it): then the client's
+    // last two frames tell how far each code moved, which residuals are taken against.
+    let mut was_in_step = false;
     let mut next_allowed = Instant::now();
     loop {
         match ctl.close.load(Ordering::Acquire) {
@@ -364,13 +367,8 @@ async fn write_loop(
                         }
                         Some(_) => IdsPart::Full,
                     };
-                    // q16 changes only against the frame this client got last.
-                    let layout = match opts.layout {
-                        PositionLayout::Q16Changes if first || s.changes_base != Some(last_seq) => {
-                            PositionLayout::Q16
-                        }
-                        l => l,
-                    };
+                    let in_step = !first && s.changes_base == Some(last_seq);
+                    let layout = s.layout_for(opts.layout, in_step, was_in_step);
                     let key = FrameKey {
                         seq: s.seq,
                         from,
@@ -382,7 +380,7 @@ async fn write_loop(
                     let s = s.clone();
                     drop(g);
                     let msg = live.frame_message(&s, key, &bonds);
-                    Next::Frame(msg, s.seq, s.broken_len, version, s.last)
+                    Next::Frame(msg, s.seq, s.broken_len, version, s.last, in_step)
                 }
             } else if let Some(e) = &g.end {
                 Next::End(e.message.clone())
@@ -397,7 +395,7 @@ async fn write_loop(
                 }
                 topo_sent = true;
             }
-            Next::Frame(msg, seq, broken_len, version, last) => {
+            Next::Frame(msg, seq, broken_len, version, last, in_step) => {
                 if !send(tx, Message::Binary(msg)).await {
                     return false;
                 }
@@ -406,6 +404,7 @@ async fn write_loop(
                 sent_version = version;
                 first = false;
                 final_sent = last;
+                was_in_step = in_step;
                 next_allowed = Instant::now() + Duration::from_secs_f64(1.0 / fps.max(1) as f64);
             }
             Next::End(text) => {
