@@ -190,8 +190,9 @@ impl Positions {
         self.residuals.is_some()
     }
 
-    /// The positions section in `layout`, encoded on first use (on this thread). `Q16Changes`
-    /// only if [`Positions::has_changes`]; otherwise it gives the full q16 section.
+    /// The positions section in `layout`, encoded on first use (on this thread): for
+    /// `Q16Residuals` the residuals if built, else as for `Q16Changes`: the changes if they
+    /// fit ([`Positions::has_changes`]), else the q16 codes.
     pub fn section(&self, layout: PositionLayout) -> &Bytes {
         let changes = || {
             self.changes.get_or_init(|| {
