@@ -666,8 +666,8 @@ fn time_per_call(repeat: usize, inner: usize, mut f: impl FnMut()) -> f64 {
 }
 
 /// `bench frames`: what one frame of the live stream costs, while the shell breaks up (impact
-/// E0/E* = 1.0, once a tenth of the bonds has broken; ids against those of 20 steps before), on
-/// one thread.
+/// E0/E* = 1.0, once a tenth of the bonds has broken; ids and q16 changes against 20 steps
+/// before, residuals against 20 and 40), on one thread.
 fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
     use crate::serve::positions::Positions;
     use crate::serve::protocol::{encode_frame, FrameData, IdsSection, PositionLayout};
@@ -683,6 +683,10 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             let tenth = sim.mesh().bonds.len() / 10;
             let t_max = cfg.max_time * cfg.natural_units().transit_time;
             while sim.broken_log().len() < tenth && sim.time() < t_max {
+                sim.advance(false);
+            }
+            let x_before2 = sim.positions().to_vec();
+            for _ in 0..20 {
                 sim.advance(false);
             }
             let before = sim.fragment_ids().to_vec();
@@ -709,16 +713,24 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             };
             let (t_f32, f32_bytes) = encode(PositionLayout::F32);
             let (t_q16, q16_bytes) = encode(PositionLayout::Q16);
-            // q16 changes against the frame 20 steps before (the page's layout).
+            // q16 changes against the frame 20 steps before, and residuals against it and the
+            // one 20 steps before that (what the page gets once in step).
+            let changes_wanted = [PositionLayout::Q16Changes];
+            let mut base2 = Positions::default();
+            base2.fill(&x_before2, &changes_wanted, None);
             let mut base = Positions::default();
-            base.fill(&x_before, &[PositionLayout::Q16Changes], None);
-            let mut changes_bytes = 0;
-            let t_changes = time_per_call(a.repeat, 20, || {
-                let mut p = Positions::default();
-                p.fill(&x, &[PositionLayout::Q16Changes], Some(&base));
-                changes_bytes = p.section(PositionLayout::Q16Changes).len();
-            });
-            let t_changes = (t_changes - t_fill).max(0.0);
+            base.fill(&x_before, &changes_wanted, Some(&base2));
+            let in_step = |layout: PositionLayout| {
+                let mut bytes = 0;
+                let t = time_per_call(a.repeat, 20, || {
+                    let mut p = Positions::default();
+                    p.fill(&x, &changes_wanted, Some(&base));
+                    bytes = p.section(layout).len();
+                });
+                ((t - t_fill).max(0.0), bytes)
+            };
+            let (t_changes, changes_bytes) = in_step(PositionLayout::Q16Changes);
+            let (t_residuals, residual_bytes) = in_step(PositionLayout::Q16Residuals);
             let prev = Ids::next(None, &before).expect("first ids");
             let mut full = None;
             let t_full = time_per_call(a.repeat, 20, || {
@@ -750,7 +762,7 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             let t_frame_q16 = time_per_call(a.repeat, 20, || {
                 sizes.1 = frame(PositionLayout::Q16, full.changes_or_full()).len();
             });
-            let rows: [(&str, f64, usize); 7] = [
+            let rows: [(&str, f64, usize); 8] = [
                 (
                     "copy of the positions to f32 (simulation thread)",
                     t_fill,
@@ -759,9 +771,14 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
                 ("positions section, f32", t_f32, f32_bytes),
                 ("positions section, q16", t_q16, q16_bytes),
                 (
-                    "positions section, q16 changes against 20 steps before (codes + changes)",
+                    "positions section, q16 changes against 20 steps before (codes, changes, residuals; the changes built on first use)",
                     t_changes,
                     changes_bytes,
+                ),
+                (
+                    "positions section, q16 residuals against 20 and 40 steps before (codes, changes, residuals: the page's frames)",
+                    t_residuals,
+                    residual_bytes,
                 ),
                 (
                     "fragment ids: full and delta sections",

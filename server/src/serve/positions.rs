@@ -151,15 +151,15 @@ impl Positions {
                 let changes_len = 28 + self.codes.len().next_multiple_of(4) + 12 * too_far;
                 self.changes_fit = changes_len < q16_len;
                 if b.has_deltas {
-                    let (d, before) = (&self.deltas, &b.deltas);
-                    let residual = |k: usize| d[k] - before[k];
                     let cap = if self.changes_fit {
                         changes_len
                     } else {
                         q16_len
                     };
-                    self.residuals = packed_section(&grid, &self.codes, residual, Packing::I4, cap)
-                        .map(Bytes::from);
+                    let residuals = (&self.deltas[..], Some(&b.deltas[..]));
+                    self.residuals =
+                        packed_section(&grid, &self.codes, residuals, Packing::I4, cap)
+                            .map(Bytes::from);
                 }
             }
             if q16 {
@@ -196,8 +196,9 @@ impl Positions {
     pub fn section(&self, layout: PositionLayout) -> &Bytes {
         let changes = || {
             self.changes.get_or_init(|| {
-                let (g, d) = (self.grid.expect("changes come with a grid"), &self.deltas);
-                let s = packed_section(&g, &self.codes, |k| d[k], Packing::I8, usize::MAX);
+                let g = self.grid.expect("changes come with a grid");
+                let values = (&self.deltas[..], None);
+                let s = packed_section(&g, &self.codes, values, Packing::I8, usize::MAX);
                 Bytes::from(s.expect("no size cap"))
             })
         };
@@ -321,13 +322,13 @@ enum Packing {
 }
 
 /// A q16 changes (I8) or residuals (I4) section (docs/protocol.md): the grid, the number E of
-/// nodes sent whole, the packed values `value(k)` of the codes k (0 for the nodes sent whole) padded to
+/// nodes sent whole, the packed values `now - minus` of the codes (0 for the nodes sent whole) padded to
 /// 4 bytes, then per such node (one of whose values does not fit) its index (u32) and its
 /// three `codes` (u16, then a zero u16). `None` unless it is shorter than `cap` bytes.
 fn packed_section(
     g: &Grid,
     codes: &[u16],
-    value: impl Fn(usize) -> i32 + Sync,
+    (now, minus): (&[i32], Option<&[i32]>),
     packing: Packing,
     cap: usize,
 ) -> Option<Vec<u8>> {
@@ -340,30 +341,61 @@ fn packed_section(
         Packing::I8 => n,
         Packing::I4 => n.div_ceil(2),
     };
-    // Per block (a multiple of 2 codes, so nibbles never straddle blocks): the packed values
+    let fits = |v: &[i32]| v.iter().all(|v| v.abs() <= limit);
+    // A node's three nibbles: value + 8, or 8 (a placeholder) for a node sent whole.
+    let nibbles = |v: &[i32], fit: bool| match fit {
+        true => [0, 1, 2].map(|a| (v[a] + 8) as u8),
+        false => [8; 3],
+    };
+    // Per block (an even number of nodes, so nibbles never straddle blocks): the packed values
     // and the nodes with a value that does not fit.
     let blocks: Vec<(Vec<u8>, Vec<u32>)> = (0..codes.len().div_ceil(3 * BLOCK))
         .into_par_iter()
         .map(|b| {
-            let start = 3 * BLOCK * b;
-            let len = (codes.len() - start).min(3 * BLOCK);
-            let mut packed = vec![0u8; bytes(len)];
+            let range = 3 * BLOCK * b..(3 * BLOCK * (b + 1)).min(codes.len());
+            let mut v = now[range.clone()].to_vec();
+            if let Some(m) = minus {
+                for (v, m) in v.iter_mut().zip(&m[range.clone()]) {
+                    *v -= m;
+                }
+            }
+            let mut packed = vec![0u8; bytes(v.len())];
             let mut whole = Vec::new();
-            for k in 0..len / 3 {
-                let v = [0, 1, 2].map(|a| value(start + 3 * k + a));
-                if v.iter().all(|v| v.abs() <= limit) {
-                    for (a, &v) in v.iter().enumerate() {
-                        let at = 3 * k + a;
-                        match packing {
-                            Packing::I8 => packed[at] = v as i8 as u8,
-                            Packing::I4 => packed[at / 2] |= ((v + 8) as u8) << (4 * (at % 2)),
+            let first = (b * BLOCK) as u32;
+            match packing {
+                Packing::I8 => {
+                    let nodes = v.chunks_exact(3).zip(packed.chunks_exact_mut(3));
+                    for (k, (v, o)) in nodes.enumerate() {
+                        if fits(v) {
+                            o.copy_from_slice(&[
+                                v[0] as i8 as u8,
+                                v[1] as i8 as u8,
+                                v[2] as i8 as u8,
+                            ]);
+                        } else {
+                            whole.push(first + k as u32);
                         }
                     }
-                } else {
-                    whole.push((b * BLOCK + k) as u32);
-                    if packing == Packing::I4 {
-                        for at in 3 * k..3 * k + 3 {
-                            packed[at / 2] |= 8 << (4 * (at % 2));
+                }
+                Packing::I4 => {
+                    // Two nodes (six nibbles) per three bytes; the last node may be alone.
+                    for (p, (v, o)) in v.chunks(6).zip(packed.chunks_mut(3)).enumerate() {
+                        let fa = fits(&v[..3]);
+                        if !fa {
+                            whole.push(first + 2 * p as u32);
+                        }
+                        let na = nibbles(&v[..3], fa);
+                        o[0] = na[0] | na[1] << 4;
+                        if v.len() == 6 {
+                            let fb = fits(&v[3..]);
+                            if !fb {
+                                whole.push(first + 2 * p as u32 + 1);
+                            }
+                            let nb = nibbles(&v[3..], fb);
+                            o[1] = na[2] | nb[0] << 4;
+                            o[2] = nb[1] | nb[2] << 4;
+                        } else {
+                            o[1] = na[2];
                         }
                     }
                 }
