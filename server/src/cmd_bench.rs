@@ -72,26 +72,20 @@ fn scenes(nodes: usize) -> Vec<(&'static str, RunConfig)> {
         nodes,
         ..RunConfig::default()
     };
-    let pressure = |p: f64| Loading::Pressure {
-        pressure: None,
-        pressure_ratio: Some(p),
-        pressure_split: Default::default(),
-        vent: false,
-    };
     vec![
         ("impact, intact", impact_run(nodes, 0.1)),
         ("impact, fragmenting", impact_run(nodes, 1.0)),
         (
             "pressure, intact",
             RunConfig {
-                loading: pressure(0.1),
+                loading: Loading::pressure(0.1),
                 ..base.clone()
             },
         ),
         (
             "pressure + damping, fragmenting",
             RunConfig {
-                loading: pressure(0.6),
+                loading: Loading::pressure(0.6),
                 damping: 0.1,
                 ..base
             },
@@ -340,10 +334,7 @@ fn accuracy_row(
     let cfg = RunConfig {
         quiet_time: 1e5,
         sample_interval: Some(0.01),
-        loading: Loading::Impact {
-            velocity: None,
-            energy_ratio: Some(1e-6),
-        },
+        loading: Loading::impact(1e-6),
         ..base.clone()
     };
     let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
@@ -360,10 +351,7 @@ fn accuracy_row(
     // the breathing buckles the membrane, which has no bending stiffness, and bonds break).
     let cfg = RunConfig {
         max_time: 5.0,
-        loading: Loading::Impact {
-            velocity: None,
-            energy_ratio: Some(0.05),
-        },
+        loading: Loading::impact(0.05),
         ..cfg
     };
     let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
@@ -387,10 +375,7 @@ fn accuracy_row(
     for seed in 1..=seeds {
         let c = RunConfig {
             seed,
-            loading: Loading::Impact {
-                velocity: None,
-                energy_ratio: Some(1.0),
-            },
+            loading: Loading::impact(1.0),
             ..base.clone()
         };
         let t0 = Instant::now();
@@ -599,12 +584,7 @@ fn skips(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             "early stop: nothing broke for quiet_time (6 R/c)",
             "pressure 0.2 P* (no bond breaks), up to 40 R/c",
             RunConfig {
-                loading: Loading::Pressure {
-                    pressure: None,
-                    pressure_ratio: Some(0.2),
-                    pressure_split: Default::default(),
-                    vent: false,
-                },
+                loading: Loading::pressure(0.2),
                 ..impact(0.0, 40.0)
             },
             (on, None),
@@ -644,10 +624,7 @@ fn skips(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
 fn impact_run(nodes: usize, energy_ratio: f64) -> RunConfig {
     RunConfig {
         nodes,
-        loading: Loading::Impact {
-            velocity: None,
-            energy_ratio: Some(energy_ratio),
-        },
+        loading: Loading::impact(energy_ratio),
         ..RunConfig::default()
     }
 }

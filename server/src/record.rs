@@ -523,10 +523,7 @@ mod tests {
             nodes: 300,
             max_time: 3.0,
             record_interval: Some(0.5),
-            loading: sim_core::Loading::Impact {
-                velocity: None,
-                energy_ratio: Some(0.5),
-            },
+            loading: sim_core::Loading::impact(0.5),
             ..Default::default()
         };
         let mut sink = recorder_sink(&path, &cfg).unwrap();

@@ -43,12 +43,29 @@ pub enum Loading {
     },
 }
 
-impl Default for Loading {
-    fn default() -> Self {
+impl Loading {
+    /// Impact with the energy E0 = `energy_ratio` E*.
+    pub fn impact(energy_ratio: f64) -> Loading {
         Loading::Impact {
             velocity: None,
-            energy_ratio: Some(1.2),
+            energy_ratio: Some(energy_ratio),
         }
+    }
+
+    /// Internal pressure P0 = `ratio` P*, with the default split and no venting.
+    pub fn pressure(ratio: f64) -> Loading {
+        Loading::Pressure {
+            pressure: None,
+            pressure_ratio: Some(ratio),
+            pressure_split: PressureSplit::default(),
+            vent: false,
+        }
+    }
+}
+
+impl Default for Loading {
+    fn default() -> Self {
+        Loading::impact(1.2)
     }
 }
 

@@ -13,10 +13,7 @@ use std::sync::Arc;
 fn impact(nodes: usize, energy_ratio: f64) -> RunConfig {
     RunConfig {
         nodes,
-        loading: Loading::Impact {
-            velocity: None,
-            energy_ratio: Some(energy_ratio),
-        },
+        loading: Loading::impact(energy_ratio),
         ..RunConfig::default()
     }
 }
@@ -24,12 +21,7 @@ fn impact(nodes: usize, energy_ratio: f64) -> RunConfig {
 fn pressure(nodes: usize, ratio: f64) -> RunConfig {
     RunConfig {
         nodes,
-        loading: Loading::Pressure {
-            pressure: None,
-            pressure_ratio: Some(ratio),
-            pressure_split: Default::default(),
-            vent: false,
-        },
+        loading: Loading::pressure(ratio),
         ..RunConfig::default()
     }
 }

@@ -15,7 +15,7 @@ fn cfg(nodes: usize, loading: Loading, integrator: Integrator, dt_fraction: f64)
     }
 }
 
-use common::{impact_load as impact, on_threads, pressure_load as pressure};
+use common::on_threads;
 
 /// Largest |kinetic + elastic - work - E(0)| over `steps` diagnostic steps, relative to E(0)
 /// (or the largest of the terms); no bond may break.
@@ -49,7 +49,7 @@ fn energy_errors(loading: &Loading) -> [f64; 4] {
 #[test]
 fn gear_conserves_energy_at_fourth_order_where_verlet_is_second() {
     // Breathing at 0.05 E*: no bond breaks, no work.
-    let [g2, g1, v2, v1] = energy_errors(&impact(0.05));
+    let [g2, g1, v2, v1] = energy_errors(&Loading::impact(0.05));
     assert!((3.0..5.5).contains(&(v2 / v1)), "Verlet {v2:e} -> {v1:e}");
     assert!(g2 / g1 > 10.0, "Gear {g2:e} -> {g1:e}, ratio {}", g2 / g1);
     assert!(
@@ -62,7 +62,7 @@ fn gear_conserves_energy_at_fourth_order_where_verlet_is_second() {
 fn under_pressure_the_work_sum_limits_both_integrators_to_second_order() {
     // The ledger's work is a trapezoid sum of F . v dt: second order for any integrator, so
     // the balance converges as dt^2 for Gear too (and is no worse than Verlet's).
-    let [g2, g1, v2, v1] = energy_errors(&pressure(0.15));
+    let [g2, g1, v2, v1] = energy_errors(&Loading::pressure(0.15));
     assert!((3.0..5.5).contains(&(v2 / v1)), "Verlet {v2:e} -> {v1:e}");
     assert!((3.0..5.5).contains(&(g2 / g1)), "Gear {g2:e} -> {g1:e}");
     assert!(g2 <= 1.1 * v2, "Gear {g2:e} against Verlet {v2:e}");
@@ -70,7 +70,7 @@ fn under_pressure_the_work_sum_limits_both_integrators_to_second_order() {
 
 #[test]
 fn gear_results_do_not_depend_on_the_thread_count() {
-    let mut c = cfg(6000, pressure(0.8), Integrator::Gear, 0.2);
+    let mut c = cfg(6000, Loading::pressure(0.8), Integrator::Gear, 0.2);
     c.damping = 0.05;
     c.max_time = 8.0;
     let run = |threads: usize| {

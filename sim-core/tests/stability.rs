@@ -1,7 +1,5 @@
 //! Numerical stability under stress: too large a time step, extreme loads, tiny meshes, long runs.
 
-mod common;
-
 use sim_core::config::{Loading, RunConfig};
 use sim_core::geometry::Placement;
 use sim_core::{RunControl, Simulation, StopReason};
@@ -13,7 +11,6 @@ fn cfg(nodes: usize, loading: Loading) -> RunConfig {
         ..RunConfig::default()
     }
 }
-use common::{impact_load as impact, pressure_load as pressure};
 
 fn finite(s: &sim_core::RunSummary) -> bool {
     let e = &s.energy;
@@ -31,7 +28,7 @@ fn finite(s: &sim_core::RunSummary) -> bool {
 
 #[test]
 fn a_time_step_above_the_limit_is_reported_not_silent() {
-    let mut c = cfg(2000, pressure(0.2));
+    let mut c = cfg(2000, Loading::pressure(0.2));
     c.dt_fraction = 1.9;
     let mut sim = Simulation::new(&c).unwrap();
     assert!(sim.warnings().iter().any(|w| w.contains("dt_fraction")));
@@ -46,7 +43,7 @@ fn a_time_step_above_the_limit_is_reported_not_silent() {
 
 #[test]
 fn extreme_loads_finish_with_tiny_fragments() {
-    for load in [pressure(1000.0), impact(1e6)] {
+    for load in [Loading::pressure(1000.0), Loading::impact(1e6)] {
         let mut c = cfg(5000, load.clone());
         c.max_time = 5.0;
         let s = Simulation::new(&c)
@@ -75,7 +72,11 @@ fn extreme_loads_finish_with_tiny_fragments() {
 #[test]
 fn tiny_meshes_run() {
     for n in [4, 12, 50] {
-        for load in [impact(2.0), pressure(2.0), impact(0.1)] {
+        for load in [
+            Loading::impact(2.0),
+            Loading::pressure(2.0),
+            Loading::impact(0.1),
+        ] {
             let c = cfg(n, load.clone());
             let s = Simulation::new(&c)
                 .unwrap()
@@ -94,7 +95,7 @@ fn tiny_meshes_run() {
 
 #[test]
 fn pure_random_placement_runs_with_a_warning() {
-    let mut c = cfg(3000, impact(1.2));
+    let mut c = cfg(3000, Loading::impact(1.2));
     c.placement = Placement::Uniform;
     c.max_time = 4.0;
     let mut sim = Simulation::new(&c).unwrap();
@@ -111,7 +112,7 @@ fn pure_random_placement_runs_with_a_warning() {
 
 #[test]
 fn a_million_undamped_steps_keep_the_energy_bounded() {
-    let mut c = cfg(100, pressure(0.15));
+    let mut c = cfg(100, Loading::pressure(0.15));
     c.max_time = 1e5;
     let mut sim = Simulation::new(&c).unwrap();
     let mut worst = 0.0f64;
@@ -127,7 +128,7 @@ fn a_million_undamped_steps_keep_the_energy_bounded() {
 
 #[test]
 fn cancellation_stops_the_run() {
-    let c = cfg(3000, impact(0.2));
+    let c = cfg(3000, Loading::impact(0.2));
     let control = RunControl::default();
     control
         .cancel
@@ -139,7 +140,7 @@ fn cancellation_stops_the_run() {
 
 #[test]
 fn a_run_without_load_relaxes_instead_of_diverging() {
-    for load in [impact(0.0), pressure(0.0)] {
+    for load in [Loading::impact(0.0), Loading::pressure(0.0)] {
         let s = Simulation::new(&cfg(1000, load.clone()))
             .unwrap()
             .run(&mut [], &RunControl::default());
