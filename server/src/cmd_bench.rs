@@ -679,35 +679,29 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             let t_fill = time_per_call(a.repeat, 20, || pos.fill(&x, &[], None));
             // Each encoding runs once per snapshot (shared by the clients): fill + encode,
             // less the fill.
-            let encode = |layout: PositionLayout| {
+            // Fill with the sections `wanted` (against `before`) and take `layout`'s, less the
+            // fill itself.
+            let encode = |wanted: PositionLayout, before: Option<&Positions>, layout| {
                 let mut bytes = 0;
                 let t = time_per_call(a.repeat, 20, || {
                     let mut p = Positions::default();
-                    p.fill(&x, &[layout], None);
+                    p.fill(&x, &[wanted], before);
                     bytes = p.section(layout).len();
                 });
                 ((t - t_fill).max(0.0), bytes)
             };
-            let (t_f32, f32_bytes) = encode(PositionLayout::F32);
-            let (t_q16, q16_bytes) = encode(PositionLayout::Q16);
+            let (t_f32, f32_bytes) = encode(PositionLayout::F32, None, PositionLayout::F32);
+            let (t_q16, q16_bytes) = encode(PositionLayout::Q16, None, PositionLayout::Q16);
             // q16 changes against the frame 20 steps before, and residuals against it and the
             // one 20 steps before that (what the page gets once in step).
-            let changes_wanted = [PositionLayout::Q16Changes];
+            let changes = PositionLayout::Q16Changes;
             let mut base2 = Positions::default();
-            base2.fill(&x_before2, &changes_wanted, None);
+            base2.fill(&x_before2, &[changes], None);
             let mut base = Positions::default();
-            base.fill(&x_before, &changes_wanted, Some(&base2));
-            let in_step = |layout: PositionLayout| {
-                let mut bytes = 0;
-                let t = time_per_call(a.repeat, 20, || {
-                    let mut p = Positions::default();
-                    p.fill(&x, &changes_wanted, Some(&base));
-                    bytes = p.section(layout).len();
-                });
-                ((t - t_fill).max(0.0), bytes)
-            };
-            let (t_changes, changes_bytes) = in_step(PositionLayout::Q16Changes);
-            let (t_residuals, residual_bytes) = in_step(PositionLayout::Q16Residuals);
+            base.fill(&x_before, &[changes], Some(&base2));
+            let (t_changes, changes_bytes) = encode(changes, Some(&base), changes);
+            let (t_residuals, residual_bytes) =
+                encode(changes, Some(&base), PositionLayout::Q16Residuals);
             let prev = Ids::next(None, &before).expect("first ids");
             let mut full = None;
             let t_full = time_per_call(a.repeat, 20, || {

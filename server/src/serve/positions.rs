@@ -147,8 +147,8 @@ impl Positions {
                 self.deltas.resize(self.codes.len(), 0);
                 let too_far = code_changes(&mut self.deltas, &self.codes, &b.codes);
                 self.has_deltas = true;
-                let q16_len = 24 + (2 * self.codes.len()).next_multiple_of(4);
-                let changes_len = 28 + self.codes.len().next_multiple_of(4) + 12 * too_far;
+                let q16_len = q16_len(self.codes.len());
+                let changes_len = packed_len(Packing::I8, self.codes.len(), too_far);
                 self.changes_fit = changes_len < q16_len;
                 if b.has_deltas {
                     let cap = if self.changes_fit {
@@ -174,25 +174,26 @@ impl Positions {
         }
     }
 
-    /// Whether the q16 changes against the frame before were built.
-    pub fn has_changes(&self) -> bool {
-        self.changes_fit
-    }
-
     /// Whether the code changes against the frame before were taken (it had codes on the same
     /// grid), whether or not a changes section was worth building.
     pub fn has_deltas(&self) -> bool {
         self.has_deltas
     }
 
-    /// Whether the q16 residuals against the frame before and its changes were built.
-    pub fn has_residuals(&self) -> bool {
-        self.residuals.is_some()
+    /// The layout whose section there is for `wanted`: for `Q16Residuals` the residuals if
+    /// built, else as for `Q16Changes`: the changes if they fit, else the q16 codes.
+    pub fn available(&self, wanted: PositionLayout) -> PositionLayout {
+        use PositionLayout::*;
+        match wanted {
+            Q16Residuals if self.residuals.is_some() => Q16Residuals,
+            Q16Residuals | Q16Changes if self.changes_fit => Q16Changes,
+            Q16Residuals | Q16Changes => Q16,
+            l => l,
+        }
     }
 
-    /// The positions section in `layout`, encoded on first use (on this thread): for
-    /// `Q16Residuals` the residuals if built, else as for `Q16Changes`: the changes if they
-    /// fit ([`Positions::has_changes`]), else the q16 codes.
+    /// The section of [`Positions::available`]`(layout)`, encoded on first use (on this
+    /// thread).
     pub fn section(&self, layout: PositionLayout) -> &Bytes {
         let changes = || {
             self.changes.get_or_init(|| {
@@ -202,18 +203,14 @@ impl Positions {
                 Bytes::from(s.expect("no size cap"))
             })
         };
-        match (layout, &self.residuals) {
+        match (self.available(layout), &self.residuals) {
             (PositionLayout::F32, _) => self
                 .f32_le
                 .get_or_init(|| Bytes::from(positions_f32(&self.xyz, false))),
             (PositionLayout::Q16Residuals, Some(r)) => r,
-            (PositionLayout::Q16Changes | PositionLayout::Q16Residuals, _) if self.changes_fit => {
-                changes()
-            }
-            (
-                PositionLayout::Q16 | PositionLayout::Q16Changes | PositionLayout::Q16Residuals,
-                _,
-            ) => self.q16.get_or_init(|| {
+            (PositionLayout::Q16Changes, _) => changes(),
+            // Q16 (residuals are available only when built).
+            _ => self.q16.get_or_init(|| {
                 Bytes::from(match self.grid {
                     Some(g) => q16_section(&g, &self.codes, false),
                     None => {
@@ -299,9 +296,9 @@ fn put_grid(out: &mut Vec<u8>, g: &Grid) {
 /// The q16 positions section (docs/protocol.md): the grid, then the u16 LE codes per node and
 /// axis, padded to 4 bytes.
 fn q16_section(g: &Grid, codes: &[u16], parallel: bool) -> Vec<u8> {
-    let mut out = Vec::with_capacity(24 + (2 * codes.len()).next_multiple_of(4));
+    let mut out = Vec::with_capacity(q16_len(codes.len()));
     put_grid(&mut out, g);
-    out.resize(24 + (2 * codes.len()).next_multiple_of(4), 0);
+    out.resize(q16_len(codes.len()), 0);
     let body = &mut out[24..24 + 2 * codes.len()];
     let block = |(o, c): (&mut [u8], &[u16])| {
         for (o, c) in o.chunks_exact_mut(2).zip(c) {
@@ -321,6 +318,26 @@ enum Packing {
     I4,
 }
 
+impl Packing {
+    /// Bytes for n packed values.
+    fn bytes(self, n: usize) -> usize {
+        match self {
+            Packing::I8 => n,
+            Packing::I4 => n.div_ceil(2),
+        }
+    }
+}
+
+/// Length of the q16 section of `codes` codes.
+fn q16_len(codes: usize) -> usize {
+    24 + (2 * codes).next_multiple_of(4)
+}
+
+/// Length of a changes or residuals section of `codes` codes with `whole` nodes sent whole.
+fn packed_len(packing: Packing, codes: usize, whole: usize) -> usize {
+    28 + packing.bytes(codes).next_multiple_of(4) + 12 * whole
+}
+
 /// A q16 changes (I8) or residuals (I4) section (docs/protocol.md): the grid, the number E of
 /// nodes sent whole, the packed values `now - minus` of the codes (0 for the nodes sent whole) padded to
 /// 4 bytes, then per such node (one of whose values does not fit) its index (u32) and its
@@ -336,11 +353,7 @@ fn packed_section(
         Packing::I8 => MAX_CHANGE,
         Packing::I4 => MAX_RESIDUAL,
     };
-    // Bytes for n packed values.
-    let bytes = |n: usize| match packing {
-        Packing::I8 => n,
-        Packing::I4 => n.div_ceil(2),
-    };
+    let bytes = |n: usize| packing.bytes(n);
     let fits = |v: &[i32]| v.iter().all(|v| v.abs() <= limit);
     // A node's three nibbles: value + 8, or 8 (a placeholder) for a node sent whole.
     let nibbles = |v: &[i32], fit: bool| match fit {
@@ -404,11 +417,12 @@ fn packed_section(
         })
         .collect();
     let n_whole: usize = blocks.iter().map(|b| b.1.len()).sum();
-    let padded = bytes(codes.len()).next_multiple_of(4);
-    if 28 + padded + 12 * n_whole >= cap {
+    let len = packed_len(packing, codes.len(), n_whole);
+    if len >= cap {
         return None;
     }
-    let mut out = Vec::with_capacity(28 + padded + 12 * n_whole);
+    let padded = packing.bytes(codes.len()).next_multiple_of(4);
+    let mut out = Vec::with_capacity(len);
     put_grid(&mut out, g);
     out.extend_from_slice(&(n_whole as u32).to_le_bytes());
     for (packed, _) in &blocks {
@@ -591,9 +605,14 @@ mod tests {
         b[3 * (BLOCK + 1) + 2] = inward(b[3 * (BLOCK + 1) + 2]);
         let want = [PositionLayout::Q16Changes];
         let first = filled(&a, &want, None);
-        assert!(!first.has_changes(), "nothing to take changes against");
+        let (q16, changes) = (PositionLayout::Q16, PositionLayout::Q16Changes);
+        assert_eq!(
+            first.available(changes),
+            q16,
+            "nothing to take changes against"
+        );
         let second = filled(&b, &want, Some(&first));
-        assert!(second.has_changes());
+        assert_eq!(second.available(changes), changes);
         let full = second.section(PositionLayout::Q16);
         let c = second.section(PositionLayout::Q16Changes);
         // Same grid as the frame before.
@@ -623,12 +642,12 @@ mod tests {
         // Most nodes moving by more than 127 codes: the changes would be larger than the codes.
         let jumped: Vec<f32> = b.iter().map(|x| x * 0.9).collect();
         let fourth = filled(&jumped, &want, Some(&second));
-        assert!(!fourth.has_changes());
+        assert_eq!(fourth.available(changes), q16);
         assert_eq!(fourth.section(PositionLayout::Q16)[..24], full[..24]);
         // A frame that leaves the grid gets a new one, and no changes.
         let far: Vec<f32> = b.iter().map(|x| x * 3.0).collect();
         let third = filled(&far, &want, Some(&second));
-        assert!(!third.has_changes());
+        assert_eq!(third.available(changes), q16);
         assert_ne!(third.section(PositionLayout::Q16)[..24], full[..24]);
     }
 
@@ -648,8 +667,11 @@ mod tests {
         let f0 = filled(&at(0.0), &want, None);
         let f1 = filled(&at(1.0), &want, Some(&f0));
         let f2 = filled(&c, &want, Some(&f1));
-        assert!(f1.has_deltas() && !f1.has_changes() && !f1.has_residuals());
-        assert!(f2.has_residuals());
+        // Frame 1: changes taken, but every node would go whole; no residuals yet.
+        let residuals = PositionLayout::Q16Residuals;
+        assert!(f1.has_deltas());
+        assert_eq!(f1.available(residuals), PositionLayout::Q16);
+        assert_eq!(f2.available(residuals), residuals);
         let r = f2.section(PositionLayout::Q16Residuals);
         assert_eq!(r[..24], f0.section(PositionLayout::Q16)[..24], "one grid");
         let whole = u32::from_le_bytes(r[24..28].try_into().unwrap()) as usize;

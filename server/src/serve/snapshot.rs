@@ -107,16 +107,12 @@ impl Snapshot {
         in_step: bool,
         was_in_step: bool,
     ) -> PositionLayout {
-        let p = &self.positions;
         match wanted {
             PositionLayout::Q16Changes | PositionLayout::Q16Residuals if in_step => {
-                if was_in_step && p.has_residuals() {
-                    PositionLayout::Q16Residuals
-                } else if p.has_changes() {
-                    PositionLayout::Q16Changes
-                } else {
-                    PositionLayout::Q16
-                }
+                self.positions.available(match was_in_step {
+                    true => PositionLayout::Q16Residuals,
+                    false => PositionLayout::Q16Changes,
+                })
             }
             PositionLayout::Q16Changes | PositionLayout::Q16Residuals => PositionLayout::Q16,
             l => l,
@@ -131,15 +127,7 @@ impl Snapshot {
             _ => IdsSection::None,
         };
         // Changes or residuals only where they were built.
-        let p = &self.positions;
-        let layout = match k.layout {
-            PositionLayout::Q16Residuals if !p.has_residuals() => match p.has_changes() {
-                true => PositionLayout::Q16Changes,
-                false => PositionLayout::Q16,
-            },
-            PositionLayout::Q16Changes if !p.has_changes() => PositionLayout::Q16,
-            l => l,
-        };
+        let layout = self.positions.available(k.layout);
         let data = FrameData {
             step: self.step,
             time: self.time,
