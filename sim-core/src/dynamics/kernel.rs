@@ -304,8 +304,17 @@ pub fn dashpot_force(c: f64, d: V3, vi: V3, vj: V3, inv_r: f64) -> V3 {
 /// half of it for a bond between chunks (evaluated twice).
 #[inline(always)]
 fn energy_share(inside: bool, dl: f64, k: f64) -> f64 {
-    let share = if inside { 0.5 } else { 0.25 };
-    share * dl * dl / k
+    energy_fraction(inside) * dl * dl / k
+}
+
+/// The fraction of dl^2 / k booked for one evaluation of a bond (see [`energy_share`]).
+#[inline(always)]
+fn energy_fraction(inside: bool) -> f64 {
+    if inside {
+        0.5
+    } else {
+        0.25
+    }
 }
 
 /// The spring entries of `range` four at a time with AVX2 (no dashpots): the same operations
@@ -350,6 +359,10 @@ unsafe fn four_at_a_time<const DIAG: bool>(
         ]
     };
     let one = _mm256_set1_pd(1.0);
+    // Elastic energy per lane (one chain of adds per lane instead of one for all entries, and
+    // one vector division per group: a diagnostic step cost 1.39 steps with a scalar chain),
+    // summed in lane order at the end.
+    let mut energy = _mm256_setzero_pd();
     let mut e = range.start;
     while e + 4 <= range.end {
         let en = &b.entries[e..e + 4];
@@ -382,16 +395,27 @@ unsafe fn four_at_a_time<const DIAG: bool>(
             let v = _mm256_sub_pd(_mm256_mul_pd(_mm256_mul_pd(k, r2), inv_r), k_l0);
             _mm256_storeu_pd(dl.as_mut_ptr(), v);
         }
+        let mut share = [0.0f64; 4];
         for l in 0..4 {
             let (si, sj, inside) = slots(me[l], other[l], first, spare);
             let gl = [g[0][l], g[1][l], g[2][l]];
             add(&mut spring_acc[si], gl);
             sub(&mut spring_acc[sj], gl);
-            if DIAG {
-                *elastic += energy_share(inside, dl[l], en[l].k);
-            }
+            share[l] = energy_fraction(inside);
+        }
+        if DIAG {
+            // energy_share lane by lane: share * dl * dl / k.
+            let dl = _mm256_loadu_pd(dl.as_ptr());
+            let share = _mm256_loadu_pd(share.as_ptr());
+            let e4 = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(share, dl), dl), k);
+            energy = _mm256_add_pd(energy, e4);
         }
         e += 4;
+    }
+    if DIAG {
+        let mut lanes = [0.0f64; 4];
+        _mm256_storeu_pd(lanes.as_mut_ptr(), energy);
+        *elastic += ((lanes[0] + lanes[1]) + lanes[2]) + lanes[3];
     }
     e
 }
