@@ -290,11 +290,15 @@ fn q16_changes_follow_a_gently_loaded_shell() {
         changes.q16_residual_frames,
         changes.frames
     );
-    eprintln!(
-        "c {} r {} f {}",
-        changes.q16_change_frames, changes.q16_residual_frames, changes.frames
+    // A client that takes every snapshot (its frame times on a schedule that does not drift)
+    // stays in step: 206 of 215 frames as residuals (with the send-timed schedule it skipped a
+    // snapshot now and then and got 168-174 of 217-235).
+    assert!(
+        changes.q16_residual_frames >= changes.frames * 4 / 5,
+        "{} residuals frames of {}",
+        changes.q16_residual_frames,
+        changes.frames
     );
-    assert!(changes.q16_residual_frames >= changes.frames / 2);
     let (worst, common) = q16_error_in_steps(f32_log, changes);
     assert!(
         common >= 1 && worst <= 0.5 + 1e-6,

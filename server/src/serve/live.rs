@@ -287,7 +287,14 @@ impl Sink for LiveSink {
         if self.next_due.is_some_and(|due| now < due) {
             return FrameNeed::NONE;
         }
-        self.next_due = Some(now + Duration::from_secs_f64(1.0 / fps as f64));
+        // On a schedule that does not drift (from the last due time, not from now, which is up
+        // to a time step late), so the frames come at the rate asked for; after a stall (a slow
+        // step) at least half a period apart.
+        let period = Duration::from_secs_f64(1.0 / fps as f64);
+        self.next_due = Some(match self.next_due {
+            Some(due) => (due + period).max(now + period / 2),
+            None => now + period,
+        });
         let ids = self.next_ids_due.is_none_or(|due| now >= due);
         if ids {
             self.next_ids_due = Some(now + IDS_INTERVAL);

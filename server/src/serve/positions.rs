@@ -19,6 +19,12 @@ const BLOCK: usize = 4096;
 /// Largest quantised coordinate.
 const Q16_MAX: f64 = 65535.0;
 
+/// The q16 grid's margin on every side, as a fraction of the box's largest extent. A quarter
+/// rather than an eighth: the grid is 11 % coarser (at the start 4.6e-5 R, 1/260 of the mesh
+/// spacing at 10^5 nodes), which halves the nodes whose residual does not fit 4 bits during a
+/// break-up (bench_stream: 1.6-1.8 instead of 4.1 MB of them per client).
+const GRID_MARGIN: f64 = 0.25;
+
 /// Largest code change sent as an i8 (-128 is not used).
 const MAX_CHANGE: i32 = 127;
 
@@ -45,8 +51,8 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A grid over `bounds` widened by an eighth of the largest extent on every side, so that
-    /// the next frames, whose nodes have moved a little, still fit it and go as changes.
+    /// A grid over `bounds` widened by [`GRID_MARGIN`] of the largest extent on every side, so
+    /// that the next frames, whose nodes have moved a little, still fit it and go as changes.
     fn around((lo, hi): Bounds) -> Grid {
         let (lo, hi): (Vec<f64>, Vec<f64>) = (0..3)
             .map(|a| {
@@ -57,7 +63,7 @@ impl Grid {
                 }
             })
             .unzip();
-        let margin = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max) / 8.0;
+        let margin = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max) * GRID_MARGIN;
         let lo = [0, 1, 2].map(|a| (lo[a] - margin) as f32);
         let q = [0, 1, 2].map(|a| q16_step(lo[a], hi[a] + margin));
         Grid { lo, q }
@@ -555,9 +561,9 @@ mod tests {
         let finite = |a: usize| xyz.iter().skip(a).step_by(3).filter(|x| x.is_finite());
         let min = [0, 1, 2].map(|a| finite(a).fold(f32::INFINITY, |m, &x| m.min(x)) as f64);
         let max = [0, 1, 2].map(|a| finite(a).fold(f32::NEG_INFINITY, |m, &x| m.max(x)) as f64);
-        let margin = (0..3).map(|a| max[a] - min[a]).fold(0.0, f64::max) / 8.0;
+        let margin = (0..3).map(|a| max[a] - min[a]).fold(0.0, f64::max) * GRID_MARGIN;
         for a in 0..3 {
-            // The grid holds every finite coordinate, with a margin of an eighth of the
+            // The grid holds every finite coordinate, with a margin of GRID_MARGIN of the
             // largest extent on each side.
             assert!(
                 lo[a] <= min[a] && min[a] - lo[a] <= margin + 1e-6,

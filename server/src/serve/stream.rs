@@ -224,6 +224,16 @@ fn parse_fps_message(text: &str) -> Result<u32, String> {
         .ok_or_else(|| format!("fps must be an integer in 1 ..= {MAX_FPS}, got {fps}"))
 }
 
+/// The earliest time of a client's next frame at `fps`, after a frame allowed from `prev` went
+/// out at `now`: one period after `prev`, a schedule that does not drift (timed from the end of
+/// each send, every send and late wake-up pushed the later frames back until the client missed
+/// a snapshot, some 5 times per run at 30 fps, and then got whole codes instead of residuals),
+/// but at least half a period after `now`, so that a client that stalled gets no burst.
+fn next_frame_time(prev: Instant, now: Instant, fps: u32) -> Instant {
+    let period = Duration::from_secs_f64(1.0 / fps.max(1) as f64);
+    (prev + period).max(now + period / 2)
+}
+
 type Tx = SplitSink<WebSocket, Message>;
 
 /// Sends with a timeout; false if the client is gone or too slow.
@@ -405,7 +415,7 @@ async fn write_loop(
                 first = false;
                 final_sent = last;
                 was_in_step = in_step;
-                next_allowed = Instant::now() + Duration::from_secs_f64(1.0 / fps.max(1) as f64);
+                next_allowed = next_frame_time(next_allowed, Instant::now(), fps);
             }
             Next::End(text) => {
                 if send(tx, Message::text(text)).await {
@@ -459,4 +469,25 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>) -> bool {
     }
     close(tx, 1000, "").await;
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_times_keep_to_the_rate_however_late_the_sends() {
+        let t0 = Instant::now();
+        let period = Duration::from_secs_f64(1.0 / 30.0);
+        // Every send ends 2 ms after its frame was allowed: the schedule stays at k periods.
+        let mut allowed = t0;
+        for _ in 0..100 {
+            allowed = next_frame_time(allowed, allowed + Duration::from_millis(2), 30);
+        }
+        let drift = allowed - (t0 + 100 * period);
+        assert!(drift < Duration::from_micros(10), "{drift:?}");
+        // After a stall (a send that took a second) no burst: at least half a period on.
+        let late = allowed + Duration::from_secs(1);
+        assert_eq!(next_frame_time(allowed, late, 30), late + period / 2);
+    }
 }
