@@ -681,10 +681,11 @@ fn frames(a: &BenchArgs, out: &mut Report) -> Result<(), CliError> {
             // less the fill.
             // Fill with the sections `wanted` (against `before`) and take `layout`'s, less the
             // fill itself.
+            // The buffer is reused, as the live sink reuses its buffers.
             let encode = |wanted: PositionLayout, before: Option<&Positions>, layout| {
                 let mut bytes = 0;
+                let mut p = Positions::default();
                 let t = time_per_call(a.repeat, 20, || {
-                    let mut p = Positions::default();
                     p.fill(&x, &[wanted], before);
                     bytes = p.section(layout).len();
                 });

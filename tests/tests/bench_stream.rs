@@ -36,11 +36,35 @@ fn cpu_s(pid: &str) -> f64 {
     f.iter().sum::<f64>() / 100.0
 }
 
+/// CPU seconds per thread name of a process (the simulation's threads are `sim-worker-*`, its
+/// rayon pool's inherit the name; tokio's are `tokio-runtime-w*`).
+fn cpu_by_thread(pid: &str) -> std::collections::BTreeMap<String, f64> {
+    let mut out = std::collections::BTreeMap::new();
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return out;
+    };
+    for t in tasks.flatten() {
+        let tid = t.file_name().to_string_lossy().to_string();
+        let comm =
+            std::fs::read_to_string(format!("/proc/{pid}/task/{tid}/comm")).unwrap_or_default();
+        let kind = if comm.starts_with("sim-worker") {
+            "simulation"
+        } else if comm.starts_with("tokio") {
+            "tokio"
+        } else {
+            "other"
+        };
+        *out.entry(kind.to_string()).or_insert(0.0) += cpu_s(&format!("{pid}/task/{tid}"));
+    }
+    out
+}
+
 /// Runs one simulation; returns (the run's own wall_s, CPU seconds of the server and of this
 /// process, whose only busy threads are the clients, from POST to done).
 fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> (f64, f64) {
     let pid = s.pid().to_string();
     let (cpu0_server, cpu0_self) = (cpu_s(&pid), cpu_s("self"));
+    let threads0 = cpu_by_thread(&pid);
     let t0 = Instant::now();
     let id = s.submit(cfg);
     let threads: Vec<_> = (0..clients)
@@ -50,29 +74,61 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
                 let mut ws = connect(addr, &id, &query).expect("connect");
                 let mut bytes = 0u64;
                 let mut frames = 0u64;
+                // Frames by positions layout (flag bits 4, 6, 7): codes, changes, residuals.
+                let mut layouts = [0u64; 3];
+                let mut id_bytes = 0u64;
+                let mut whole = 0u64;
                 loop {
                     match ws.read() {
                         Ok(Message::Binary(b)) => {
                             bytes += b.len() as u64;
                             frames += 1;
+                            let flags = b.get(2).copied().unwrap_or(0);
+                            if b[0] == 2 && flags & 2 != 0 {
+                                let f = u32::from_le_bytes(b[100..104].try_into().unwrap());
+                                id_bytes += f as u64 * if flags & 32 != 0 { 8 } else { 4 };
+                            }
+                            if b[0] == 2 && flags & 16 != 0 {
+                                if flags & (64 | 128) != 0 {
+                                    whole +=
+                                        u32::from_le_bytes(b[128..132].try_into().unwrap()) as u64;
+                                }
+                                layouts[match flags {
+                                    f if f & 128 != 0 => 2,
+                                    f if f & 64 != 0 => 1,
+                                    _ => 0,
+                                }] += 1;
+                            }
                         }
                         Ok(Message::Close(_)) | Err(_) => break,
                         Ok(_) => {}
                     }
                 }
-                (bytes, frames)
+                (bytes, frames, layouts, id_bytes, whole)
             })
         })
         .collect();
     let st = s.wait_done(&id, Duration::from_secs(1800));
     let wall = t0.elapsed().as_secs_f64();
     let server_cpu = cpu_s(&pid);
+    let by_thread: Vec<String> = cpu_by_thread(&pid)
+        .into_iter()
+        .map(|(k, v)| format!("{k} {:.2} s", v - threads0.get(&k).copied().unwrap_or(0.0)))
+        .collect();
     let mut bytes = 0;
     let mut frames = 0;
+    let mut layouts = [0u64; 3];
+    let mut id_bytes = 0;
+    let mut whole = 0;
     for t in threads {
-        let (b, f) = t.join().unwrap();
+        let (b, f, l, i, w) = t.join().unwrap();
+        whole += w;
+        id_bytes += i;
         bytes += b;
         frames += f;
+        for (sum, n) in layouts.iter_mut().zip(l) {
+            *sum += n;
+        }
     }
     assert_eq!(st["state"], "completed", "{st}");
     let client_cpu = cpu_s("self") - cpu0_self;
@@ -81,10 +137,16 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
     let c = &st["summary"]["counters"];
     eprintln!(
         "  {clients:2} clients: run wall_s {wall_s:.3} s (POST to done {wall:.3} s), steps {}, \
-         frames received {frames}, {:.1} MB, CPU {cpu:.2} s (clients {client_cpu:.2} s); kernel {:.3} s, labelling {:.3} s ({} times), \
+         frames received {frames} (q16 codes/changes/residuals {}/{}/{}), {:.1} MB (fragment ids {:.1} MB, nodes sent whole {:.1} MB), CPU {cpu:.2} s (clients {client_cpu:.2} s, server: {});  kernel {:.3} s, labelling {:.3} s ({} times), \
          sinks {:.3} s, diagnostic steps {}",
         st["summary"]["steps"],
+        layouts[0],
+        layouts[1],
+        layouts[2],
         bytes as f64 / 1e6,
+        id_bytes as f64 / 1e6,
+        whole as f64 * 12e-6,
+        by_thread.join(", "),
         c["kernel_s"].as_f64().unwrap_or(0.0),
         c["labelling_s"].as_f64().unwrap_or(0.0),
         c["labellings"],
