@@ -179,7 +179,10 @@ function onBinary(buf) {
 
 function onTopology(t) {
   topo = t;
-  hook.topology = { n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime };
+  hook.topology = {
+    n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime,
+    compact: t.compact, bondsListed: t.bonds.length / 2,
+  };
   brokenSet = new Uint8Array(t.b);
   brokenCount = 0;
   fragIds = new Uint32Array(t.n);

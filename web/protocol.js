@@ -16,8 +16,11 @@ export const FLAG_IDS_DELTA = 32;
 export const FLAG_Q16_CHANGES = 64;
 export const FLAG_Q16_RESIDUALS = 128;
 
+/** Topology flag: compact (no bond list, no crack segments: derived from the triangles). */
+export const TOPOLOGY_COMPACT = 1;
+
 /** The stream options this decoder understands beyond the default layout (docs/protocol.md). */
-export const COMPACT_QUERY = 'positions=q16changes&ids=delta';
+export const COMPACT_QUERY = 'positions=q16changes&ids=delta&topology=compact';
 
 // q16 decoding state: the codes of the frame before and of the one before that (q16 changes
 // apply to the first; residuals to the first plus its change from the second), and the
@@ -105,12 +108,16 @@ export function messageType(buf) {
   return new DataView(buf).getUint8(0);
 }
 
-/** Decodes a topology message into typed-array views on `buf`. */
+/** Decodes a topology message into typed-array views on `buf` (a compact one: the bonds and
+ *  crack segments derived from the triangles). */
 export function parseTopology(buf) {
   const dv = new DataView(buf);
   if (dv.getUint8(0) !== MSG_TOPOLOGY) throw new Error('not a topology message');
   const version = dv.getUint8(1);
   if (version !== PROTOCOL_VERSION) throw new Error(`unsupported protocol version ${version}`);
+  const flags = dv.getUint16(2, true);
+  if (flags & ~TOPOLOGY_COMPACT) throw new Error(`topology: unknown flags ${flags}`);
+  const compact = (flags & TOPOLOGY_COMPACT) !== 0;
   const n = dv.getUint32(4, true);
   const b = dv.getUint32(8, true);
   const t = dv.getUint32(12, true);
@@ -126,13 +133,84 @@ export function parseTopology(buf) {
   };
   const positions = take(Float32Array, 3 * n);
   const masses = take(Float32Array, n);
-  const bonds = take(Uint32Array, 2 * b);
+  let bonds = compact ? null : take(Uint32Array, 2 * b);
   const triangles = take(Uint32Array, 3 * t);
-  const cracks = take(Float32Array, 6 * b);
+  let cracks = compact ? null : take(Float32Array, 6 * b);
   if (off !== buf.byteLength) {
     throw new Error(`topology: expected ${off} bytes, got ${buf.byteLength}`);
   }
-  return { n, b, t, radius, dt, timeLimit, transitTime, positions, masses, bonds, triangles, cracks };
+  if (compact) {
+    ({ bonds, cracks } = deriveBondsAndCracks(n, triangles, positions, radius));
+    if (bonds.length !== 2 * b) throw new Error(`topology: ${bonds.length / 2} edges, B = ${b}`);
+  }
+  return { n, b, t, radius, dt, timeLimit, transitTime, positions, masses, bonds, triangles, cracks, compact };
+}
+
+/** What a compact topology leaves out (docs/protocol.md): the bonds, every triangle edge
+ *  (i, j) with i < j ascending by (i, j), and each bond's crack segment, from the circumcentre
+ *  of the triangle left of i -> j to that of the one left of j -> i; the circumcentre of the
+ *  triangle (a, b, c) is R unit((b - a) x (c - a)) of the corners' unit vectors. */
+export function deriveBondsAndCracks(n, triangles, positions, radius) {
+  const t = triangles.length / 3;
+  // Directed edges a -> b bucketed by a (CSR), each with the triangle on its left.
+  const start = new Uint32Array(n + 1);
+  for (let k = 0; k < 3 * t; k++) start[triangles[k] + 1]++;
+  for (let i = 0; i < n; i++) start[i + 1] += start[i];
+  const fill = start.slice(0, n);
+  const to = new Uint32Array(3 * t), tri = new Uint32Array(3 * t);
+  for (let f = 0; f < t; f++) {
+    for (let k = 0; k < 3; k++) {
+      const a = triangles[3 * f + k], e = fill[a]++;
+      to[e] = triangles[3 * f + (k + 1) % 3];
+      tri[e] = f;
+    }
+  }
+  const left = (a, b) => {
+    for (let e = start[a]; e < start[a + 1]; e++) if (to[e] === b) return tri[e];
+    throw new Error(`topology: edge ${a} -> ${b} has no twin`);
+  };
+  // Unit spherical circumcentre of every triangle, times R.
+  const cc = new Float64Array(3 * t);
+  const p = positions;
+  const unit = new Float64Array(3 * n);
+  for (let i = 0; i < n; i++) {
+    const x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+    const r = Math.sqrt(x * x + y * y + z * z);
+    unit[3 * i] = x / r; unit[3 * i + 1] = y / r; unit[3 * i + 2] = z / r;
+  }
+  for (let f = 0; f < t; f++) {
+    const a = 3 * triangles[3 * f], b = 3 * triangles[3 * f + 1], c = 3 * triangles[3 * f + 2];
+    const ux = unit[b] - unit[a], uy = unit[b + 1] - unit[a + 1], uz = unit[b + 2] - unit[a + 2];
+    const wx = unit[c] - unit[a], wy = unit[c + 1] - unit[a + 1], wz = unit[c + 2] - unit[a + 2];
+    const x = uy * wz - uz * wy, y = uz * wx - ux * wz, z = ux * wy - uy * wx;
+    const s = radius / Math.sqrt(x * x + y * y + z * z);
+    cc[3 * f] = x * s; cc[3 * f + 1] = y * s; cc[3 * f + 2] = z * s;
+  }
+  // Each node's edges ascending by their other end (insertion sort: about six per node).
+  for (let a = 0; a < n; a++) {
+    for (let e = start[a] + 1; e < start[a + 1]; e++) {
+      const b = to[e], f = tri[e];
+      let k = e;
+      for (; k > start[a] && to[k - 1] > b; k--) { to[k] = to[k - 1]; tri[k] = tri[k - 1]; }
+      to[k] = b; tri[k] = f;
+    }
+  }
+  let count = 0;
+  for (let a = 0; a < n; a++) for (let e = start[a]; e < start[a + 1]; e++) if (to[e] > a) count++;
+  const bonds = new Uint32Array(2 * count);
+  for (let a = 0, k = 0; a < n; a++) {
+    for (let e = start[a]; e < start[a + 1]; e++) if (to[e] > a) { bonds[k++] = a; bonds[k++] = to[e]; }
+  }
+  const cracks = new Float32Array(3 * bonds.length);
+  for (let k = 0; k < bonds.length / 2; k++) {
+    const i = bonds[2 * k], j = bonds[2 * k + 1];
+    const t1 = 3 * left(i, j), t2 = 3 * left(j, i);
+    for (let d = 0; d < 3; d++) {
+      cracks[6 * k + d] = cc[t1 + d];
+      cracks[6 * k + 3 + d] = cc[t2 + d];
+    }
+  }
+  return { bonds, cracks };
 }
 
 /** Decodes a frame message into scalars and typed-array views on `buf`. */

@@ -5,20 +5,34 @@
 //   node tests/browser/decode_check.mjs REFERENCE COMPACT
 //
 // Each file holds the binary messages of one client, each as a u32 LE length and the bytes.
-// Prints one JSON line: frames, changes and residuals frames, frames in common, and the largest
-// difference in q16 steps.
+// Prints one JSON line: frames, changes and residuals frames, frames in common, the largest
+// difference in q16 steps, and how the compact stream's topology compares with the reference's
+// (whether it was compact, the same bonds, and the largest difference of a crack segment's
+// coordinates, in units of R).
 import fs from 'node:fs';
-import { parseFrame, messageType, MSG_FRAME, FLAG_Q16, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS } from '../../web/protocol.js';
+import {
+  parseFrame, parseTopology, messageType, MSG_FRAME, MSG_TOPOLOGY, FLAG_Q16, FLAG_Q16_CHANGES,
+  FLAG_Q16_RESIDUALS, TOPOLOGY_COMPACT,
+} from '../../web/protocol.js';
 
-function* frames(path) {
+function* messages(path, type) {
   const b = fs.readFileSync(path);
   for (let o = 0; o < b.length;) {
     const n = b.readUInt32LE(o);
     const m = b.buffer.slice(b.byteOffset + o + 4, b.byteOffset + o + 4 + n);
     o += 4 + n;
-    if (messageType(m) === MSG_FRAME) yield [m, parseFrame(m)];
+    if (messageType(m) === type) yield m;
   }
 }
+
+function* frames(path) {
+  for (const m of messages(path, MSG_FRAME)) yield [m, parseFrame(m)];
+}
+
+const topology = (path) => {
+  const m = messages(path, MSG_TOPOLOGY).next().value;
+  return { compact: (new DataView(m).getUint16(2, true) & TOPOLOGY_COMPACT) !== 0, ...parseTopology(m) };
+};
 
 const [refPath, compactPath] = process.argv.slice(2);
 const ref = new Map();
@@ -36,5 +50,12 @@ for (const [m, f] of frames(compactPath)) {
     const e = Math.abs(r[k] - f.positions[k]) / step[k % 3];
     if (e > out.worstSteps) out.worstSteps = e;
   }
+}
+const [a, b] = [topology(refPath), topology(compactPath)];
+out.topologyCompact = b.compact;
+out.sameBonds = a.bonds.length === b.bonds.length && a.bonds.every((v, k) => v === b.bonds[k]);
+out.crackWorst = 0;
+for (let k = 0; k < a.cracks.length; k++) {
+  out.crackWorst = Math.max(out.crackWorst, Math.abs(a.cracks[k] - b.cracks[k]) / a.radius);
 }
 console.log(JSON.stringify(out));

@@ -103,6 +103,9 @@ test('a run started through the form streams, finishes and shows the REST summar
   await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-small-live.png') });
   const topo = await page.evaluate(() => window.__shellfrag.topology);
   assert.equal(topo.n, RUN.nodes);
+  // The page asks for the compact topology and derives every bond (and its crack segment).
+  assert.equal(topo.compact, true);
+  assert.equal(topo.bondsListed, topo.b);
 
   // Final: the summary arrived.
   await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.lastSummary, null, { timeout: 120_000 });

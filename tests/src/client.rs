@@ -13,6 +13,8 @@ use tungstenite::{Message, WebSocket};
 pub struct StreamLog {
     pub hello: Option<serde_json::Value>,
     pub topology: Option<Topology>,
+    /// Bytes of the topology message.
+    pub topology_bytes: usize,
     pub frames: usize,
     pub key_frames: usize,
     pub final_frame: Option<Frame>,
@@ -128,6 +130,7 @@ fn follow_inner(mut ws: Ws, keep_positions: bool) -> StreamLog {
                                 log.violations.push("second topology".into());
                             }
                             log.topology = Some(t);
+                            log.topology_bytes = b.len();
                         }
                         Err(e) => log.violations.push(e),
                     },

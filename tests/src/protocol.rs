@@ -39,17 +39,25 @@ pub struct Topology {
     pub cracks: Vec<f32>,
 }
 
+/// Topology flag bit 0: compact (no bond list, no crack segments; derived from the triangles).
+pub const TOPOLOGY_COMPACT: u16 = 1;
+
 pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
     if b.len() < 48 {
         return Err(format!("topology: {} bytes, header needs 48", b.len()));
     }
-    if b[0] != 1 || b[1] != 1 || u16_at(b, 2) != 0 {
-        return Err(format!("topology: bad type/version/reserved {:?}", &b[..4]));
+    let flags = u16_at(b, 2);
+    if b[0] != 1 || b[1] != 1 || flags & !TOPOLOGY_COMPACT != 0 {
+        return Err(format!("topology: bad type/version/flags {:?}", &b[..4]));
     }
+    let compact = flags & TOPOLOGY_COMPACT != 0;
     let n = u32_at(b, 4) as usize;
     let nb = u32_at(b, 8) as usize;
     let nt = u32_at(b, 12) as usize;
-    let want = 48 + 4 * (3 * n + n + 2 * nb + 3 * nt + 6 * nb);
+    let want = match compact {
+        false => 48 + 4 * (3 * n + n + 2 * nb + 3 * nt + 6 * nb),
+        true => 48 + 4 * (3 * n + n + 3 * nt),
+    };
     if b.len() != want {
         return Err(format!("topology: {} bytes, expected {want}", b.len()));
     }
@@ -58,20 +66,33 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
     o += 12 * n;
     let masses = f32s(b, o, n);
     o += 4 * n;
-    let bl = u32s(b, o, 2 * nb);
-    o += 8 * nb;
+    let bl = if compact {
+        Vec::new()
+    } else {
+        u32s(b, o, 2 * nb)
+    };
+    o += bl.len() * 4;
     let tl = u32s(b, o, 3 * nt);
     o += 12 * nt;
-    let cracks = f32s(b, o, 6 * nb);
-    let bonds: Vec<[u32; 2]> = bl.chunks(2).map(|c| [c[0], c[1]]).collect();
+    let triangles: Vec<[u32; 3]> = tl.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    if triangles.iter().flatten().any(|&v| v as usize >= n) {
+        return Err("topology: triangle corner out of range".into());
+    }
+    let radius = f64_at(b, 16);
+    let (bonds, cracks) = if compact {
+        let (bonds, cracks) = derive_bonds_and_cracks(&triangles, &positions, radius)?;
+        if bonds.len() != nb {
+            return Err(format!("topology: {} edges, B = {nb}", bonds.len()));
+        }
+        (bonds, cracks)
+    } else {
+        let bonds: Vec<[u32; 2]> = bl.chunks(2).map(|c| [c[0], c[1]]).collect();
+        (bonds, f32s(b, o, 6 * nb))
+    };
     for (k, &[i, j]) in bonds.iter().enumerate() {
         if i >= j || j as usize >= n {
             return Err(format!("topology: bond {k} = ({i}, {j}) with N = {n}"));
         }
-    }
-    let triangles: Vec<[u32; 3]> = tl.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
-    if triangles.iter().flatten().any(|&v| v as usize >= n) {
-        return Err("topology: triangle corner out of range".into());
     }
     if masses.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
         return Err("topology: a node mass is not positive".into());
@@ -80,7 +101,7 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
         n,
         bonds,
         triangles,
-        radius: f64_at(b, 16),
+        radius,
         dt: f64_at(b, 24),
         max_time: f64_at(b, 32),
         transit_time: f64_at(b, 40),
@@ -88,6 +109,65 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
         masses,
         cracks,
     })
+}
+
+/// What a compact topology leaves out, as docs/protocol.md derives it: the bonds are the
+/// triangle edges (i, j), i < j, ascending; a bond's crack segment runs from the circumcentre
+/// of the triangle left of i -> j to that of the one left of j -> i, the circumcentre of the
+/// triangle (a, b, c) being R unit((b - a) x (c - a)) of the corners' unit vectors.
+pub fn derive_bonds_and_cracks(
+    triangles: &[[u32; 3]],
+    positions: &[f32],
+    radius: f64,
+) -> Result<(Vec<[u32; 2]>, Vec<f32>), String> {
+    use std::collections::HashMap;
+    // Directed edge a -> b with the triangle on its left.
+    let mut left: HashMap<(u32, u32), usize> = HashMap::with_capacity(3 * triangles.len());
+    for (t, c) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            if left.insert((c[k], c[(k + 1) % 3]), t).is_some() {
+                return Err(format!(
+                    "topology: edge {} -> {} twice",
+                    c[k],
+                    c[(k + 1) % 3]
+                ));
+            }
+        }
+    }
+    let mut bonds: Vec<[u32; 2]> = left
+        .keys()
+        .filter(|e| e.0 < e.1)
+        .map(|e| [e.0, e.1])
+        .collect();
+    bonds.sort_unstable();
+    let unit = |i: u32| {
+        let p = [0, 1, 2].map(|a| positions[3 * i as usize + a] as f64);
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        p.map(|x| x / r)
+    };
+    let circumcentre = |t: usize| {
+        let [a, b, c] = triangles[t].map(unit);
+        let (u, w) = (
+            [0, 1, 2].map(|k| b[k] - a[k]),
+            [0, 1, 2].map(|k| c[k] - a[k]),
+        );
+        let x = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        let r = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        x.map(|x| (radius * x / r) as f32)
+    };
+    let mut cracks = Vec::with_capacity(6 * bonds.len());
+    for &[i, j] in &bonds {
+        let twin = left
+            .get(&(j, i))
+            .ok_or_else(|| format!("topology: edge {i} -> {j} has no twin"))?;
+        cracks.extend(circumcentre(left[&(i, j)]));
+        cracks.extend(circumcentre(*twin));
+    }
+    Ok((bonds, cracks))
 }
 
 /// Flag bits of a frame (docs/protocol.md).

@@ -5,8 +5,9 @@
 //! `cargo test --release -p shellfrag-e2e --test bench_stream -- --ignored --nocapture`.
 //! Environment: `BENCH_NODES` (default 100000), `BENCH_MAX_TIME` (R/c, default 4),
 //! `BENCH_CLIENTS` (10), `BENCH_FPS` (30), `BENCH_REPEAT` (2 pairs, alternating order),
-//! `BENCH_QUERY` (the clients' stream options, default `positions=q16changes&ids=delta` as the viewer
-//! page asks; `BENCH_QUERY=` streams the f32 default layout).
+//! `BENCH_QUERY` (the clients' stream options, default
+//! `positions=q16changes&ids=delta&topology=compact` as the viewer page asks; `BENCH_QUERY=`
+//! streams the f32 default layout and the full topology).
 //! The clients run in this process on the same machine and only read and count the bytes, so
 //! the ratio includes their share of the CPU (a pessimistic figure on a small machine).
 
@@ -164,7 +165,10 @@ fn bench_stream_overhead() {
     let clients: usize = env_or("BENCH_CLIENTS", 10);
     let fps: u32 = env_or("BENCH_FPS", 30);
     let repeat: usize = env_or("BENCH_REPEAT", 2);
-    let options: String = env_or("BENCH_QUERY", "positions=q16changes&ids=delta".to_string());
+    let options: String = env_or(
+        "BENCH_QUERY",
+        "positions=q16changes&ids=delta&topology=compact".to_string(),
+    );
     let query = format!("fps={fps}&{options}");
     let dir = TempDir::new("bench");
     let s = Server::start(dir.path(), &["--max-concurrent", "1"]);

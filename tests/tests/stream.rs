@@ -6,6 +6,7 @@
 
 use shellfrag_e2e::client::{compare_with_fragments, connect, watch, watch_query, StreamLog};
 use shellfrag_e2e::http::get;
+use shellfrag_e2e::protocol::Topology;
 use shellfrag_e2e::{Server, TempDir};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -211,6 +212,8 @@ fn compact_encodings_reconstruct_the_same_run() {
         // Slower than the frames are published: it skips some, so it must get the whole codes
         // after a skip (changes are against the frame the client got last).
         "fps=7&positions=q16changes",
+        // What the page asks for.
+        "fps=30&positions=q16changes&ids=delta&topology=compact",
     ];
     let (id, logs, fragments) = run_watched_by(&s, &cfg, &queries);
     for (q, log) in queries.iter().zip(&logs) {
@@ -255,6 +258,43 @@ fn compact_encodings_reconstruct_the_same_run() {
     late.assert_clean();
     assert_eq!(late.frames, 1);
     compare_with_fragments(&late, &fragments).unwrap();
+    // The compact topology, live and from disk, derives the same mesh as the full one.
+    let late_compact = watch_query(s.addr, &id, "topology=compact", false);
+    late_compact.assert_clean();
+    compare_with_fragments(&late_compact, &fragments).unwrap();
+    for compact in [&logs[6], &late_compact] {
+        same_mesh(
+            logs[0].topology.as_ref().unwrap(),
+            compact.topology.as_ref().unwrap(),
+        );
+        // 16 N + 12 T bytes against 16 N + 32 B + 12 T (B = 3 T / 2, T = 2 N - 4): under a third.
+        assert!(
+            compact.topology_bytes * 3 < logs[0].topology_bytes,
+            "{} against {} bytes",
+            compact.topology_bytes,
+            logs[0].topology_bytes
+        );
+    }
+}
+
+/// A compact topology's derived bonds and crack segments against the full topology's: the
+/// same bonds in the same order, the segments within f32 rounding of the corners (the client
+/// takes the circumcentres from f32 positions, the server from f64).
+fn same_mesh(full: &Topology, compact: &Topology) {
+    assert_eq!(compact.n, full.n);
+    assert_eq!(compact.triangles, full.triangles);
+    assert_eq!(compact.positions, full.positions);
+    assert_eq!(compact.masses, full.masses);
+    assert!(compact.bonds == full.bonds, "the derived bonds differ");
+    assert_eq!(compact.cracks.len(), full.cracks.len());
+    let worst = compact
+        .cracks
+        .iter()
+        .zip(&full.cracks)
+        .map(|(a, b)| (a - b).abs() as f64)
+        .fold(0.0, f64::max);
+    eprintln!("compact topology: crack segments within {worst:e} R");
+    assert!(worst < 1e-6 * full.radius, "crack segments off by {worst}");
 }
 
 /// Under a pressure below the threshold the shell only breathes: from frame to frame (at 120
@@ -273,8 +313,11 @@ fn q16_changes_follow_a_gently_loaded_shell() {
         "quiet_time": 30,
         "loading": {"kind": "pressure", "pressure_ratio": 0.3},
     });
-    let (_, logs, fragments) =
-        run_watched_by(&s, &cfg, &["fps=120", "fps=120&positions=q16changes"]);
+    let (_, logs, fragments) = run_watched_by(
+        &s,
+        &cfg,
+        &["fps=120", "fps=120&positions=q16changes&topology=compact"],
+    );
     for log in &logs {
         log.assert_clean();
         compare_with_fragments(log, &fragments).unwrap();
@@ -306,9 +349,7 @@ fn q16_changes_follow_a_gently_loaded_shell() {
     );
     // 1.5 bytes per node (residuals) or 3 (changes) instead of 6 (and 12 for f32): the frames
     // (all bytes but the topology's) take well under a quarter of the f32 ones.
-    let t = changes.topology.as_ref().unwrap();
-    let topology = 48 + 16 * t.n + 8 * t.bonds.len() + 12 * t.triangles.len() + 24 * t.bonds.len();
-    let frames = |l: &StreamLog| (l.bytes - topology) as f64 / l.frames as f64;
+    let frames = |l: &StreamLog| (l.bytes - l.topology_bytes) as f64 / l.frames as f64;
     assert!(
         frames(changes) < 0.2 * frames(f32_log),
         "{} against {} bytes per frame",
@@ -359,6 +400,10 @@ fn page_decoder_agrees(dir: &TempDir, reference: &StreamLog, compact: &StreamLog
     assert!(r["common"].as_u64().unwrap() >= 10, "{r}");
     // Half a step, plus the f32 rounding of lo + k q in a Float32Array.
     assert!(r["worstSteps"].as_f64().unwrap() <= 0.5 + 1e-3, "{r}");
+    // The page derives the bonds and crack segments of a compact topology as the server has them.
+    assert_eq!(r["topologyCompact"], true, "{r}");
+    assert_eq!(r["sameBonds"], true, "{r}");
+    assert!(r["crackWorst"].as_f64().unwrap() < 1e-6, "{r}");
 }
 
 #[test]
@@ -366,7 +411,11 @@ fn bad_stream_options_are_rejected_before_the_upgrade() {
     let dir = TempDir::new("opts");
     let s = Server::start(dir.path(), &[]);
     let id = s.submit(&serde_json::json!({"nodes": 300, "max_time": 1}));
-    for (q, field) in [("positions=f16", "positions"), ("ids=diff", "ids")] {
+    for (q, field) in [
+        ("positions=f16", "positions"),
+        ("ids=diff", "ids"),
+        ("topology=small", "topology"),
+    ] {
         let r = get(s.addr, &format!("/api/runs/{id}/stream?{q}"));
         assert_eq!(r.status, 400, "{q}");
         assert_eq!(r.json()["field"], field, "{q}");

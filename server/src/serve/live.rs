@@ -11,7 +11,7 @@
 
 use super::lock;
 use super::positions::Positions;
-use super::protocol::{encode_topology, PositionLayout};
+use super::protocol::{compact_topology, encode_topology, PositionLayout};
 use super::snapshot::{FrameKey, Ids, Snapshot};
 use axum::body::Bytes;
 use sim_core::{Frame, FrameNeed, RunSummary, Sink, Topology};
@@ -27,10 +27,36 @@ pub struct End {
     pub message: String,
 }
 
+/// The topology message in both forms (docs/protocol.md).
+#[derive(Clone)]
+pub struct Topologies {
+    pub full: Bytes,
+    pub compact: Bytes,
+}
+
+impl Topologies {
+    pub fn new(full: Vec<u8>) -> Topologies {
+        let compact = compact_topology(&full).expect("a full topology");
+        Topologies {
+            full: Bytes::from(full),
+            compact: Bytes::from(compact),
+        }
+    }
+
+    /// The form a client asked for.
+    pub fn get(&self, compact: bool) -> &Bytes {
+        if compact {
+            &self.compact
+        } else {
+            &self.full
+        }
+    }
+}
+
 #[derive(Default)]
 pub struct LiveInner {
-    /// The encoded topology message, once the mesh exists.
-    pub topology: Option<Bytes>,
+    /// The encoded topology messages, once the mesh exists.
+    pub topology: Option<Topologies>,
     pub snapshot: Option<Arc<Snapshot>>,
     /// Every bond broken so far, in order (bounded by the bond count).
     pub broken: Vec<u32>,
@@ -134,7 +160,7 @@ impl Live {
     }
 
     pub fn set_topology(&self, bytes: Vec<u8>) {
-        lock(&self.inner).topology = Some(Bytes::from(bytes));
+        lock(&self.inner).topology = Some(Topologies::new(bytes));
         self.bump();
     }
 

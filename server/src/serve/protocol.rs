@@ -22,6 +22,10 @@ pub const FLAG_Q16_CHANGES: u16 = 64;
 /// frame's changes (sent to clients that asked for `?positions=q16changes`).
 pub const FLAG_Q16_RESIDUALS: u16 = 128;
 
+/// Topology flag: the compact topology, without the bond list and the crack segments, which a
+/// client derives from the triangles (asked for with `?topology=compact`).
+pub const TOPOLOGY_COMPACT: u16 = 1;
+
 /// Size of the fixed frame header.
 pub const FRAME_HEADER: usize = 104;
 /// Size of the fixed topology header.
@@ -82,6 +86,28 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     }
     debug_assert_eq!(out.len(), size);
     out
+}
+
+/// The compact topology (flag bit 0) of a full topology message: the header, the positions,
+/// the masses and the triangles; the bonds (every triangle edge i < j, ascending by (i, j)) and
+/// the crack segments (the circumcentres of a bond's two triangles) follow from them, so this
+/// is 48 + 16 N + 12 T bytes instead of 48 + 16 N + 32 B + 12 T (4.0 instead of 13.6 MB at
+/// 10^5 nodes). `None` if `full` is not a well-formed full topology.
+pub fn compact_topology(full: &[u8]) -> Option<Vec<u8>> {
+    let u32_at = |o: usize| Some(u32::from_le_bytes(full.get(o..o + 4)?.try_into().ok()?) as usize);
+    let (n, b, t) = (u32_at(4)?, u32_at(8)?, u32_at(12)?);
+    let nodes = TOPOLOGY_HEADER + 16 * n;
+    let triangles = nodes + 8 * b;
+    let end = triangles + 12 * t;
+    let flags = u16::from_le_bytes([*full.get(2)?, *full.get(3)?]);
+    if full.first() != Some(&MSG_TOPOLOGY) || flags != 0 || full.len() != end + 24 * b {
+        return None;
+    }
+    let mut out = Vec::with_capacity(nodes + 12 * t);
+    out.extend_from_slice(&full[..nodes]);
+    out[2..4].copy_from_slice(&TOPOLOGY_COMPACT.to_le_bytes());
+    out.extend_from_slice(&full[triangles..end]);
+    Some(out)
 }
 
 /// How a client wants positions (and the section a frame carries): the f32 default, 16-bit
@@ -189,4 +215,30 @@ pub fn encode_frame(
     out.extend_from_slice(ids);
     debug_assert_eq!(out.len(), size);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compact_topology_keeps_header_nodes_and_triangles_only() {
+        // N = 1, B = 3, T = 2 (a made-up message: only the lengths matter here).
+        let mut full = vec![MSG_TOPOLOGY, PROTOCOL_VERSION, 0, 0];
+        for v in [1u32, 3, 2] {
+            full.extend_from_slice(&v.to_le_bytes());
+        }
+        full.extend((16..48).map(|k| k as u8));
+        let nodes = full.len() + 16;
+        full.extend((0..16 + 8 * 3 + 12 * 2 + 24 * 3).map(|k| (k % 251) as u8));
+        let c = compact_topology(&full).expect("well-formed");
+        assert_eq!(c.len(), 48 + 16 + 12 * 2);
+        assert_eq!(u16::from_le_bytes([c[2], c[3]]), TOPOLOGY_COMPACT);
+        assert_eq!(c[4..nodes], full[4..nodes]);
+        assert_eq!(c[nodes..], full[nodes + 24..nodes + 24 + 24]);
+        // Malformed input: no panic, no message.
+        assert!(compact_topology(&full[..full.len() - 1]).is_none());
+        assert!(compact_topology(&full[..10]).is_none());
+        assert!(compact_topology(&c).is_none(), "already compact");
+    }
 }

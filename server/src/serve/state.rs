@@ -622,7 +622,7 @@ impl App {
                 };
                 s.encode(key, &g.broken[..s.broken_len])
             });
-            (g.topology.clone(), last)
+            (g.topology.as_ref().map(|t| t.full.clone()), last)
         };
         if let (Some(t), Some(l)) = (topology, last) {
             save(

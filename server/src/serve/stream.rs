@@ -44,18 +44,21 @@ struct StreamOptions {
     fps: u32,
     layout: PositionLayout,
     ids_delta: bool,
+    compact_topology: bool,
 }
 
 fn query_error(field: &str, msg: String) -> ApiError {
     ApiError::new(StatusCode::BAD_REQUEST, msg).field(field)
 }
 
-/// `fps=N`, `positions=f32|q16|q16changes`, `ids=full|delta`; other parameters are ignored.
+/// `fps=N`, `positions=f32|q16|q16changes`, `ids=full|delta`, `topology=full|compact`; other
+/// parameters are ignored.
 fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
     let mut o = StreamOptions {
         fps: DEFAULT_FPS,
         layout: PositionLayout::F32,
         ids_delta: false,
+        compact_topology: false,
     };
     for pair in q.unwrap_or("").split('&') {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
@@ -93,6 +96,18 @@ fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
                         return Err(query_error(
                             "ids",
                             format!("ids must be `full` or `delta`, got `{v}`"),
+                        ))
+                    }
+                }
+            }
+            "topology" => {
+                o.compact_topology = match v {
+                    "full" => false,
+                    "compact" => true,
+                    _ => {
+                        return Err(query_error(
+                            "topology",
+                            format!("topology must be `full` or `compact`, got `{v}`"),
                         ))
                     }
                 }
@@ -300,7 +315,7 @@ async fn write_loop(
         return false;
     }
     let Some(live) = run.live() else {
-        return send_from_disk(tx, run).await;
+        return send_from_disk(tx, run, opts.compact_topology).await;
     };
     let client = live.join(opts.fps, opts.layout);
     struct Leave<'a>(&'a Live, u64);
@@ -354,7 +369,7 @@ async fn write_loop(
                 .filter(|s| s.seq > last_seq && !final_sent && (s.seq > join_seq || s.last));
             if !topo_sent {
                 match (&g.topology, &g.end) {
-                    (Some(t), _) => Next::Topology(t.clone()),
+                    (Some(t), _) => Next::Topology(t.get(opts.compact_topology).clone()),
                     (None, Some(e)) => Next::End(e.message.clone()),
                     _ => Next::Wait(None),
                 }
@@ -444,11 +459,16 @@ async fn write_loop(
 }
 
 /// A finished run whose live state is gone: its files on disk.
-async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>) -> bool {
+async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
     let status = run.snapshot();
     let dir = run.dir.clone();
     let files = tokio::task::spawn_blocking(move || {
-        let topo = std::fs::read(dir.join("topology.bin")).ok();
+        let topo = std::fs::read(dir.join("topology.bin"))
+            .ok()
+            .and_then(|t| match compact {
+                true => super::protocol::compact_topology(&t),
+                false => Some(t),
+            });
         let last = std::fs::read(dir.join("final_frame.bin")).ok();
         let summary: Option<serde_json::Value> = std::fs::read(dir.join("summary.json"))
             .ok()
