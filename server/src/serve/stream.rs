@@ -51,6 +51,24 @@ fn query_error(field: &str, msg: String) -> ApiError {
     ApiError::new(StatusCode::BAD_REQUEST, msg).field(field)
 }
 
+/// The value of query parameter `field` = `v` among `choices` (name, value), or a 400 that
+/// names them.
+fn one_of<T: Copy>(field: &str, v: &str, choices: &[(&str, T)]) -> Result<T, ApiError> {
+    if let Some(&(_, value)) = choices.iter().find(|c| c.0 == v) {
+        return Ok(value);
+    }
+    let names: Vec<String> = choices.iter().map(|c| format!("`{}`", c.0)).collect();
+    let (last, rest) = names.split_last().expect("choices");
+    let allowed = match rest {
+        [] => last.clone(),
+        _ => format!("{} or {last}", rest.join(", ")),
+    };
+    Err(query_error(
+        field,
+        format!("{field} must be {allowed}, got `{v}`"),
+    ))
+}
+
 /// `fps=N`, `positions=f32|q16|q16changes`, `ids=full|delta`, `topology=full|compact`; other
 /// parameters are ignored.
 fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
@@ -76,42 +94,15 @@ fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
                     })?
             }
             "positions" => {
-                o.layout = match v {
-                    "f32" => PositionLayout::F32,
-                    "q16" => PositionLayout::Q16,
-                    "q16changes" => PositionLayout::Q16Changes,
-                    _ => {
-                        return Err(query_error(
-                            "positions",
-                            format!("positions must be `f32`, `q16` or `q16changes`, got `{v}`"),
-                        ))
-                    }
-                }
+                use PositionLayout::*;
+                o.layout = one_of(
+                    k,
+                    v,
+                    &[("f32", F32), ("q16", Q16), ("q16changes", Q16Changes)],
+                )?
             }
-            "ids" => {
-                o.ids_delta = match v {
-                    "full" => false,
-                    "delta" => true,
-                    _ => {
-                        return Err(query_error(
-                            "ids",
-                            format!("ids must be `full` or `delta`, got `{v}`"),
-                        ))
-                    }
-                }
-            }
-            "topology" => {
-                o.compact_topology = match v {
-                    "full" => false,
-                    "compact" => true,
-                    _ => {
-                        return Err(query_error(
-                            "topology",
-                            format!("topology must be `full` or `compact`, got `{v}`"),
-                        ))
-                    }
-                }
-            }
+            "ids" => o.ids_delta = one_of(k, v, &[("full", false), ("delta", true)])?,
+            "topology" => o.compact_topology = one_of(k, v, &[("full", false), ("compact", true)])?,
             _ => {}
         }
     }
@@ -494,6 +485,39 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stream_options_parse_and_bad_values_name_the_field_and_the_choices() {
+        let q = "fps=12&positions=q16changes&ids=delta&topology=compact&x=1";
+        let Ok(o) = parse_query(Some(q)) else {
+            panic!("{q} is valid")
+        };
+        assert_eq!(
+            (o.fps, o.layout, o.ids_delta, o.compact_topology),
+            (12, PositionLayout::Q16Changes, true, true)
+        );
+        for (q, field, error) in [
+            (
+                "positions=f16",
+                "positions",
+                "positions must be `f32`, `q16` or `q16changes`, got `f16`",
+            ),
+            ("ids=", "ids", "ids must be `full` or `delta`, got ``"),
+            (
+                "topology=small",
+                "topology",
+                "topology must be `full` or `compact`, got `small`",
+            ),
+        ] {
+            let Err(e) = parse_query(Some(q)) else {
+                panic!("{q} is not valid")
+            };
+            assert_eq!(
+                (e.status, e.field.as_deref(), e.error.as_str()),
+                (StatusCode::BAD_REQUEST, Some(field), error)
+            );
+        }
+    }
 
     #[test]
     fn frame_times_keep_to_the_rate_however_late_the_sends() {
