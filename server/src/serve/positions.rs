@@ -119,12 +119,7 @@ impl Positions {
             .xyz
             .par_chunks_mut(3 * BLOCK)
             .zip(positions.par_chunks(BLOCK))
-            .map(|(o, p)| {
-                for (o, p) in o.chunks_exact_mut(3).zip(p) {
-                    o.copy_from_slice(&[p[0] as f32, p[1] as f32, p[2] as f32]);
-                }
-                finite_bounds(o)
-            })
+            .map(|(o, p)| to_f32(o, p))
             .reduce(|| NO_BOUNDS, merge);
         self.bounds = Some(bounds);
         self.f32_le = OnceLock::new();
@@ -268,20 +263,94 @@ fn code_changes(out: &mut [i32], now: &[u16], before: &[u16]) -> usize {
     out.par_chunks_mut(3 * BLOCK)
         .zip(now.par_chunks(3 * BLOCK))
         .zip(before.par_chunks(3 * BLOCK))
-        .map(|((o, n), b)| {
-            let mut too_far = 0;
-            for ((o, n), b) in o
-                .chunks_exact_mut(3)
-                .zip(n.chunks_exact(3))
-                .zip(b.chunks_exact(3))
-            {
-                let d = [0, 1, 2].map(|a| n[a] as i32 - b[a] as i32);
-                too_far += d.iter().any(|d| d.abs() > MAX_CHANGE) as usize;
-                o.copy_from_slice(&d);
-            }
-            too_far
-        })
+        .map(|((o, n), b)| changes_block(o, n, b))
         .sum()
+}
+
+/// `out = now - before` of one block; the nodes with a change beyond an i8.
+fn changes_block(out: &mut [i32], now: &[u16], before: &[u16]) -> usize {
+    let mut too_far = 0;
+    for ((o, n), b) in out
+        .chunks_exact_mut(3)
+        .zip(now.chunks_exact(3))
+        .zip(before.chunks_exact(3))
+    {
+        let d = [0, 1, 2].map(|a| n[a] as i32 - b[a] as i32);
+        too_far += d.iter().any(|d| d.abs() > MAX_CHANGE) as usize;
+        o.copy_from_slice(&d);
+    }
+    too_far
+}
+
+/// Positions of one block as f32 (x, y, z per node) into `out`; their finite bounds.
+fn to_f32(out: &mut [f32], positions: &[[f64; 3]]) -> Bounds {
+    for (o, p) in out.chunks_exact_mut(3).zip(positions) {
+        o.copy_from_slice(&[p[0] as f32, p[1] as f32, p[2] as f32]);
+    }
+    finite_bounds(out)
+}
+
+/// One block of a changes (I8) or residuals (I4) section: the packed values `now - minus` and
+/// the nodes (from `first`) with a value that does not fit.
+fn pack_block(
+    now: &[i32],
+    minus: Option<&[i32]>,
+    packing: Packing,
+    first: u32,
+) -> (Vec<u8>, Vec<u32>) {
+    let limit = match packing {
+        Packing::I8 => MAX_CHANGE,
+        Packing::I4 => MAX_RESIDUAL,
+    };
+    let fits = |v: &[i32]| v.iter().all(|v| v.abs() <= limit);
+    // A node's three nibbles: value + 8, or 8 (a placeholder) for a node sent whole.
+    let nibbles = |v: &[i32], fit: bool| match fit {
+        true => [0, 1, 2].map(|a| (v[a] + 8) as u8),
+        false => [8; 3],
+    };
+    let mut v = now.to_vec();
+    if let Some(m) = minus {
+        for (v, m) in v.iter_mut().zip(m) {
+            *v -= m;
+        }
+    }
+    let mut packed = vec![0u8; packing.bytes(v.len())];
+    let mut whole = Vec::new();
+    match packing {
+        Packing::I8 => {
+            let nodes = v.chunks_exact(3).zip(packed.chunks_exact_mut(3));
+            for (k, (v, o)) in nodes.enumerate() {
+                if fits(v) {
+                    o.copy_from_slice(&[v[0] as i8 as u8, v[1] as i8 as u8, v[2] as i8 as u8]);
+                } else {
+                    whole.push(first + k as u32);
+                }
+            }
+        }
+        Packing::I4 => {
+            // Two nodes (six nibbles) per three bytes; the last node may be alone.
+            for (p, (v, o)) in v.chunks(6).zip(packed.chunks_mut(3)).enumerate() {
+                let fa = fits(&v[..3]);
+                if !fa {
+                    whole.push(first + 2 * p as u32);
+                }
+                let na = nibbles(&v[..3], fa);
+                o[0] = na[0] | na[1] << 4;
+                if v.len() == 6 {
+                    let fb = fits(&v[3..]);
+                    if !fb {
+                        whole.push(first + 2 * p as u32 + 1);
+                    }
+                    let nb = nibbles(&v[3..], fb);
+                    o[1] = na[2] | nb[0] << 4;
+                    o[2] = nb[1] | nb[2] << 4;
+                } else {
+                    o[1] = na[2];
+                }
+            }
+        }
+    }
+    (packed, whole)
 }
 
 /// Smallest f32 step q with 65535 q >= hi - lo, so every coordinate of the box has a code.
@@ -355,71 +424,14 @@ fn packed_section(
     packing: Packing,
     cap: usize,
 ) -> Option<Vec<u8>> {
-    let limit = match packing {
-        Packing::I8 => MAX_CHANGE,
-        Packing::I4 => MAX_RESIDUAL,
-    };
-    let bytes = |n: usize| packing.bytes(n);
-    let fits = |v: &[i32]| v.iter().all(|v| v.abs() <= limit);
-    // A node's three nibbles: value + 8, or 8 (a placeholder) for a node sent whole.
-    let nibbles = |v: &[i32], fit: bool| match fit {
-        true => [0, 1, 2].map(|a| (v[a] + 8) as u8),
-        false => [8; 3],
-    };
     // Per block (an even number of nodes, so nibbles never straddle blocks): the packed values
     // and the nodes with a value that does not fit.
     let blocks: Vec<(Vec<u8>, Vec<u32>)> = (0..codes.len().div_ceil(3 * BLOCK))
         .into_par_iter()
         .map(|b| {
             let range = 3 * BLOCK * b..(3 * BLOCK * (b + 1)).min(codes.len());
-            let mut v = now[range.clone()].to_vec();
-            if let Some(m) = minus {
-                for (v, m) in v.iter_mut().zip(&m[range.clone()]) {
-                    *v -= m;
-                }
-            }
-            let mut packed = vec![0u8; bytes(v.len())];
-            let mut whole = Vec::new();
-            let first = (b * BLOCK) as u32;
-            match packing {
-                Packing::I8 => {
-                    let nodes = v.chunks_exact(3).zip(packed.chunks_exact_mut(3));
-                    for (k, (v, o)) in nodes.enumerate() {
-                        if fits(v) {
-                            o.copy_from_slice(&[
-                                v[0] as i8 as u8,
-                                v[1] as i8 as u8,
-                                v[2] as i8 as u8,
-                            ]);
-                        } else {
-                            whole.push(first + k as u32);
-                        }
-                    }
-                }
-                Packing::I4 => {
-                    // Two nodes (six nibbles) per three bytes; the last node may be alone.
-                    for (p, (v, o)) in v.chunks(6).zip(packed.chunks_mut(3)).enumerate() {
-                        let fa = fits(&v[..3]);
-                        if !fa {
-                            whole.push(first + 2 * p as u32);
-                        }
-                        let na = nibbles(&v[..3], fa);
-                        o[0] = na[0] | na[1] << 4;
-                        if v.len() == 6 {
-                            let fb = fits(&v[3..]);
-                            if !fb {
-                                whole.push(first + 2 * p as u32 + 1);
-                            }
-                            let nb = nibbles(&v[3..], fb);
-                            o[1] = na[2] | nb[0] << 4;
-                            o[2] = nb[1] | nb[2] << 4;
-                        } else {
-                            o[1] = na[2];
-                        }
-                    }
-                }
-            }
-            (packed, whole)
+            let minus = minus.map(|m| &m[range.clone()]);
+            pack_block(&now[range], minus, packing, (b * BLOCK) as u32)
         })
         .collect();
     let n_whole: usize = blocks.iter().map(|b| b.1.len()).sum();
@@ -445,12 +457,30 @@ fn packed_section(
     Some(out)
 }
 
-/// The u16 codes of `xyz` (starting at a node) on grid `g`. Four nodes (12 coordinates) at a
-/// time with the per-axis constants laid out to match, so the loop has no axis index and
-/// compiles to vector instructions. The offset is >= 0 for a coordinate the grid holds, so
-/// adding 0.5 and truncating rounds it to the nearest code (without SSE4.1, `round` is a libm
-/// call); a non-finite coordinate of a diverged run lands on the grid's edge (NaN and -inf on lo).
+/// The u16 codes of `xyz` (starting at a node) on grid `g`, with AVX2 where the CPU has it:
+/// the same operations four f64 lanes at a time, so the same codes (the q16 section 0.21
+/// instead of 0.41 ms at 10^5 nodes, `bench frames`; the other passes of this module gained
+/// nothing from it, the f32 copy lost).
 fn q16_codes(xyz: &[f32], g: &Grid, out: &mut [u16]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[target_feature(enable = "avx2")]
+        fn avx2(xyz: &[f32], g: &Grid, out: &mut [u16]) {
+            q16_codes_any(xyz, g, out)
+        }
+        // SAFETY: AVX2 was detected.
+        return unsafe { avx2(xyz, g, out) };
+    }
+    q16_codes_any(xyz, g, out)
+}
+
+/// Four nodes (12 coordinates) at a time with the per-axis constants laid out to match, so the
+/// loop has no axis index and compiles to vector instructions. The offset is >= 0 for a
+/// coordinate the grid holds, so adding 0.5 and truncating rounds it to the nearest code
+/// (without SSE4.1, `round` is a libm call); a non-finite coordinate of a diverged run lands on
+/// the grid's edge (NaN and -inf on lo).
+#[inline(always)]
+fn q16_codes_any(xyz: &[f32], g: &Grid, out: &mut [u16]) {
     let lo12: [f64; 12] = std::array::from_fn(|k| f64::from(g.lo[k % 3]));
     let inv12: [f64; 12] = std::array::from_fn(|k| {
         let q = g.q[k % 3];
@@ -463,7 +493,10 @@ fn q16_codes(xyz: &[f32], g: &Grid, out: &mut [u16]) {
     let code = |x: f32, lo: f64, inv: f64| {
         let v = (x as f64 - lo) * inv + 0.5;
         let v = if v > 0.0 { v } else { 0.0 };
-        (if v < Q16_MAX { v } else { Q16_MAX }) as u16
+        let v = if v < Q16_MAX { v } else { Q16_MAX };
+        // SAFETY: 0 <= v <= 65535 (a NaN became 0 above); a plain truncation, which
+        // vectorises, where `as` would check the range again.
+        unsafe { v.to_int_unchecked::<i32>() as u16 }
     };
     let split = xyz.len() / 12 * 12;
     let (body, tail) = xyz.split_at(split);
@@ -582,6 +615,31 @@ mod tests {
         }
         // NaN and -inf land on the low edge of the grid, +inf on the high one.
         assert_eq!([code[1500], code[1501], code[last]], [0, 65535, 0]);
+    }
+
+    #[test]
+    fn q16_codes_are_the_same_with_and_without_avx2() {
+        let g = Grid::around(([-1.0, -2.0, 0.0], [1.0, 2.0, 0.0]));
+        let mut xyz: Vec<f32> = (0..3 * 1003)
+            .map(|k| ((k as f32) * 0.618).sin() * 2.6)
+            .collect();
+        let q = g.q[0];
+        xyz[..9].copy_from_slice(&[
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            g.lo[0],
+            g.lo[0] + 0.5 * q,
+            g.lo[0] + 1e-9,
+            1e30,
+            -1e30,
+            0.0,
+        ]);
+        let (mut a, mut b) = (vec![0; xyz.len()], vec![0; xyz.len()]);
+        q16_codes(&xyz, &g, &mut a);
+        q16_codes_any(&xyz, &g, &mut b);
+        assert_eq!(a, b);
+        assert_eq!(a[..3], [0, 65535, 0]);
     }
 
     #[test]
