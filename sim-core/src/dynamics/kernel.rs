@@ -174,15 +174,15 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         damp_acc.clear();
         damp_acc.resize(n + 1, [0.0; 3]);
     }
-    chunk_bonds::<DAMP, DIAG>(
-        inp,
-        c,
-        &mut spring_acc,
-        &mut damp_acc,
-        &mut sums.elastic,
-        out,
-        p,
-    );
+    let mut acc = BondSums {
+        first,
+        spring: &mut spring_acc,
+        damp: &mut damp_acc,
+        elastic: 0.0,
+        broken: &mut out.broken,
+    };
+    chunk_bonds::<DAMP, DIAG>(inp, c, &mut acc, p);
+    sums.elastic = acc.elastic;
     for local in 0..n {
         let fd = if DAMP { damp_acc[local] } else { [0.0; 3] };
         finish_node::<DAMP, PRESS, DIAG>(
@@ -206,17 +206,24 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
     out.non_finite = !sums.finite;
 }
 
-/// Spring (and dashpot) forces of the intact bonds of chunk c, into the accumulators: slot
-/// `i - first` for a node i of the chunk, the spare last slot for the share of a node in
-/// another chunk (whose own chunk evaluates the bond for it).
+/// What the bond loop of the chunk whose first node is `first` writes: the spring and dashpot
+/// force accumulators (slot `i - first` for a node i of the chunk, the spare last slot for the
+/// share of a node in another chunk, whose own chunk evaluates the bond for it), the elastic
+/// energy and the bonds found broken (with their energy).
+struct BondSums<'a> {
+    first: usize,
+    spring: &'a mut [V3],
+    damp: &'a mut [V3],
+    elastic: f64,
+    broken: &'a mut Vec<(u32, f64)>,
+}
+
+/// Spring (and dashpot) forces of the intact bonds of chunk c, into `acc`.
 #[inline(always)]
 fn chunk_bonds<const DAMP: bool, const DIAG: bool>(
     inp: &KernelInputs,
     c: usize,
-    spring_acc: &mut [V3],
-    damp_acc: &mut [V3],
-    elastic: &mut f64,
-    out: &mut ChunkOutput,
+    acc: &mut BondSums,
     p: KernelParams,
 ) {
     let range = inp.bonds.chunk_entries(c);
@@ -224,30 +231,25 @@ fn chunk_bonds<const DAMP: bool, const DIAG: bool>(
     #[cfg(target_arch = "x86_64")]
     if !DAMP && inp.vector && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected.
-        e = unsafe { four_at_a_time::<DIAG>(inp, c, range.clone(), spring_acc, elastic, out, p) };
+        e = unsafe { four_at_a_time::<DIAG>(inp, range.clone(), acc, p) };
     }
     for e in e..range.end {
-        bond_entry::<DAMP, DIAG>(inp, c * CHUNK, e, spring_acc, damp_acc, elastic, out, p);
+        bond_entry::<DAMP, DIAG>(inp, e, acc, p);
     }
 }
 
-/// Entry e of the bond table: its force into the accumulators (the spare last slot takes the
-/// share of a node in another chunk), its energy into `elastic`, or its breaking into `out`.
-#[allow(clippy::too_many_arguments)]
+/// Entry e of the bond table: its force into the accumulators, its energy, or its breaking.
 #[inline(always)]
 fn bond_entry<const DAMP: bool, const DIAG: bool>(
     inp: &KernelInputs,
-    first: usize,
     e: usize,
-    spring_acc: &mut [V3],
-    damp_acc: &mut [V3],
-    elastic: &mut f64,
-    out: &mut ChunkOutput,
+    acc: &mut BondSums,
     p: KernelParams,
 ) {
     let b = inp.bonds;
     let (x, v) = (inp.x, inp.v);
-    let spare = spring_acc.len() - 1;
+    let first = acc.first;
+    let spare = acc.spring.len() - 1;
     let en = &b.entries[e];
     let (i, j) = (en.me as usize, en.other as usize);
     let (xi, xj) = (x[i], x[j]);
@@ -256,22 +258,22 @@ fn bond_entry<const DAMP: bool, const DIAG: bool>(
     if r2 > en.break_len2 {
         // Reported once: by the lower node's chunk.
         if i < j {
-            report_broken(b.bond[e], en, d, v[i], v[j], p.half, out);
+            report_broken(b.bond[e], en, d, v[i], v[j], p.half, acc.broken);
         }
         return;
     }
     let (si, sj, inside) = slots(i, j, first, spare);
     let (g, inv_r) = spring_force(en.k, en.k_l0, d, r2);
-    add(&mut spring_acc[si], g);
-    sub(&mut spring_acc[sj], g);
+    add(&mut acc.spring[si], g);
+    sub(&mut acc.spring[sj], g);
     if DAMP {
         let gd = dashpot_force(b.damp[e], d, v[i], v[j], inv_r);
-        add(&mut damp_acc[si], gd);
-        sub(&mut damp_acc[sj], gd);
+        add(&mut acc.damp[si], gd);
+        sub(&mut acc.damp[sj], gd);
     }
     if DIAG {
         let dl = en.k * r2 * inv_r - en.k_l0;
-        *elastic += energy_share(inside, dl, en.k);
+        acc.elastic += energy_share(inside, dl, en.k);
     }
 }
 
@@ -325,20 +327,16 @@ fn energy_fraction(inside: bool) -> f64 {
 /// AVX2 must be available.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn four_at_a_time<const DIAG: bool>(
     inp: &KernelInputs,
-    c: usize,
     range: std::ops::Range<usize>,
-    spring_acc: &mut [V3],
-    elastic: &mut f64,
-    out: &mut ChunkOutput,
+    acc: &mut BondSums,
     p: KernelParams,
 ) -> usize {
     use std::arch::x86_64::*;
     let b = inp.bonds;
-    let first = c * CHUNK;
-    let spare = spring_acc.len() - 1;
+    let first = acc.first;
+    let spare = acc.spring.len() - 1;
     let x = inp.x;
     assert!(x.len() == b.n_nodes && range.end <= b.entries.len());
     let xp = x.as_ptr() as *const f64;
@@ -378,7 +376,7 @@ unsafe fn four_at_a_time<const DIAG: bool>(
         let break_len2 = lane(|en| en.break_len2);
         if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, break_len2)) != 0 {
             for e in e..e + 4 {
-                bond_entry::<false, DIAG>(inp, first, e, spring_acc, &mut [], elastic, out, p);
+                bond_entry::<false, DIAG>(inp, e, acc, p);
             }
             e += 4;
             continue;
@@ -399,8 +397,8 @@ unsafe fn four_at_a_time<const DIAG: bool>(
         for l in 0..4 {
             let (si, sj, inside) = slots(me[l], other[l], first, spare);
             let gl = [g[0][l], g[1][l], g[2][l]];
-            add(&mut spring_acc[si], gl);
-            sub(&mut spring_acc[sj], gl);
+            add(&mut acc.spring[si], gl);
+            sub(&mut acc.spring[sj], gl);
             share[l] = energy_fraction(inside);
         }
         if DIAG {
@@ -415,7 +413,7 @@ unsafe fn four_at_a_time<const DIAG: bool>(
     if DIAG {
         let mut lanes = [0.0f64; 4];
         _mm256_storeu_pd(lanes.as_mut_ptr(), energy);
-        *elastic += ((lanes[0] + lanes[1]) + lanes[2]) + lanes[3];
+        acc.elastic += ((lanes[0] + lanes[1]) + lanes[2]) + lanes[3];
     }
     e
 }
@@ -524,11 +522,19 @@ fn finish_node<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
 /// x_{n-1/2}, up to where its centred work sum has accounted for the force; Gear: h = 0).
 #[cold]
 #[inline(never)]
-fn report_broken(bond: u32, en: &Entry, d: V3, vi: V3, vj: V3, h: f64, out: &mut ChunkOutput) {
+fn report_broken(
+    bond: u32,
+    en: &Entry,
+    d: V3,
+    vi: V3,
+    vj: V3,
+    h: f64,
+    broken: &mut Vec<(u32, f64)>,
+) {
     let dm = [0, 1, 2].map(|c| d[c] - (vj[c] - vi[c]) * h);
     let r = (dm[0] * dm[0] + dm[1] * dm[1] + dm[2] * dm[2]).sqrt();
     let dl = en.k * r - en.k_l0;
-    out.broken.push((bond, 0.5 * dl * dl / en.k));
+    broken.push((bond, 0.5 * dl * dl / en.k));
 }
 
 #[cfg(test)]
