@@ -200,6 +200,21 @@ impl Live {
     }
 }
 
+/// The earliest time of the next frame at `fps`, after the frame due at `prev` was taken at
+/// `now`: one period after `prev`, a schedule that does not drift (the live sink and each
+/// client's session both timed it from `now`, so every late step and every send pushed the
+/// later frames back until a client missed a snapshot, some 5 times per run at 30 fps, and then
+/// got whole codes instead of residuals), but at least half a period after `now`, so that
+/// after a stall there is no burst. (Generic over the instant: the sink runs on the
+/// simulation thread with `std`'s, the sessions on tokio's.)
+pub fn next_frame_time<T>(prev: T, now: T, fps: u32) -> T
+where
+    T: Copy + Ord + std::ops::Add<Duration, Output = T>,
+{
+    let period = Duration::from_secs_f64(1.0 / fps.max(1) as f64);
+    (prev + period).max(now + period / 2)
+}
+
 /// How often the live sink asks for fragment ids at most: a labelling costs about four time
 /// steps at 10^5 nodes (3 ms), so at 30 frames per second it alone slowed the run by a tenth;
 /// the page applies new ids every 150 ms, so more often would be labelled for nothing.
@@ -313,14 +328,7 @@ impl Sink for LiveSink {
         if self.next_due.is_some_and(|due| now < due) {
             return FrameNeed::NONE;
         }
-        // On a schedule that does not drift (from the last due time, not from now, which is up
-        // to a time step late), so the frames come at the rate asked for; after a stall (a slow
-        // step) at least half a period apart.
-        let period = Duration::from_secs_f64(1.0 / fps as f64);
-        self.next_due = Some(match self.next_due {
-            Some(due) => (due + period).max(now + period / 2),
-            None => now + period,
-        });
+        self.next_due = Some(next_frame_time(self.next_due.unwrap_or(now), now, fps));
         let ids = self.next_ids_due.is_none_or(|due| now >= due);
         if ids {
             self.next_ids_due = Some(now + IDS_INTERVAL);
@@ -341,5 +349,26 @@ impl Sink for LiveSink {
 
     fn finish(&mut self, last: &Frame, _summary: &RunSummary) {
         self.publish(last, true);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_times_keep_to_the_rate_however_late_the_sends() {
+        let t0 = Instant::now();
+        let period = Duration::from_secs_f64(1.0 / 30.0);
+        // Every send ends 2 ms after its frame was allowed: the schedule stays at k periods.
+        let mut allowed = t0;
+        for _ in 0..100 {
+            allowed = next_frame_time(allowed, allowed + Duration::from_millis(2), 30);
+        }
+        let drift = allowed - (t0 + 100 * period);
+        assert!(drift < Duration::from_micros(10), "{drift:?}");
+        // After a stall (a send that took a second) no burst: at least half a period on.
+        let late = allowed + Duration::from_secs(1);
+        assert_eq!(next_frame_time(allowed, late, 30), late + period / 2);
     }
 }

@@ -7,7 +7,7 @@
 //! client costs a bounded amount of memory and never holds up the simulation.
 
 use super::api::ApiError;
-use super::live::Live;
+use super::live::{next_frame_time, Live};
 use super::lock;
 use super::protocol::PositionLayout;
 use super::snapshot::{FrameKey, IdsPart};
@@ -228,16 +228,6 @@ fn parse_fps_message(text: &str) -> Result<u32, String> {
         .filter(|f| (1..=MAX_FPS as u64).contains(f))
         .map(|f| f as u32)
         .ok_or_else(|| format!("fps must be an integer in 1 ..= {MAX_FPS}, got {fps}"))
-}
-
-/// The earliest time of a client's next frame at `fps`, after a frame allowed from `prev` went
-/// out at `now`: one period after `prev`, a schedule that does not drift (timed from the end of
-/// each send, every send and late wake-up pushed the later frames back until the client missed
-/// a snapshot, some 5 times per run at 30 fps, and then got whole codes instead of residuals),
-/// but at least half a period after `now`, so that a client that stalled gets no burst.
-fn next_frame_time(prev: Instant, now: Instant, fps: u32) -> Instant {
-    let period = Duration::from_secs_f64(1.0 / fps.max(1) as f64);
-    (prev + period).max(now + period / 2)
 }
 
 type Tx = SplitSink<WebSocket, Message>;
@@ -517,21 +507,5 @@ mod tests {
                 (StatusCode::BAD_REQUEST, Some(field), error)
             );
         }
-    }
-
-    #[test]
-    fn frame_times_keep_to_the_rate_however_late_the_sends() {
-        let t0 = Instant::now();
-        let period = Duration::from_secs_f64(1.0 / 30.0);
-        // Every send ends 2 ms after its frame was allowed: the schedule stays at k periods.
-        let mut allowed = t0;
-        for _ in 0..100 {
-            allowed = next_frame_time(allowed, allowed + Duration::from_millis(2), 30);
-        }
-        let drift = allowed - (t0 + 100 * period);
-        assert!(drift < Duration::from_micros(10), "{drift:?}");
-        // After a stall (a send that took a second) no burst: at least half a period on.
-        let late = allowed + Duration::from_secs(1);
-        assert_eq!(next_frame_time(allowed, late, 30), late + period / 2);
     }
 }
