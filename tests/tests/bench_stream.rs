@@ -12,6 +12,9 @@
 //! the ratio includes their share of the CPU (a pessimistic figure on a small machine).
 
 use shellfrag_e2e::client::connect;
+use shellfrag_e2e::protocol::{
+    FLAG_IDS, FLAG_IDS_DELTA, FLAG_Q16, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS,
+};
 use shellfrag_e2e::{Server, TempDir};
 use std::time::{Duration, Instant};
 use tungstenite::Message;
@@ -84,19 +87,23 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
                         Ok(Message::Binary(b)) => {
                             bytes += b.len() as u64;
                             frames += 1;
-                            let flags = b.get(2).copied().unwrap_or(0);
-                            if b[0] == 2 && flags & 2 != 0 {
-                                let f = u32::from_le_bytes(b[100..104].try_into().unwrap());
-                                id_bytes += f as u64 * if flags & 32 != 0 { 8 } else { 4 };
+                            // Only the header fields (docs/protocol.md): the frame's flags,
+                            // F (offset 100) and the positions section's E (104 + 24).
+                            let u32_at =
+                                |o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
+                            let frame = b[0] == 2;
+                            let flags = u16::from_le_bytes([b[2], b[3]]);
+                            if frame && flags & FLAG_IDS != 0 {
+                                let per_id = if flags & FLAG_IDS_DELTA != 0 { 8 } else { 4 };
+                                id_bytes += u32_at(100) as u64 * per_id;
                             }
-                            if b[0] == 2 && flags & 16 != 0 {
-                                if flags & (64 | 128) != 0 {
-                                    whole +=
-                                        u32::from_le_bytes(b[128..132].try_into().unwrap()) as u64;
+                            if frame && flags & FLAG_Q16 != 0 {
+                                if flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS) != 0 {
+                                    whole += u32_at(128) as u64;
                                 }
                                 layouts[match flags {
-                                    f if f & 128 != 0 => 2,
-                                    f if f & 64 != 0 => 1,
+                                    f if f & FLAG_Q16_RESIDUALS != 0 => 2,
+                                    f if f & FLAG_Q16_CHANGES != 0 => 1,
                                     _ => 0,
                                 }] += 1;
                             }
