@@ -342,7 +342,7 @@ fn accuracy_row(
     let samples: Vec<(f64, f64)> = sim
         .series()
         .iter()
-        .map(|r| (r.t, r.mean_radius - cfg.radius))
+        .map(|r| (r.t, r.scalars.mean_radius - cfg.radius))
         .collect();
     let theory = cfg.natural_units().breathing_period;
     let period = oscillation_period(&samples).map_or(f64::NAN, |(p, _)| p);

@@ -1,25 +1,18 @@
 //! Writing run results: summary.json and series.csv, each written atomically (temp file +
 //! rename) so that a reader never sees half a file.
 
-use sim_core::{RunSummary, SeriesRow};
+use sim_core::{RunSummary, Scalars, SeriesRow};
 use std::io::Write;
 use std::path::Path;
 
-/// The columns of series.csv, in order (documented in the README).
-pub const SERIES_COLUMNS: &[&str] = &[
-    "t",
-    "kinetic",
-    "elastic",
-    "work",
-    "dissipated",
-    "broken_bonds",
-    "n_fragments",
-    "m_max_over_m_tot",
-    "mean_radius",
-    "released",
-    "residual",
-    "step",
-];
+/// The columns of series.csv, in order (documented in the README): t, the scalars of
+/// [`Scalars::FIELDS`], residual, step.
+pub fn series_columns() -> Vec<&'static str> {
+    let mut c = vec!["t"];
+    c.extend(Scalars::FIELDS.iter().map(|f| f.name));
+    c.extend(["residual", "step"]);
+    c
+}
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -39,24 +32,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// series.csv text.
 pub fn series_csv(rows: &[SeriesRow]) -> String {
-    let mut s = SERIES_COLUMNS.join(",");
+    use std::fmt::Write as _;
+    let mut s = series_columns().join(",");
     s.push('\n');
     for r in rows {
-        s.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e},{},{},{:e},{:e},{:e},{:e},{}\n",
-            r.t,
-            r.kinetic,
-            r.elastic,
-            r.work,
-            r.dissipated,
-            r.broken_bonds,
-            r.n_fragments,
-            r.m_max_over_m_tot,
-            r.mean_radius,
-            r.released,
-            r.residual,
-            r.step
-        ));
+        let _ = write!(s, "{:e}", r.t);
+        for (f, v) in Scalars::FIELDS.iter().zip(r.scalars.values()) {
+            let _ = if f.integer {
+                write!(s, ",{v}")
+            } else {
+                write!(s, ",{v:e}")
+            };
+        }
+        let _ = writeln!(s, ",{:e},{}", r.residual, r.step);
     }
     s
 }

@@ -16,7 +16,9 @@ pub struct BrokenBond {
     pub time: f64,
 }
 
-/// Scalars at a frame's time.
+/// Scalars at a frame's time: the one list that the time series (series.csv), the live
+/// stream, the recording and the summary carry. [`Scalars::FIELDS`] names them in the order of
+/// [`Scalars::values`]; consumers iterate over that table instead of spelling the fields out.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Scalars {
     pub kinetic: f64,
@@ -25,12 +27,87 @@ pub struct Scalars {
     pub work: f64,
     /// Energy taken out by dashpots so far.
     pub dissipated: f64,
-    /// Elastic energy of the bonds that broke so far.
-    pub released: f64,
     pub broken_bonds: u64,
     pub n_fragments: u64,
     pub m_max_over_m_tot: f64,
     pub mean_radius: f64,
+    /// Elastic energy of the bonds that broke so far.
+    pub released: f64,
+}
+
+/// What a scalar measures, for grouping (plots, tables).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScalarGroup {
+    /// An energy (J).
+    Energy,
+    /// A count or share of broken bonds or fragments.
+    Fragments,
+    /// A length (m).
+    Shape,
+}
+
+/// One entry of [`Scalars::FIELDS`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct ScalarField {
+    /// The field's name (the series.csv column, the JSON key).
+    pub name: &'static str,
+    /// A short human label (plot legends).
+    pub label: &'static str,
+    pub group: ScalarGroup,
+    /// Whether the value is a whole number (written without exponent).
+    pub integer: bool,
+}
+
+const fn field(name: &'static str, label: &'static str, group: ScalarGroup) -> ScalarField {
+    ScalarField {
+        name,
+        label,
+        group,
+        integer: false,
+    }
+}
+
+const fn count(name: &'static str, label: &'static str) -> ScalarField {
+    ScalarField {
+        name,
+        label,
+        group: ScalarGroup::Fragments,
+        integer: true,
+    }
+}
+
+/// Number of scalars.
+pub const N_SCALARS: usize = 9;
+
+impl Scalars {
+    /// The scalars in the order of [`Scalars::values`].
+    pub const FIELDS: [ScalarField; N_SCALARS] = [
+        field("kinetic", "kinetic", ScalarGroup::Energy),
+        field("elastic", "elastic", ScalarGroup::Energy),
+        field("work", "pressure work", ScalarGroup::Energy),
+        field("dissipated", "dissipated", ScalarGroup::Energy),
+        count("broken_bonds", "broken bonds"),
+        count("n_fragments", "fragments"),
+        field("m_max_over_m_tot", "M_max / M_tot", ScalarGroup::Fragments),
+        field("mean_radius", "mean radius", ScalarGroup::Shape),
+        field("released", "released (broken bonds)", ScalarGroup::Energy),
+    ];
+
+    /// The values in the order of [`Scalars::FIELDS`] (counts as f64).
+    pub fn values(&self) -> [f64; N_SCALARS] {
+        [
+            self.kinetic,
+            self.elastic,
+            self.work,
+            self.dissipated,
+            self.broken_bonds as f64,
+            self.n_fragments as f64,
+            self.m_max_over_m_tot,
+            self.mean_radius,
+            self.released,
+        ]
+    }
 }
 
 /// What a sink wants of the coming step.

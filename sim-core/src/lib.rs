@@ -2,8 +2,9 @@
 //! Kröplin, "Fragmentation of shells", PRL 93, 035504, 2004).
 //!
 //! Pipeline: [`geometry`] (points, Delaunay triangulation, Voronoi dual) -> [`model`] (masses,
-//! springs, thresholds) -> [`dynamics`] (forces and the velocity Verlet kernel) -> fracture and
-//! [`fragments`] -> [`observables`]. [`simulation::Simulation`] drives it and feeds [`events::Sink`]s.
+//! springs, thresholds) -> [`dynamics`] (the force kernel), [`load`] (impact, pressure) and
+//! [`integrator`] (velocity Verlet, Gear) -> fracture and [`fragments`] -> [`observables`].
+//! [`simulation::Simulation`] drives it as named stages and feeds [`events::Sink`]s.
 //! No I/O here beyond what callers hand in.
 
 pub mod config;
@@ -11,13 +12,15 @@ pub mod dynamics;
 pub mod events;
 pub mod fragments;
 pub mod geometry;
+pub mod integrator;
+pub mod load;
 pub mod model;
 pub mod observables;
 pub mod simulation;
 pub mod summary;
 
 pub use config::{Integrator, Loading, PressureSplit, RunConfig};
-pub use events::{BrokenBond, Frame, FrameNeed, Scalars, Sink, Topology};
+pub use events::{BrokenBond, Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology};
 pub use geometry::{Mesh, Placement};
 pub use simulation::{RunControl, SeriesRow, Simulation, Skips};
 pub use summary::{RunSummary, StopReason};

@@ -53,7 +53,7 @@ fn breathing_period_matches_theory() {
     let samples: Vec<(f64, f64)> = sim
         .series()
         .iter()
-        .map(|r| (r.t, r.mean_radius - r0))
+        .map(|r| (r.t, r.scalars.mean_radius - r0))
         .collect();
     let (period, crossings) = oscillation_period(&samples).expect("an oscillation");
     assert!(crossings >= 8, "only {crossings} crossings");

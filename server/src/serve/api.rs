@@ -3,7 +3,7 @@
 use super::state::{App, Run, RunState, SubmitError};
 use super::stream;
 use crate::config_input::check_memory;
-use crate::output::SERIES_COLUMNS;
+use crate::output::series_columns;
 use axum::body::Body;
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
@@ -274,7 +274,7 @@ fn series_json(csv: &[u8]) -> Result<Value, String> {
     let text = std::str::from_utf8(csv).map_err(|e| e.to_string())?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    if header != SERIES_COLUMNS {
+    if header != series_columns() {
         return Err(format!("unexpected header {header:?}"));
     }
     let integer: Vec<bool> = header
@@ -307,7 +307,7 @@ fn series_json(csv: &[u8]) -> Result<Value, String> {
             row.map_err(|e| format!("row {}: {e}", k + 1))?,
         ));
     }
-    Ok(json!({"columns": SERIES_COLUMNS, "rows": rows}))
+    Ok(json!({"columns": series_columns(), "rows": rows}))
 }
 
 async fn get_recording(

@@ -1,10 +1,8 @@
-//! The force + velocity Verlet kernel: one call per time step, in parallel over fixed chunks.
-//!
-//! State convention (kick-drift form of velocity Verlet): the kernel reads x_n and the half-step
-//! velocity v_{n-1/2}, computes the force F_n = F(x_n, v_{n-1/2}) and writes
-//! v_{n+1/2} = v_{n-1/2} + F_n dt / m and x_{n+1} = x_n + v_{n+1/2} dt into the other buffers.
-//! The synchronised velocity v_n = v_{n-1/2} + F_n dt / (2m) is what diagnostics use, so the
-//! energies belong to time t_n and positions x_n.
+//! The spring network's force kernel: one call per force evaluation, in parallel over fixed
+//! chunks. It reads positions and velocities, computes every node's force (springs, dashpots,
+//! the load) and applies the integrator's [`NodeUpdate`] to the node right away, writing into
+//! the other buffers (see [`crate::integrator`]). Energies are those of the positions read and
+//! of the synchronised velocity v + F/m `half`.
 //!
 //! A bond whose length exceeds its breaking length at x_n is broken at t_n: it exerts no force in
 //! this step (both of its nodes see the same length bit for bit, so they agree) and its elastic
@@ -17,42 +15,20 @@
 //! operations and order of the scalar loop (bit-identical results).
 
 use super::bonds::{BondTable, Entry};
-use super::pressure::TriangleTable;
 use crate::geometry::voronoi::V3;
+use crate::integrator::{Evaluation, NodeUpdate};
+use crate::load::Load;
 use rayon::prelude::*;
 
 /// Nodes per work chunk. Fixed, so partial sums never depend on the thread count.
 pub const CHUNK: usize = 2048;
-
-/// What one kernel call does.
-#[derive(Clone, Copy, Debug)]
-pub struct KernelParams {
-    /// Kick: v += a * kick.
-    pub kick: f64,
-    /// Drift: x += v * drift (0 for the half-kick that starts the integrator).
-    pub drift: f64,
-    /// The time step, for the work and dissipation of this step.
-    pub dt: f64,
-    /// Time from the velocities read to the positions read: dt / 2 for velocity Verlet
-    /// (v_{n-1/2} against x_n), 0 for Gear (both predicted for t_n).
-    pub half: f64,
-    /// Write the acceleration F / m into the velocity output and leave the position output
-    /// alone, instead of the Verlet update (Gear's corrector does the rest).
-    pub accel_out: bool,
-    /// Internal pressure P0 (0: no pressure forces).
-    pub pressure: f64,
-    /// Whether dashpots act.
-    pub damping: bool,
-    /// Compute kinetic and elastic energy and the mean radius at t_n.
-    pub diagnostics: bool,
-}
 
 /// Results of one chunk of nodes; reused from step to step, so the kernel does not allocate.
 #[derive(Clone, Debug, Default)]
 pub struct ChunkOutput {
     /// Bonds broken in this step, reported by their lower node: (bond, released energy).
     pub broken: Vec<(u32, f64)>,
-    /// Work of the pressure in this step, sum F_p . v_n dt.
+    /// Work of the load in this step, sum F_load . v_n dt.
     pub work: f64,
     /// Energy taken out by the dashpots in this step.
     pub dissipated: f64,
@@ -83,44 +59,42 @@ impl ChunkOutput {
 }
 
 /// Read-only inputs of the kernel.
-pub struct KernelInputs<'a> {
+pub struct KernelInputs<'a, L> {
     pub bonds: &'a BondTable,
     /// Whether the AVX2 path may run (where the CPU has it); results are the same either way.
     pub vector: bool,
-    pub triangles: &'a TriangleTable,
+    /// Whether the dashpots act.
+    pub damping: bool,
+    pub load: &'a L,
     pub mass: &'a [f64],
     pub inv_mass: &'a [f64],
     pub x: &'a [V3],
     pub v: &'a [V3],
 }
 
-/// One step over all nodes, in parallel over fixed chunks. `outs` must have one entry per chunk.
-pub fn run(
-    inp: &KernelInputs,
+/// One evaluation over all nodes, in parallel over fixed chunks. `outs` must have one entry per
+/// chunk.
+pub fn run<L: Load>(
+    inp: &KernelInputs<L>,
     x_out: &mut [V3],
     v_out: &mut [V3],
     outs: &mut [ChunkOutput],
-    p: KernelParams,
+    e: Evaluation,
 ) {
-    let pressure = p.pressure != 0.0;
-    match (p.damping, pressure, p.diagnostics) {
-        (false, false, false) => dispatch::<false, false, false>(inp, x_out, v_out, outs, p),
-        (false, false, true) => dispatch::<false, false, true>(inp, x_out, v_out, outs, p),
-        (false, true, false) => dispatch::<false, true, false>(inp, x_out, v_out, outs, p),
-        (false, true, true) => dispatch::<false, true, true>(inp, x_out, v_out, outs, p),
-        (true, false, false) => dispatch::<true, false, false>(inp, x_out, v_out, outs, p),
-        (true, false, true) => dispatch::<true, false, true>(inp, x_out, v_out, outs, p),
-        (true, true, false) => dispatch::<true, true, false>(inp, x_out, v_out, outs, p),
-        (true, true, true) => dispatch::<true, true, true>(inp, x_out, v_out, outs, p),
+    match (inp.damping, e.diagnostics) {
+        (false, false) => dispatch::<L, false, false>(inp, x_out, v_out, outs, e),
+        (false, true) => dispatch::<L, false, true>(inp, x_out, v_out, outs, e),
+        (true, false) => dispatch::<L, true, false>(inp, x_out, v_out, outs, e),
+        (true, true) => dispatch::<L, true, true>(inp, x_out, v_out, outs, e),
     }
 }
 
-fn dispatch<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
-    inp: &KernelInputs,
+fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs<L>,
     x_out: &mut [V3],
     v_out: &mut [V3],
     outs: &mut [ChunkOutput],
-    p: KernelParams,
+    e: Evaluation,
 ) {
     assert_eq!(
         inp.bonds.chunk, CHUNK,
@@ -133,7 +107,7 @@ fn dispatch<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         .enumerate()
         .for_each(|(c, ((xo, vo), out))| {
             out.reset();
-            chunk::<DAMP, PRESS, DIAG>(inp, c, xo, vo, out, p);
+            chunk::<L, DAMP, DIAG>(inp, c, xo, vo, out, e);
         });
 }
 
@@ -148,13 +122,13 @@ struct Sums {
 }
 
 #[inline(always)]
-fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
-    inp: &KernelInputs,
+fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs<L>,
     c: usize,
     xo: &mut [V3],
     vo: &mut [V3],
     out: &mut ChunkOutput,
-    p: KernelParams,
+    e: Evaluation,
 ) {
     let mut sums = Sums {
         work: 0.0,
@@ -181,11 +155,11 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
         elastic: 0.0,
         broken: &mut out.broken,
     };
-    chunk_bonds::<DAMP, DIAG>(inp, c, &mut acc, p);
+    chunk_bonds::<L, DAMP, DIAG>(inp, c, &mut acc, e.half);
     sums.elastic = acc.elastic;
     for local in 0..n {
         let fd = if DAMP { damp_acc[local] } else { [0.0; 3] };
-        finish_node::<DAMP, PRESS, DIAG>(
+        finish_node::<L, DAMP, DIAG>(
             inp,
             first + local,
             spring_acc[local],
@@ -193,7 +167,7 @@ fn chunk<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
             &mut xo[local],
             &mut vo[local],
             &mut sums,
-            p,
+            e,
         );
     }
     out.spring_acc = spring_acc;
@@ -220,31 +194,32 @@ struct BondSums<'a> {
 
 /// Spring (and dashpot) forces of the intact bonds of chunk c, into `acc`.
 #[inline(always)]
-fn chunk_bonds<const DAMP: bool, const DIAG: bool>(
-    inp: &KernelInputs,
+fn chunk_bonds<L, const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs<L>,
     c: usize,
     acc: &mut BondSums,
-    p: KernelParams,
+    half: f64,
 ) {
     let range = inp.bonds.chunk_entries(c);
     let mut e = range.start;
     #[cfg(target_arch = "x86_64")]
     if !DAMP && inp.vector && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected.
-        e = unsafe { four_at_a_time::<DIAG>(inp, range.clone(), acc, p) };
+        e = unsafe { four_at_a_time::<L, DIAG>(inp, range.clone(), acc, half) };
     }
     for e in e..range.end {
-        bond_entry::<DAMP, DIAG>(inp, e, acc, p);
+        bond_entry::<L, DAMP, DIAG>(inp, e, acc, half);
     }
 }
 
 /// Entry e of the bond table: its force into the accumulators, its energy, or its breaking.
+/// `half`: see [`Evaluation::half`] (where a breaking bond's energy is booked).
 #[inline(always)]
-fn bond_entry<const DAMP: bool, const DIAG: bool>(
-    inp: &KernelInputs,
+fn bond_entry<L, const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs<L>,
     e: usize,
     acc: &mut BondSums,
-    p: KernelParams,
+    half: f64,
 ) {
     let b = inp.bonds;
     let (x, v) = (inp.x, inp.v);
@@ -258,7 +233,7 @@ fn bond_entry<const DAMP: bool, const DIAG: bool>(
     if r2 > en.break_len2 {
         // Reported once: by the lower node's chunk.
         if i < j {
-            report_broken(b.bond[e], en, d, v[i], v[j], p.half, acc.broken);
+            report_broken(b.bond[e], en, d, v[i], v[j], half, acc.broken);
         }
         return;
     }
@@ -327,11 +302,11 @@ fn energy_fraction(inside: bool) -> f64 {
 /// AVX2 must be available.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn four_at_a_time<const DIAG: bool>(
-    inp: &KernelInputs,
+unsafe fn four_at_a_time<L, const DIAG: bool>(
+    inp: &KernelInputs<L>,
     range: std::ops::Range<usize>,
     acc: &mut BondSums,
-    p: KernelParams,
+    half: f64,
 ) -> usize {
     use std::arch::x86_64::*;
     let b = inp.bonds;
@@ -376,7 +351,7 @@ unsafe fn four_at_a_time<const DIAG: bool>(
         let break_len2 = lane(|en| en.break_len2);
         if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, break_len2)) != 0 {
             for e in e..e + 4 {
-                bond_entry::<false, DIAG>(inp, e, acc, p);
+                bond_entry::<L, false, DIAG>(inp, e, acc, half);
             }
             e += 4;
             continue;
@@ -432,84 +407,66 @@ fn sub(a: &mut V3, g: V3) {
     a[2] -= g[2];
 }
 
-/// Pressure on node i, then the velocity Verlet update and the diagnostics.
+/// The load's force on node i, then the integrator's update and the diagnostics.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn finish_node<const DAMP: bool, const PRESS: bool, const DIAG: bool>(
-    inp: &KernelInputs,
+fn finish_node<L: Load, const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs<L>,
     i: usize,
     f: V3,
     fd: V3,
     xo: &mut V3,
     vo: &mut V3,
     sums: &mut Sums,
-    p: KernelParams,
+    e: Evaluation,
 ) {
-    let t = inp.triangles;
     let x = inp.x;
     let xi = x[i];
     let vi = inp.v[i];
-    let mut fp = [0.0f64; 3];
-    if PRESS {
-        let ts = t.start[i] as usize;
-        for e in ts..ts + t.live[i] as usize {
-            let xa = x[t.next[e] as usize];
-            let xb = x[t.prev[e] as usize];
-            let u = [xa[0] - xi[0], xa[1] - xi[1], xa[2] - xi[2]];
-            let w = [xb[0] - xi[0], xb[1] - xi[1], xb[2] - xi[2]];
-            let c = [
-                u[1] * w[2] - u[2] * w[1],
-                u[2] * w[0] - u[0] * w[2],
-                u[0] * w[1] - u[1] * w[0],
-            ];
-            let c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-            let mut h = t.half_share[e];
-            if c2 > t.cap2[e] {
-                // A torn element: carry pressure on its capped area only.
-                h *= (t.cap2[e] / c2).sqrt();
-            }
-            fp[0] += h * c[0];
-            fp[1] += h * c[1];
-            fp[2] += h * c[2];
-        }
-        fp = [fp[0] * p.pressure, fp[1] * p.pressure, fp[2] * p.pressure];
-    }
+    let fp = if L::ACTS {
+        inp.load.force(i, x)
+    } else {
+        [0.0f64; 3]
+    };
     let im = inp.inv_mass[i];
     let a = [
         (f[0] + fd[0] + fp[0]) * im,
         (f[1] + fd[1] + fp[1]) * im,
         (f[2] + fd[2] + fp[2]) * im,
     ];
-    if PRESS || DAMP || DIAG {
-        let h = p.half;
+    if L::ACTS || DAMP || DIAG {
+        let h = e.half;
         let vs = [vi[0] + a[0] * h, vi[1] + a[1] * h, vi[2] + a[2] * h];
-        if PRESS {
-            sums.work += (fp[0] * vs[0] + fp[1] * vs[1] + fp[2] * vs[2]) * p.dt;
+        if L::ACTS {
+            sums.work += (fp[0] * vs[0] + fp[1] * vs[1] + fp[2] * vs[2]) * e.dt;
         }
         if DAMP {
-            sums.dissipated -= (fd[0] * vs[0] + fd[1] * vs[1] + fd[2] * vs[2]) * p.dt;
+            sums.dissipated -= (fd[0] * vs[0] + fd[1] * vs[1] + fd[2] * vs[2]) * e.dt;
         }
         if DIAG {
             sums.kinetic += 0.5 * inp.mass[i] * (vs[0] * vs[0] + vs[1] * vs[1] + vs[2] * vs[2]);
             sums.radius_sum += (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]).sqrt();
         }
     }
-    if p.accel_out {
-        if DIAG {
-            sums.finite &= a.iter().chain(xi.iter()).all(|c| c.is_finite());
+    let (kick, drift) = match e.update {
+        NodeUpdate::Acceleration => {
+            if DIAG {
+                sums.finite &= a.iter().chain(xi.iter()).all(|c| c.is_finite());
+            }
+            *vo = a;
+            return;
         }
-        *vo = a;
-        return;
-    }
+        NodeUpdate::KickDrift { kick, drift } => (kick, drift),
+    };
     let vn = [
-        vi[0] + a[0] * p.kick,
-        vi[1] + a[1] * p.kick,
-        vi[2] + a[2] * p.kick,
+        vi[0] + a[0] * kick,
+        vi[1] + a[1] * kick,
+        vi[2] + a[2] * kick,
     ];
     let xn = [
-        xi[0] + vn[0] * p.drift,
-        xi[1] + vn[1] * p.drift,
-        xi[2] + vn[2] * p.drift,
+        xi[0] + vn[0] * drift,
+        xi[1] + vn[1] * drift,
+        xi[2] + vn[2] * drift,
     ];
     if DIAG {
         sums.finite &= vn.iter().chain(xn.iter()).all(|c| c.is_finite());
@@ -542,6 +499,7 @@ mod tests {
     use super::*;
     use crate::dynamics::bonds::BondData;
     use crate::geometry::{Mesh, Placement};
+    use crate::load::{Pressure, TriangleTable};
     use rand::{Rng, SeedableRng};
 
     /// The chunked kernel against plain sums over all bonds and triangles: spring, dashpot and
@@ -585,10 +543,12 @@ mod tests {
             (false, false, 0.02),
             (true, true, 0.02),
         ] {
+            let load = Pressure::new(pressure, triangles.clone(), false);
             let inp = KernelInputs {
                 bonds: &bonds,
                 vector,
-                triangles: &triangles,
+                damping: damped,
+                load: &load,
                 mass: &mass,
                 inv_mass: &mass,
                 x: &x,
@@ -596,17 +556,13 @@ mod tests {
             };
             let (mut xo, mut vo) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
             let mut outs = vec![ChunkOutput::default(); n.div_ceil(CHUNK)];
-            let p = KernelParams {
-                kick: 0.0,
-                drift: 0.0,
-                dt: 0.0,
+            let e = Evaluation {
+                update: NodeUpdate::Acceleration,
                 half: 0.0,
-                accel_out: true,
-                pressure,
-                damping: damped,
+                dt: 0.0,
                 diagnostics: true,
             };
-            run(&inp, &mut xo, &mut vo, &mut outs, p);
+            run(&inp, &mut xo, &mut vo, &mut outs, e);
             let mut want = vec![[0.0f64; 3]; n];
             let mut elastic = 0.0;
             for (b, &[i, j]) in mesh.bonds.iter().enumerate() {

@@ -1,4 +1,4 @@
-//! Dynamics: the bond network, the loading forces and the time integrator.
+//! Dynamics: the node state and the force kernel of the bond network.
 //!
 //! The hot loop runs over fixed chunks of nodes in parallel. Within a chunk it goes node by
 //! node: a bond inside the chunk is evaluated once, at its lower node, which hands the opposite
@@ -7,12 +7,12 @@
 //! order: results are bit-identical for any thread count.
 
 pub mod bonds;
-pub mod gear;
 pub mod kernel;
-pub mod pressure;
+pub mod springs;
 pub mod stability;
+pub mod state;
 
 pub use bonds::BondTable;
-pub use gear::GearState;
-pub use kernel::{ChunkOutput, KernelParams, CHUNK};
-pub use pressure::TriangleTable;
+pub use kernel::{ChunkOutput, CHUNK};
+pub use springs::SpringForces;
+pub use state::State;

@@ -10,10 +10,10 @@
 //! evaluation per step, as for velocity Verlet. x and v stay unscaled in the simulation's
 //! buffers (the kernel reads them); r2 ..= r5 live here.
 
+use super::{Evaluation, ForceField, Integrator, NodeUpdate};
+use crate::dynamics::{State, CHUNK};
 use crate::geometry::voronoi::V3;
 use rayon::prelude::*;
-
-use super::CHUNK;
 
 /// No restart slot.
 const NONE: u32 = u32::MAX;
@@ -27,6 +27,98 @@ fn coefficients(velocity_dependent: bool) -> [f64; 6] {
         3.0 / 20.0
     };
     [c0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0]
+}
+
+/// Gear's predictor-corrector as an [`Integrator`]: the higher derivatives live in a
+/// [`GearState`] made at the start.
+pub struct Gear {
+    dt: f64,
+    velocity_dependent: bool,
+    state: Option<GearState>,
+}
+
+impl Gear {
+    /// `velocity_dependent`: whether forces depend on velocities (dashpots), which sets c_0.
+    pub fn new(dt: f64, velocity_dependent: bool) -> Gear {
+        Gear {
+            dt,
+            velocity_dependent,
+            state: None,
+        }
+    }
+
+    fn evaluation(&self, dt: f64, diagnostics: bool) -> Evaluation {
+        Evaluation {
+            update: NodeUpdate::Acceleration,
+            half: 0.0,
+            dt,
+            diagnostics,
+        }
+    }
+}
+
+impl Integrator for Gear {
+    /// The derivatives at t_0, so that the first steps carry no start-up error (zero higher
+    /// derivatives would leave an energy offset of order dt^2). With a_0 from one evaluation,
+    /// the jerk and snap are central differences of the acceleration at t_0 +- dt along the
+    /// Taylor trajectory (x_0 + s v_0 + s^2/2 a_0 + s^3/6 j, v_0 + s a_0 + s^2/2 j), evaluated
+    /// twice: the second pass includes the jerk of the first. Errors: O(dt^2) in the jerk and
+    /// snap, so O(dt^5) in the scaled values the predictor uses.
+    fn start(&mut self, st: &mut State, forces: &mut dyn ForceField) {
+        let e = self.evaluation(0.0, false);
+        forces.evaluate(st, e);
+        let (x0, v0, a0) = (st.x.clone(), st.v.clone(), st.v_work.clone());
+        let n = x0.len();
+        let h = self.dt;
+        let mut jerk = vec![[0.0; 3]; n];
+        let mut snap = vec![[0.0; 3]; n];
+        let mut a_at = [vec![[0.0; 3]; n], vec![[0.0; 3]; n]];
+        for _pass in 0..2 {
+            for (k, s) in [h, -h].into_iter().enumerate() {
+                for i in 0..n {
+                    for d in 0..3 {
+                        st.x[i][d] = x0[i][d]
+                            + s * v0[i][d]
+                            + s * s / 2.0 * a0[i][d]
+                            + s * s * s / 6.0 * jerk[i][d];
+                        st.v[i][d] = v0[i][d] + s * a0[i][d] + s * s / 2.0 * jerk[i][d];
+                    }
+                }
+                forces.evaluate(st, e);
+                a_at[k].copy_from_slice(&st.v_work);
+            }
+            for i in 0..n {
+                for d in 0..3 {
+                    let (ap, am) = (a_at[0][i][d], a_at[1][i][d]);
+                    jerk[i][d] = (ap - am) / (2.0 * h);
+                    snap[i][d] = (ap - 2.0 * a0[i][d] + am) / (h * h);
+                }
+            }
+        }
+        st.x.copy_from_slice(&x0);
+        st.v.copy_from_slice(&v0);
+        st.x_at_forces.copy_from_slice(&st.x);
+        self.state = Some(GearState::new(
+            &a0,
+            &jerk,
+            &snap,
+            h,
+            self.velocity_dependent,
+        ));
+    }
+
+    /// Evaluates the acceleration at the predicted x_n, v_n; nodes of bonds that broke there
+    /// restart with the force jump; then corrects x_n (into `x_at_forces`) and predicts t_{n+1}.
+    fn step(&mut self, st: &mut State, forces: &mut dyn ForceField, diagnostics: bool) {
+        forces.evaluate(st, self.evaluation(self.dt, diagnostics));
+        let gear = self
+            .state
+            .as_mut()
+            .expect("Gear::start runs before the first step");
+        let a = &st.v_work;
+        forces.broken_bond_accelerations(st, &mut |i, lost| gear.add_jump(i, a[i], lost));
+        gear.correct_predict(&mut st.x, &mut st.v, &st.v_work, &mut st.x_at_forces);
+    }
 }
 
 /// The higher derivatives r2 ..= r5 of every node.

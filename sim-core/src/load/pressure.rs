@@ -16,8 +16,79 @@
 //! (the gas itself, and the momentum it carries, are not modelled). `vent` removes torn
 //! triangles altogether.
 
+use super::Load;
 use crate::config::PressureSplit;
+use crate::geometry::voronoi::V3;
 use crate::geometry::Mesh;
+
+/// A fixed internal pressure P0 on the current surface.
+#[derive(Clone, Debug)]
+pub struct Pressure {
+    /// P0 (Pa).
+    pub pressure: f64,
+    pub triangles: TriangleTable,
+    /// Torn triangles stop carrying pressure (instead of carrying it on a capped area).
+    pub vent: bool,
+}
+
+impl Pressure {
+    pub fn new(pressure: f64, triangles: TriangleTable, vent: bool) -> Pressure {
+        Pressure {
+            pressure,
+            triangles,
+            vent,
+        }
+    }
+}
+
+impl Load for Pressure {
+    const ACTS: bool = true;
+
+    /// P0 sum_t s_ti a_t over the live triangles of node i, each seen from i (a_t from the
+    /// other two corners in counter-clockwise order), a torn one on its capped area.
+    #[inline(always)]
+    fn force(&self, i: usize, x: &[V3]) -> V3 {
+        let t = &self.triangles;
+        let xi = x[i];
+        let mut fp = [0.0f64; 3];
+        let ts = t.start[i] as usize;
+        for e in ts..ts + t.live[i] as usize {
+            let xa = x[t.next[e] as usize];
+            let xb = x[t.prev[e] as usize];
+            let u = [xa[0] - xi[0], xa[1] - xi[1], xa[2] - xi[2]];
+            let w = [xb[0] - xi[0], xb[1] - xi[1], xb[2] - xi[2]];
+            let c = [
+                u[1] * w[2] - u[2] * w[1],
+                u[2] * w[0] - u[0] * w[2],
+                u[0] * w[1] - u[1] * w[0],
+            ];
+            let c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+            let mut h = t.half_share[e];
+            if c2 > t.cap2[e] {
+                // A torn element: carry pressure on its capped area only.
+                h *= (t.cap2[e] / c2).sqrt();
+            }
+            fp[0] += h * c[0];
+            fp[1] += h * c[1];
+            fp[2] += h * c[2];
+        }
+        let p = self.pressure;
+        [fp[0] * p, fp[1] * p, fp[2] * p]
+    }
+
+    /// The two triangles of the bond tear (or vent) at each of their corners.
+    fn bond_broken(&mut self, bond: usize, mesh: &Mesh) {
+        for &t in &mesh.bond_triangles[bond] {
+            for &c in &mesh.triangles[t as usize] {
+                if self.vent {
+                    self.triangles.remove(c, t);
+                } else {
+                    self.triangles.tear(c, t);
+                }
+            }
+        }
+    }
+}
 
 /// Per-node table of incident triangles (live ones first, for venting).
 #[derive(Clone, Debug)]

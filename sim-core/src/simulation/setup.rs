@@ -1,0 +1,129 @@
+//! Setup: mesh, model, bond table, load, integrator and the start state of a run.
+
+use super::{Damage, Fragments, Ledger, SetupError, Simulation, Skips};
+use crate::config::RunConfig;
+use crate::dynamics::bonds::BondData;
+use crate::dynamics::{BondTable, ChunkOutput, State, CHUNK};
+use crate::events::Scalars;
+use crate::geometry::Mesh;
+use crate::integrator;
+use crate::load::AnyLoad;
+use crate::model::Model;
+use crate::observables::FragmentStats;
+use crate::summary::StageCounters;
+use std::sync::Arc;
+use std::time::Instant;
+
+impl Simulation {
+    /// Builds mesh and model from a validated configuration.
+    pub fn new(cfg: &RunConfig) -> Result<Simulation, SetupError> {
+        cfg.validate().map_err(SetupError::Config)?;
+        let t0 = Instant::now();
+        let mesh = Mesh::generate(
+            cfg.nodes,
+            cfg.radius,
+            cfg.placement,
+            cfg.min_separation,
+            cfg.seed,
+        )
+        .map_err(SetupError::Mesh)?;
+        let mut sim = Simulation::with_mesh(Arc::new(mesh), cfg)?;
+        sim.counters.setup_s = t0.elapsed().as_secs_f64();
+        Ok(sim)
+    }
+
+    /// Builds the model on a given mesh (its positions are the stress-free state).
+    pub fn with_mesh(mesh: Arc<Mesh>, cfg: &RunConfig) -> Result<Simulation, SetupError> {
+        cfg.validate().map_err(SetupError::Config)?;
+        let model = Model::new(mesh.clone(), cfg);
+        let n = mesh.n_nodes();
+        let units = cfg.natural_units();
+        let bonds = BondTable::new(
+            n,
+            CHUNK,
+            &BondData {
+                bonds: &mesh.bonds,
+                stiffness: &model.stiffness,
+                rest_length: &model.rest_length,
+                breaking_strain: &model.breaking_strain,
+                damping: &model.damping,
+            },
+        );
+        let load = AnyLoad::new(cfg, &mesh, &model.breaking_strain);
+        let x = mesh.positions.clone();
+        let v = load.initial_velocities(&x, &model.mass);
+        let dt = cfg.dt_fraction * model.dt_stable;
+        let sample_interval = cfg
+            .sample_interval
+            .map(|s| s * units.transit_time)
+            .unwrap_or(units.breathing_period / 50.0)
+            .max(dt);
+        let warnings = setup_warnings(cfg, &model);
+        let n_bonds = mesh.bonds.len();
+        Ok(Simulation {
+            cfg: cfg.clone(),
+            units,
+            skips: Skips::default(),
+            bonds,
+            load,
+            integrator: integrator::integrator(cfg.integrator, dt, cfg.damping > 0.0),
+            vector_path: true,
+            state: State::new(x, v),
+            outs: vec![ChunkOutput::default(); n.div_ceil(CHUNK)],
+            dt,
+            step: 0,
+            started: false,
+            damage: Damage {
+                intact: vec![true; n_bonds],
+                intact_count: n_bonds,
+                log: Vec::new(),
+                scratch: Vec::new(),
+                last_break_time: 0.0,
+            },
+            fragments: Fragments {
+                labels: vec![0; n],
+                label_scratch: Vec::new(),
+                mass_scratch: Vec::new(),
+                dirty: false,
+                version: 0,
+                stats: FragmentStats {
+                    n_fragments: 1,
+                    m_max_over_m_tot: 1.0,
+                    mbar: 0.0,
+                },
+            },
+            ledger: Ledger::default(),
+            last: Scalars::default(),
+            non_finite: false,
+            series: Vec::new(),
+            sample_interval,
+            next_sample: 0.0,
+            counters: StageCounters::default(),
+            warnings,
+            model,
+        })
+    }
+}
+
+/// Warnings about a setup that runs but may disappoint: a tiny stable step, a step above it.
+fn setup_warnings(cfg: &RunConfig, model: &Model) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let l = &model.rest_length;
+    let mean_l = l.iter().sum::<f64>() / l.len() as f64;
+    let min_l = l.iter().cloned().fold(f64::INFINITY, f64::min);
+    if min_l < 0.1 * mean_l {
+        warnings.push(format!(
+            "shortest bond is {:.2e} of the mean bond length: the stable time step is reduced to {:.3e} s ({:.2e} R/c); placement \"poisson_disk\" avoids this",
+            min_l / mean_l,
+            model.dt_stable,
+            model.dt_stable / cfg.natural_units().transit_time
+        ));
+    }
+    if cfg.dt_fraction > 1.0 {
+        warnings.push(format!(
+            "dt_fraction {} exceeds the stability bound 1: the integration may diverge",
+            cfg.dt_fraction
+        ));
+    }
+    warnings
+}

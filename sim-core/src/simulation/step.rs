@@ -1,0 +1,197 @@
+//! One time step as named stages:
+//!
+//! 1. `integrate`: the integrator evaluates the forces once (bonds, dashpots, load) and moves
+//!    the nodes; bonds found past their threshold at x_n are reported, not yet removed.
+//! 2. `collect`: the chunks' sums (work, dissipation, energies) of this evaluation.
+//! 3. `fracture`: the reported bonds leave the network in bond order (a canonical order,
+//!    whichever chunk found them), their energy is booked as released, the load hears of it.
+//! 4. `account`: on diagnostic steps the scalars at t_n, the ledger's residual and, when its
+//!    time has come, a series row.
+
+use super::Simulation;
+use crate::dynamics::SpringForces;
+use crate::events::{BrokenBond, Scalars};
+use crate::SeriesRow;
+use std::time::Instant;
+
+/// What this step computes, decided before it runs.
+#[derive(Clone, Copy, Debug)]
+struct Plan {
+    /// Time t_n of the step.
+    t_n: f64,
+    /// A series row is due.
+    sample: bool,
+    /// Energies are computed (a sink asked, a row is due, or it is the first step).
+    diagnostics: bool,
+}
+
+/// The chunk sums of one force evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+struct StepSums {
+    work: f64,
+    dissipated: f64,
+    kinetic: f64,
+    elastic: f64,
+    radius_sum: f64,
+    broken: usize,
+}
+
+impl Simulation {
+    /// Advances one step. With `diagnostics`, energies at t_n are computed (a series row is
+    /// computed anyway when its sample time has come). Returns the number of bonds broken in
+    /// this step.
+    pub fn advance(&mut self, diagnostics: bool) -> usize {
+        if !self.started {
+            self.start();
+        }
+        let plan = self.plan(diagnostics);
+        self.integrate(plan);
+        let sums = self.collect();
+        self.fracture(&sums, plan.t_n);
+        self.account(plan, &sums);
+        self.ledger.add(sums.work, sums.dissipated);
+        self.step += 1;
+        sums.broken
+    }
+
+    /// Starts the integrator from the state at t_0.
+    fn start(&mut self) {
+        let mut forces = SpringForces {
+            bonds: &self.bonds,
+            load: &self.load,
+            model: &self.model,
+            outs: &mut self.outs,
+            vector: self.vector_path,
+            damping: self.cfg.damping > 0.0,
+        };
+        self.integrator.start(&mut self.state, &mut forces);
+        self.started = true;
+    }
+
+    fn plan(&self, diagnostics: bool) -> Plan {
+        let t_n = self.time();
+        let sample = t_n >= self.next_sample;
+        Plan {
+            t_n,
+            sample,
+            diagnostics: diagnostics || sample || self.step == 0,
+        }
+    }
+
+    fn integrate(&mut self, plan: Plan) {
+        let t0 = Instant::now();
+        let mut forces = SpringForces {
+            bonds: &self.bonds,
+            load: &self.load,
+            model: &self.model,
+            outs: &mut self.outs,
+            vector: self.vector_path,
+            damping: self.cfg.damping > 0.0,
+        };
+        self.integrator
+            .step(&mut self.state, &mut forces, plan.diagnostics);
+        self.counters.kernel_s += t0.elapsed().as_secs_f64();
+    }
+
+    fn collect(&mut self) -> StepSums {
+        let mut s = StepSums::default();
+        for out in &self.outs {
+            s.work += out.work;
+            s.dissipated += out.dissipated;
+            s.kinetic += out.kinetic;
+            s.elastic += out.elastic;
+            s.radius_sum += out.radius_sum;
+            self.non_finite |= out.non_finite;
+            s.broken += out.broken.len();
+        }
+        s
+    }
+
+    /// Removes the bonds that broke in this step, in bond order (it fixes the order of the
+    /// survivors in every chunk's list, and so the order in which later forces are summed).
+    fn fracture(&mut self, sums: &StepSums, t_n: f64) {
+        if sums.broken == 0 {
+            return;
+        }
+        let t0 = Instant::now();
+        let mut broken = std::mem::take(&mut self.damage.scratch);
+        broken.clear();
+        for out in &self.outs {
+            broken.extend_from_slice(&out.broken);
+        }
+        broken.sort_unstable_by_key(|b| b.0);
+        for &(bond, energy) in &broken {
+            self.break_bond(bond, t_n);
+            self.ledger.released += energy;
+        }
+        self.damage.scratch = broken;
+        self.fragments.dirty = true;
+        self.damage.last_break_time = t_n;
+        self.counters.breaking_s += t0.elapsed().as_secs_f64();
+    }
+
+    fn break_bond(&mut self, bond: u32, t_n: f64) {
+        let b = bond as usize;
+        let d = &mut self.damage;
+        if !d.intact[b] {
+            return;
+        }
+        d.intact[b] = false;
+        d.intact_count -= 1;
+        if self.skips.drop_broken_bonds {
+            self.bonds.remove(bond);
+        } else {
+            self.bonds.neutralize(bond);
+        }
+        self.load.bond_broken(b, &self.model.mesh);
+        d.log.push(BrokenBond {
+            bond,
+            step: self.step,
+            time: t_n,
+        });
+    }
+
+    /// The scalars at t_n, the ledger's residual and the series row of a diagnostic step.
+    fn account(&mut self, plan: Plan, s: &StepSums) {
+        if self.step == 0 {
+            self.ledger.start(s.work, s.dissipated);
+        }
+        if !plan.diagnostics {
+            return;
+        }
+        self.counters.diagnostic_steps += 1;
+        // The series rows carry fragment statistics; a frame relabels only if a sink asked
+        // for fragment ids (a union-find over every bond costs more than a time step).
+        if plan.sample || self.step == 0 {
+            self.relabel_if_needed();
+        }
+        let (w, d) = self.ledger.totals(s.work, s.dissipated);
+        if self.step == 0 {
+            self.ledger.initial = s.kinetic + s.elastic;
+        }
+        let released = self.ledger.released;
+        self.last = Scalars {
+            kinetic: s.kinetic,
+            elastic: s.elastic,
+            work: w,
+            dissipated: d,
+            released,
+            broken_bonds: self.damage.log.len() as u64,
+            n_fragments: self.fragments.stats.n_fragments as u64,
+            m_max_over_m_tot: self.fragments.stats.m_max_over_m_tot,
+            mean_radius: s.radius_sum / self.state.x.len() as f64,
+        };
+        self.ledger.residual = s.kinetic + s.elastic + d + released - w - self.ledger.initial;
+        if plan.sample {
+            self.series.push(SeriesRow {
+                t: plan.t_n,
+                scalars: self.last,
+                residual: self.ledger.residual,
+                step: self.step,
+            });
+            while self.next_sample <= plan.t_n {
+                self.next_sample += self.sample_interval;
+            }
+        }
+    }
+}
