@@ -33,6 +33,13 @@ pub struct Scalars {
     pub mean_radius: f64,
     /// Elastic energy of the bonds that broke so far.
     pub released: f64,
+    /// Kinetic energy of the nodes' rotation (beams; 0 for springs).
+    pub rotational: f64,
+    /// Share of the broken bonds that lie between two fragments (of the last labelling).
+    pub boundary_fraction: f64,
+    /// Number of crack clusters: broken bonds joined through shared triangles (of the last
+    /// labelling).
+    pub crack_clusters: u64,
 }
 
 /// What a scalar measures, for grouping (plots, tables).
@@ -78,7 +85,7 @@ const fn count(name: &'static str, label: &'static str) -> ScalarField {
 }
 
 /// Number of scalars.
-pub const N_SCALARS: usize = 9;
+pub const N_SCALARS: usize = 12;
 
 impl Scalars {
     /// The scalars in the order of [`Scalars::values`].
@@ -92,6 +99,13 @@ impl Scalars {
         field("m_max_over_m_tot", "M_max / M_tot", ScalarGroup::Fragments),
         field("mean_radius", "mean radius", ScalarGroup::Shape),
         field("released", "released (broken bonds)", ScalarGroup::Energy),
+        field("rotational", "rotational kinetic", ScalarGroup::Energy),
+        field(
+            "boundary_fraction",
+            "broken bonds on fragment boundaries",
+            ScalarGroup::Fragments,
+        ),
+        count("crack_clusters", "crack clusters"),
     ];
 
     /// The values in the order of [`Scalars::FIELDS`] (counts as f64).
@@ -106,6 +120,9 @@ impl Scalars {
             self.m_max_over_m_tot,
             self.mean_radius,
             self.released,
+            self.rotational,
+            self.boundary_fraction,
+            self.crack_clusters as f64,
         ]
     }
 }

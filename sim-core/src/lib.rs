@@ -8,6 +8,7 @@
 //! No I/O here beyond what callers hand in.
 
 pub mod config;
+pub mod cracks;
 pub mod dynamics;
 pub mod events;
 pub mod fragments;
@@ -19,7 +20,9 @@ pub mod observables;
 pub mod simulation;
 pub mod summary;
 
-pub use config::{Integrator, Loading, PressureSplit, RunConfig};
+pub use config::{
+    BondModel, CrossSection, Integrator, Loading, PressureSplit, RunConfig, ThresholdDistribution,
+};
 pub use events::{BrokenBond, Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology};
 pub use geometry::{Mesh, Placement};
 pub use simulation::{RunControl, SeriesRow, Simulation, Skips};

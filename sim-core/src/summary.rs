@@ -1,6 +1,7 @@
 //! The result of a run, as written to summary.json and served by the API.
 
 use crate::config::{NaturalUnits, RunConfig};
+use crate::cracks::CrackStats;
 use serde::{Deserialize, Serialize};
 
 /// Why a run stopped.
@@ -19,11 +20,13 @@ pub enum StopReason {
     Diverged,
 }
 
-/// Energy ledger at the end of the run (J). Balance: kinetic + elastic + dissipated + released
-/// - work - initial = residual (the integration error).
+/// Energy ledger at the end of the run (J). Balance: kinetic + rotational + elastic +
+/// dissipated + released - work - initial = residual (the integration error).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyLedger {
     pub kinetic: f64,
+    /// Kinetic energy of the nodes' rotation (beams).
+    pub rotational: f64,
     pub elastic: f64,
     pub work: f64,
     pub dissipated: f64,
@@ -83,6 +86,8 @@ pub struct RunSummary {
     pub mbar: f64,
     /// Fragment masses (kg), largest first.
     pub fragment_masses: Vec<f64>,
+    /// Crack diagnostics of the final state.
+    pub cracks: CrackStats,
     pub energy: EnergyLedger,
     pub natural_units: NaturalUnits,
     pub load: AppliedLoad,

@@ -29,6 +29,29 @@ pub struct Entry {
     pub other: u32,
 }
 
+/// What the beam kernel reads of an entry beyond its [`Entry`] (which carries the axial part);
+/// everything in the frame of the bond's lower node -> higher node, whichever node the entry
+/// belongs to, so both entries of a bond between chunks compute the same numbers.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct BeamEntry {
+    /// Rest direction and rest normal of the bond (unit vectors, body frame of both nodes).
+    pub axis: [f64; 3],
+    pub normal: [f64; 3],
+    /// (c1, c2) of bending about the normal and about the in-plane transverse axis (N m).
+    pub bend_normal: [f64; 2],
+    pub bend_transverse: [f64; 2],
+    /// Torsion stiffness G J / l (N m).
+    pub torsion: f64,
+    /// Rest length (m).
+    pub rest_length: f64,
+    /// 1 / eps_th and 1 / theta_th of the breaking rule.
+    pub inv_strain_threshold: f64,
+    pub inv_bending_threshold: f64,
+    /// Rotational dashpot (N m s).
+    pub rotational_damping: f64,
+}
+
 /// Stiffness of a broken bond left in the loop by `neutralize` (bench only), see there.
 pub const NEUTRAL_STIFFNESS: f64 = 1e-200;
 
@@ -51,6 +74,8 @@ pub struct BondTable {
     pub bond: Vec<u32>,
     /// Dashpot coefficient c = zeta * 2 sqrt(k m_red) (kg/s) of each entry (read with damping only).
     pub damp: Vec<f64>,
+    /// The beam part of each entry (empty for springs).
+    pub beam: Vec<BeamEntry>,
     /// Where each bond's entries are: in the chunk of its lower node, in that of its higher node
     /// (`NONE` for a bond inside one chunk).
     slot: Vec<[u32; 2]>,
@@ -63,6 +88,8 @@ pub struct BondData<'a> {
     pub rest_length: &'a [f64],
     pub breaking_strain: &'a [f64],
     pub damping: &'a [f64],
+    /// For beams: their sections and bending thresholds.
+    pub beams: Option<(&'a crate::model::BeamSections, &'a [f64])>,
 }
 
 impl BondTable {
@@ -102,6 +129,7 @@ impl BondTable {
             entries: Vec::with_capacity(list.len()),
             bond: Vec::with_capacity(list.len()),
             damp: Vec::with_capacity(list.len()),
+            beam: Vec::new(),
             slot: vec![[NONE; 2]; d.bonds.len()],
         };
         for (e, &(me, other, bi, side)) in list.iter().enumerate() {
@@ -116,6 +144,19 @@ impl BondTable {
             });
             t.bond.push(bi as u32);
             t.damp.push(d.damping[bi]);
+            if let Some((sections, theta_th)) = d.beams {
+                t.beam.push(BeamEntry {
+                    axis: sections.axis[bi].to_array(),
+                    normal: sections.normal[bi].to_array(),
+                    bend_normal: sections.bend_normal[bi],
+                    bend_transverse: sections.bend_transverse[bi],
+                    torsion: sections.torsion[bi],
+                    rest_length: l0,
+                    inv_strain_threshold: 1.0 / d.breaking_strain[bi],
+                    inv_bending_threshold: 1.0 / theta_th[bi],
+                    rotational_damping: sections.rotational_damping[bi],
+                });
+            }
             t.slot[bi][side] = e as u32;
         }
         t
@@ -142,6 +183,9 @@ impl BondTable {
             self.entries.swap(e as usize, last as usize);
             self.bond.swap(e as usize, last as usize);
             self.damp.swap(e as usize, last as usize);
+            if !self.beam.is_empty() {
+                self.beam.swap(e as usize, last as usize);
+            }
             self.slot[moved][moved_side] = e;
             self.slot[bond as usize][side] = NONE;
             self.live[c] -= 1;
@@ -168,6 +212,15 @@ impl BondTable {
                     k_l0: 0.0,
                     ..*en
                 };
+                if let Some(b) = self.beam.get_mut(e as usize) {
+                    // No bending, no torsion, no dashpot, a criterion that never fires.
+                    *b = BeamEntry {
+                        axis: b.axis,
+                        normal: b.normal,
+                        rest_length: b.rest_length,
+                        ..BeamEntry::default()
+                    };
+                }
             }
         }
     }
@@ -199,6 +252,7 @@ mod tests {
                 rest_length: &ones,
                 breaking_strain: &ones,
                 damping: &ones,
+                beams: None,
             },
         );
         let mut intact = vec![true; m];

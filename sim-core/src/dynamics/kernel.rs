@@ -15,8 +15,9 @@
 //! operations and order of the scalar loop (bit-identical results).
 
 use super::bonds::{BondTable, Entry};
+use super::node::{translate, NodeView, Sums};
 use crate::geometry::voronoi::V3;
-use crate::integrator::{Evaluation, NodeUpdate};
+use crate::integrator::Evaluation;
 use crate::load::Load;
 use rayon::prelude::*;
 
@@ -32,8 +33,10 @@ pub struct ChunkOutput {
     pub work: f64,
     /// Energy taken out by the dashpots in this step.
     pub dissipated: f64,
-    /// Kinetic energy at t_n (diagnostic steps only).
+    /// Kinetic energy of the translation at t_n (diagnostic steps only).
     pub kinetic: f64,
+    /// Kinetic energy of the nodes' rotation at t_n (beams, diagnostic steps only).
+    pub rotational: f64,
     /// Elastic energy at x_n (diagnostic steps only).
     pub elastic: f64,
     /// Sum of |x_i| at x_n (diagnostic steps only).
@@ -42,16 +45,20 @@ pub struct ChunkOutput {
     pub non_finite: bool,
     /// Spring and dashpot forces from lower nodes of the chunk, one slot per node plus one
     /// that takes the shares of nodes in other chunks (scratch).
-    spring_acc: Vec<V3>,
-    damp_acc: Vec<V3>,
+    pub(super) spring_acc: Vec<V3>,
+    pub(super) damp_acc: Vec<V3>,
+    /// Torques and dashpot torques of the beams, the same way (scratch).
+    pub(super) torque_acc: Vec<V3>,
+    pub(super) torque_damp_acc: Vec<V3>,
 }
 
 impl ChunkOutput {
-    fn reset(&mut self) {
+    pub(super) fn reset(&mut self) {
         self.broken.clear();
         self.work = 0.0;
         self.dissipated = 0.0;
         self.kinetic = 0.0;
+        self.rotational = 0.0;
         self.elastic = 0.0;
         self.radius_sum = 0.0;
         self.non_finite = false;
@@ -111,16 +118,6 @@ fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
         });
 }
 
-/// Running sums of a chunk.
-struct Sums {
-    work: f64,
-    dissipated: f64,
-    kinetic: f64,
-    elastic: f64,
-    radius_sum: f64,
-    finite: bool,
-}
-
 #[inline(always)]
 fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     inp: &KernelInputs<L>,
@@ -130,13 +127,13 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     out: &mut ChunkOutput,
     e: Evaluation,
 ) {
-    let mut sums = Sums {
-        work: 0.0,
-        dissipated: 0.0,
-        kinetic: 0.0,
-        elastic: 0.0,
-        radius_sum: 0.0,
-        finite: true,
+    let mut sums = Sums::default();
+    let nodes = NodeView {
+        load: inp.load,
+        mass: inp.mass,
+        inv_mass: inp.inv_mass,
+        x: inp.x,
+        v: inp.v,
     };
     let n = xo.len();
     let first = c * CHUNK;
@@ -159,8 +156,8 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     sums.elastic = acc.elastic;
     for local in 0..n {
         let fd = if DAMP { damp_acc[local] } else { [0.0; 3] };
-        finish_node::<L, DAMP, DIAG>(
-            inp,
+        translate::<L, DAMP, DIAG>(
+            &nodes,
             first + local,
             spring_acc[local],
             fd,
@@ -255,7 +252,7 @@ fn bond_entry<L, const DAMP: bool, const DIAG: bool>(
 /// Accumulator slots of an entry's two nodes i (in the chunk starting at `first`) and j (the
 /// spare slot if j is in another chunk), and whether j is in the chunk.
 #[inline(always)]
-fn slots(i: usize, j: usize, first: usize, spare: usize) -> (usize, usize, bool) {
+pub(super) fn slots(i: usize, j: usize, first: usize, spare: usize) -> (usize, usize, bool) {
     let inside = j.wrapping_sub(first) < spare;
     (i - first, if inside { j - first } else { spare }, inside)
 }
@@ -286,7 +283,7 @@ fn energy_share(inside: bool, dl: f64, k: f64) -> f64 {
 
 /// The fraction of dl^2 / k booked for one evaluation of a bond (see [`energy_share`]).
 #[inline(always)]
-fn energy_fraction(inside: bool) -> f64 {
+pub(super) fn energy_fraction(inside: bool) -> f64 {
     if inside {
         0.5
     } else {
@@ -394,85 +391,17 @@ unsafe fn four_at_a_time<L, const DIAG: bool>(
 }
 
 #[inline(always)]
-fn add(a: &mut V3, g: V3) {
+pub(super) fn add(a: &mut V3, g: V3) {
     a[0] += g[0];
     a[1] += g[1];
     a[2] += g[2];
 }
 
 #[inline(always)]
-fn sub(a: &mut V3, g: V3) {
+pub(super) fn sub(a: &mut V3, g: V3) {
     a[0] -= g[0];
     a[1] -= g[1];
     a[2] -= g[2];
-}
-
-/// The load's force on node i, then the integrator's update and the diagnostics.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn finish_node<L: Load, const DAMP: bool, const DIAG: bool>(
-    inp: &KernelInputs<L>,
-    i: usize,
-    f: V3,
-    fd: V3,
-    xo: &mut V3,
-    vo: &mut V3,
-    sums: &mut Sums,
-    e: Evaluation,
-) {
-    let x = inp.x;
-    let xi = x[i];
-    let vi = inp.v[i];
-    let fp = if L::ACTS {
-        inp.load.force(i, x)
-    } else {
-        [0.0f64; 3]
-    };
-    let im = inp.inv_mass[i];
-    let a = [
-        (f[0] + fd[0] + fp[0]) * im,
-        (f[1] + fd[1] + fp[1]) * im,
-        (f[2] + fd[2] + fp[2]) * im,
-    ];
-    if L::ACTS || DAMP || DIAG {
-        let h = e.half;
-        let vs = [vi[0] + a[0] * h, vi[1] + a[1] * h, vi[2] + a[2] * h];
-        if L::ACTS {
-            sums.work += (fp[0] * vs[0] + fp[1] * vs[1] + fp[2] * vs[2]) * e.dt;
-        }
-        if DAMP {
-            sums.dissipated -= (fd[0] * vs[0] + fd[1] * vs[1] + fd[2] * vs[2]) * e.dt;
-        }
-        if DIAG {
-            sums.kinetic += 0.5 * inp.mass[i] * (vs[0] * vs[0] + vs[1] * vs[1] + vs[2] * vs[2]);
-            sums.radius_sum += (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]).sqrt();
-        }
-    }
-    let (kick, drift) = match e.update {
-        NodeUpdate::Acceleration => {
-            if DIAG {
-                sums.finite &= a.iter().chain(xi.iter()).all(|c| c.is_finite());
-            }
-            *vo = a;
-            return;
-        }
-        NodeUpdate::KickDrift { kick, drift } => (kick, drift),
-    };
-    let vn = [
-        vi[0] + a[0] * kick,
-        vi[1] + a[1] * kick,
-        vi[2] + a[2] * kick,
-    ];
-    let xn = [
-        xi[0] + vn[0] * drift,
-        xi[1] + vn[1] * drift,
-        xi[2] + vn[2] * drift,
-    ];
-    if DIAG {
-        sums.finite &= vn.iter().chain(xn.iter()).all(|c| c.is_finite());
-    }
-    *vo = vn;
-    *xo = xn;
 }
 
 /// Books a bond that broke at x_n with its energy at x_n - v h (velocity Verlet, h = dt / 2:
@@ -499,6 +428,7 @@ mod tests {
     use super::*;
     use crate::dynamics::bonds::BondData;
     use crate::geometry::{Mesh, Placement};
+    use crate::integrator::NodeUpdate;
     use crate::load::{Pressure, TriangleTable};
     use rand::{Rng, SeedableRng};
 
@@ -524,6 +454,7 @@ mod tests {
                 rest_length: &rest,
                 breaking_strain: &breaking,
                 damping: &damping,
+                beams: None,
             },
         );
         let x: Vec<V3> = mesh

@@ -6,12 +6,15 @@
 //! both of its nodes. No chunk writes to another, there are no atomics and every sum has a fixed
 //! order: results are bit-identical for any thread count.
 
+pub mod beams;
 pub mod bonds;
 pub mod kernel;
+pub mod node;
 pub mod springs;
 pub mod stability;
 pub mod state;
 
+pub use beams::BeamForces;
 pub use bonds::BondTable;
 pub use kernel::{ChunkOutput, CHUNK};
 pub use springs::SpringForces;

@@ -9,6 +9,8 @@
 //! With bond dashpots of damping ratio zeta the limit shrinks by sqrt(1 + zeta^2) - zeta.
 
 use crate::geometry::voronoi::V3;
+use crate::model::BeamSections;
+use glam::DVec3;
 
 /// Largest eigenvalue of a symmetric 3x3 matrix (trigonometric closed form).
 pub fn sym3_max_eigenvalue(m: [[f64; 3]; 3]) -> f64 {
@@ -56,6 +58,117 @@ pub fn omega_max_bound(positions: &[V3], mass: &[f64], bonds: &[[u32; 2]], k: &[
         .map(|i| sym3_max_eigenvalue(block[i]) / mass[i] + off[i])
         .fold(0.0f64, f64::max)
         .sqrt()
+}
+
+/// The same bound for a beam network, whose nodes also rotate: block Gershgorin over each
+/// node's 6 x 6 block (translation and rotation together) of D^-1/2 K D^-1/2, D = diag(m, m,
+/// m, I, I, I): omega_max^2 <= max_i [lambda_max(S_ii) + sum_j ||S_ij||_2], with the Timoshenko
+/// element stiffness of every bond (module doc of [`crate::model::beams`]). Keeping a node's
+/// translation-rotation coupling inside its diagonal block, where its eigenvalue counts
+/// instead of its norm, makes the bound about half as loose as 3 x 3 blocks.
+pub fn omega_max_bound_beams(
+    bonds: &[[u32; 2]],
+    mass: &[f64],
+    axial: &[f64],
+    rest_length: &[f64],
+    beams: &BeamSections,
+) -> f64 {
+    use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
+    let n = mass.len();
+    let inertia = &beams.inertia;
+    let mut diag = vec![Matrix6::<f64>::zeros(); n];
+    let mut off = vec![0.0f64; n];
+    let scale = |i: usize| {
+        [
+            mass[i], mass[i], mass[i], inertia[i], inertia[i], inertia[i],
+        ]
+    };
+    for (b, &[i, j]) in bonds.iter().enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        let e = beams.axis[b];
+        let nrm = beams.normal[b];
+        let q = Matrix3::from_columns(&[to_na(e), to_na(e.cross(nrm)), to_na(nrm)]);
+        let (kii, kij, kjj) = element_blocks(b, axial, rest_length, beams);
+        // Local -> world: every 3 x 3 sub-block turns with the bond frame.
+        let world = |k: &Matrix6<f64>| {
+            let mut w = Matrix6::zeros();
+            for (r, c) in [(0, 0), (0, 3), (3, 0), (3, 3)] {
+                let sub: Matrix3<f64> = k.fixed_view::<3, 3>(r, c).into_owned();
+                w.fixed_view_mut::<3, 3>(r, c)
+                    .copy_from(&(q * sub * q.transpose()));
+            }
+            w
+        };
+        let scaled = |k: &Matrix6<f64>, a: usize, c: usize| {
+            let (sa, sc) = (scale(a), scale(c));
+            Matrix6::from_fn(|r, col| k[(r, col)] / (sa[r] * sc[col]).sqrt())
+        };
+        diag[i] += scaled(&world(&kii), i, i);
+        diag[j] += scaled(&world(&kjj), j, j);
+        // The 2-norm does not change under the rotation: take it in the local frame.
+        let s = scaled(&kij, i, j);
+        let norm = SymmetricEigen::new(s.transpose() * s)
+            .eigenvalues
+            .max()
+            .max(0.0)
+            .sqrt();
+        off[i] += norm;
+        off[j] += norm;
+    }
+    (0..n)
+        .map(|i| SymmetricEigen::new(diag[i]).eigenvalues.max() + off[i])
+        .fold(0.0f64, f64::max)
+        .sqrt()
+}
+
+fn to_na(v: DVec3) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(v.x, v.y, v.z)
+}
+
+/// The Timoshenko element's 6 x 6 blocks (K_ii, K_ij, K_jj) of bond b in its local frame:
+/// x along the bond, y = e x n in the plane, z = n the normal; dofs (u_x, u_y, u_z, theta_x,
+/// theta_y, theta_z). Bending about z (coefficients `bend_normal`) couples u_y with theta_z,
+/// bending about y (`bend_transverse`) couples u_z with theta_y.
+fn element_blocks(
+    b: usize,
+    axial: &[f64],
+    rest_length: &[f64],
+    beams: &BeamSections,
+) -> (
+    nalgebra::Matrix6<f64>,
+    nalgebra::Matrix6<f64>,
+    nalgebra::Matrix6<f64>,
+) {
+    use nalgebra::Matrix6;
+    let l = rest_length[b];
+    let [cn1, cn2] = beams.bend_normal[b];
+    let [ct1, ct2] = beams.bend_transverse[b];
+    let (sn, st) = (cn1 + cn2, ct1 + ct2);
+    let (ka, kt) = (axial[b], beams.torsion[b]);
+    let (mut kii, mut kij) = (Matrix6::<f64>::zeros(), Matrix6::<f64>::zeros());
+    for (r, c, ii, ij) in [
+        (0, 0, ka, -ka),
+        (1, 1, 2.0 * sn / (l * l), -2.0 * sn / (l * l)),
+        (2, 2, 2.0 * st / (l * l), -2.0 * st / (l * l)),
+        (3, 3, kt, -kt),
+        (4, 4, ct1, ct2),
+        (5, 5, cn1, cn2),
+    ] {
+        kii[(r, c)] = ii;
+        kij[(r, c)] = ij;
+    }
+    // Translation-rotation coupling.
+    for (r, c, v) in [(1, 5, sn / l), (2, 4, -st / l)] {
+        kii[(r, c)] = v;
+        kii[(c, r)] = v;
+        kij[(r, c)] = v;
+        kij[(c, r)] = -v;
+    }
+    let mut kjj = kii;
+    for (r, c) in [(1, 5), (5, 1), (2, 4), (4, 2)] {
+        kjj[(r, c)] = -kii[(r, c)];
+    }
+    (kii, kij, kjj)
 }
 
 #[cfg(test)]

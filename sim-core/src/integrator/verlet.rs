@@ -3,6 +3,11 @@
 //! x_{n+1} = x_n + v_{n+1/2} dt. The synchronised v_n = v_{n-1/2} + F_n dt / (2m) is what the
 //! diagnostics use, so the energies belong to t_n. Second order, symplectic, one force
 //! evaluation per step.
+//!
+//! Beams' nodes also rotate: the same kick-drift for the angular velocity (omega_{n+1/2} =
+//! omega_{n-1/2} + tau_n dt / I, exact for an isotropic inertia, which has no gyroscopic term)
+//! and the orientation turned by the exact rotation of omega_{n+1/2} dt,
+//! q_{n+1} = exp(omega_{n+1/2} dt / 2) q_n (see [`crate::dynamics::beams`]).
 
 use super::{Evaluation, ForceField, Integrator, NodeUpdate};
 use crate::dynamics::State;
@@ -30,8 +35,8 @@ impl Integrator for VelocityVerlet {
             diagnostics: false,
         };
         forces.evaluate(state, half_kick);
-        std::mem::swap(&mut state.v, &mut state.v_work);
-        state.x_at_forces.copy_from_slice(&state.x);
+        state.take_new_velocities();
+        state.positions_are_at_forces();
     }
 
     fn step(&mut self, state: &mut State, forces: &mut dyn ForceField, diagnostics: bool) {
@@ -49,7 +54,7 @@ impl Integrator for VelocityVerlet {
             },
         );
         // The kernel wrote x_{n+1}, v_{n+1/2}: make them the state, keep x_n for the frames.
-        std::mem::swap(&mut state.x, &mut state.x_at_forces);
-        std::mem::swap(&mut state.v, &mut state.v_work);
+        state.take_new_positions();
+        state.take_new_velocities();
     }
 }

@@ -15,6 +15,7 @@ mod setup;
 mod step;
 
 use crate::config::{NaturalUnits, RunConfig};
+use crate::cracks::{boundary_fraction, ClusterScratch};
 use crate::dynamics::{BondTable, ChunkOutput, State};
 use crate::events::{BrokenBond, Scalars};
 use crate::fragments::{fragment_masses, fragment_stats, label_fragments_into};
@@ -102,6 +103,20 @@ struct Fragments {
     /// the ids only when it moves.
     version: u64,
     stats: FragmentStats,
+    /// Crack scalars of the last labelling, and the cluster labelling's buffers.
+    boundary_fraction: f64,
+    crack_clusters: u64,
+    cluster_scratch: ClusterScratch,
+}
+
+impl Fragments {
+    /// The fragment and crack scalars of the last labelling into `s`.
+    fn copy_scalars(&self, s: &mut Scalars) {
+        s.n_fragments = self.stats.n_fragments as u64;
+        s.m_max_over_m_tot = self.stats.m_max_over_m_tot;
+        s.boundary_fraction = self.boundary_fraction;
+        s.crack_clusters = self.crack_clusters;
+    }
 }
 
 /// The bonds' fracture state.
@@ -184,6 +199,19 @@ impl Simulation {
         self.vector_path = on;
     }
 
+    /// Sets the whole shell turning rigidly at angular velocity `omega` (rad/s) about the
+    /// origin: v_i = omega x x_i and, for beams, every node spinning with omega. Only before
+    /// the first step (a test and demonstration hook: a rigid motion must strain nothing).
+    pub fn set_rigid_motion(&mut self, omega: glam::DVec3) {
+        assert!(!self.started, "set_rigid_motion before the first step");
+        for (v, x) in self.state.v.iter_mut().zip(&self.state.x) {
+            *v = omega.cross(glam::DVec3::from_array(*x)).to_array();
+        }
+        if let Some(r) = &mut self.state.rot {
+            r.w.fill(omega);
+        }
+    }
+
     /// Switches skipped work back on, to measure what skipping it is worth (bench hook).
     pub fn set_skips(&mut self, skips: Skips) {
         self.skips = skips;
@@ -237,6 +265,9 @@ impl Simulation {
             f.stats = fragment_stats(&f.labels, &self.model.mass, &mut f.mass_scratch);
             f.version += 1;
         }
+        let mesh = &self.model.mesh;
+        f.boundary_fraction = boundary_fraction(mesh, &self.damage.log, &f.labels);
+        f.crack_clusters = f.cluster_scratch.count(mesh, &self.damage.log) as u64;
         f.dirty = false;
         self.counters.labellings += 1;
         self.counters.labelling_s += t0.elapsed().as_secs_f64();
@@ -246,7 +277,6 @@ impl Simulation {
     /// frame with fragment ids (and the final frame) carries their counts.
     fn refresh_fragment_scalars(&mut self) {
         self.relabel_if_needed();
-        self.last.n_fragments = self.fragments.stats.n_fragments as u64;
-        self.last.m_max_over_m_tot = self.fragments.stats.m_max_over_m_tot;
+        self.fragments.copy_scalars(&mut self.last);
     }
 }

@@ -2,6 +2,7 @@
 //! then a final diagnostic step and the summary.
 
 use super::{RunControl, Simulation};
+use crate::cracks::CrackStats;
 use crate::events::{Frame, FrameNeed, Sink, Topology};
 use crate::fragments::fragment_masses;
 use crate::observables::FragmentStats;
@@ -164,8 +165,15 @@ impl Simulation {
             m_max_over_m_tot: stats.m_max_over_m_tot,
             mbar: stats.mbar,
             fragment_masses: masses,
+            cracks: CrackStats::new(
+                &self.model.mesh,
+                &self.damage.log,
+                &self.fragments.labels,
+                units.transit_time,
+            ),
             energy: EnergyLedger {
                 kinetic: s.kinetic,
+                rotational: s.rotational,
                 elastic: s.elastic,
                 work: s.work,
                 dissipated: s.dissipated,

@@ -47,6 +47,10 @@ impl Simulation {
                 rest_length: &model.rest_length,
                 breaking_strain: &model.breaking_strain,
                 damping: &model.damping,
+                beams: model
+                    .beams
+                    .as_ref()
+                    .map(|b| (b, &model.bending_threshold[..])),
             },
         );
         let load = AnyLoad::new(cfg, &mesh, &model.breaking_strain);
@@ -68,7 +72,7 @@ impl Simulation {
             load,
             integrator: integrator::integrator(cfg.integrator, dt, cfg.damping > 0.0),
             vector_path: true,
-            state: State::new(x, v),
+            state: State::new(x, v, model.beams.is_some()),
             outs: vec![ChunkOutput::default(); n.div_ceil(CHUNK)],
             dt,
             step: 0,
@@ -91,6 +95,9 @@ impl Simulation {
                     m_max_over_m_tot: 1.0,
                     mbar: 0.0,
                 },
+                boundary_fraction: 0.0,
+                crack_clusters: 0,
+                cluster_scratch: Default::default(),
             },
             ledger: Ledger::default(),
             last: Scalars::default(),

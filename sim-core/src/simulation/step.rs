@@ -9,8 +9,9 @@
 //!    time has come, a series row.
 
 use super::Simulation;
-use crate::dynamics::SpringForces;
+use crate::dynamics::{BeamForces, SpringForces, State};
 use crate::events::{BrokenBond, Scalars};
+use crate::integrator::{ForceField, Integrator};
 use crate::SeriesRow;
 use std::time::Instant;
 
@@ -31,6 +32,7 @@ struct StepSums {
     work: f64,
     dissipated: f64,
     kinetic: f64,
+    rotational: f64,
     elastic: f64,
     radius_sum: f64,
     broken: usize,
@@ -56,16 +58,36 @@ impl Simulation {
 
     /// Starts the integrator from the state at t_0.
     fn start(&mut self) {
-        let mut forces = SpringForces {
-            bonds: &self.bonds,
-            load: &self.load,
-            model: &self.model,
-            outs: &mut self.outs,
-            vector: self.vector_path,
-            damping: self.cfg.damping > 0.0,
-        };
-        self.integrator.start(&mut self.state, &mut forces);
+        self.with_forces(|integrator, state, forces| integrator.start(state, forces));
         self.started = true;
+    }
+
+    /// Calls `f` with the integrator, the state and the network's forces (springs or beams).
+    fn with_forces(
+        &mut self,
+        f: impl FnOnce(&mut dyn Integrator, &mut State, &mut dyn ForceField),
+    ) {
+        let cfg = &self.cfg;
+        if self.model.beams.is_some() {
+            let mut forces = BeamForces {
+                bonds: &self.bonds,
+                load: &self.load,
+                model: &self.model,
+                outs: &mut self.outs,
+                damping: cfg.damping > 0.0 || cfg.rotational_damping > 0.0,
+            };
+            f(&mut *self.integrator, &mut self.state, &mut forces);
+        } else {
+            let mut forces = SpringForces {
+                bonds: &self.bonds,
+                load: &self.load,
+                model: &self.model,
+                outs: &mut self.outs,
+                vector: self.vector_path,
+                damping: cfg.damping > 0.0,
+            };
+            f(&mut *self.integrator, &mut self.state, &mut forces);
+        }
     }
 
     fn plan(&self, diagnostics: bool) -> Plan {
@@ -80,16 +102,9 @@ impl Simulation {
 
     fn integrate(&mut self, plan: Plan) {
         let t0 = Instant::now();
-        let mut forces = SpringForces {
-            bonds: &self.bonds,
-            load: &self.load,
-            model: &self.model,
-            outs: &mut self.outs,
-            vector: self.vector_path,
-            damping: self.cfg.damping > 0.0,
-        };
-        self.integrator
-            .step(&mut self.state, &mut forces, plan.diagnostics);
+        self.with_forces(|integrator, state, forces| {
+            integrator.step(state, forces, plan.diagnostics)
+        });
         self.counters.kernel_s += t0.elapsed().as_secs_f64();
     }
 
@@ -99,6 +114,7 @@ impl Simulation {
             s.work += out.work;
             s.dissipated += out.dissipated;
             s.kinetic += out.kinetic;
+            s.rotational += out.rotational;
             s.elastic += out.elastic;
             s.radius_sum += out.radius_sum;
             self.non_finite |= out.non_finite;
@@ -167,7 +183,7 @@ impl Simulation {
         }
         let (w, d) = self.ledger.totals(s.work, s.dissipated);
         if self.step == 0 {
-            self.ledger.initial = s.kinetic + s.elastic;
+            self.ledger.initial = s.kinetic + s.rotational + s.elastic;
         }
         let released = self.ledger.released;
         self.last = Scalars {
@@ -177,11 +193,13 @@ impl Simulation {
             dissipated: d,
             released,
             broken_bonds: self.damage.log.len() as u64,
-            n_fragments: self.fragments.stats.n_fragments as u64,
-            m_max_over_m_tot: self.fragments.stats.m_max_over_m_tot,
             mean_radius: s.radius_sum / self.state.x.len() as f64,
+            rotational: s.rotational,
+            ..Scalars::default()
         };
-        self.ledger.residual = s.kinetic + s.elastic + d + released - w - self.ledger.initial;
+        self.fragments.copy_scalars(&mut self.last);
+        self.ledger.residual =
+            s.kinetic + s.rotational + s.elastic + d + released - w - self.ledger.initial;
         if plan.sample {
             self.series.push(SeriesRow {
                 t: plan.t_n,

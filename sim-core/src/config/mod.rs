@@ -3,71 +3,18 @@
 //! Parsing is `serde` with `deny_unknown_fields`; [`RunConfig::validate`] then checks ranges and
 //! returns an error that names the field and the allowed range.
 
+mod loading;
+mod material;
+mod overrides;
+mod units;
+
+pub use loading::{Loading, PressureSplit};
+pub use material::{BondModel, CrossSection, ThresholdDistribution};
+pub use overrides::apply_override;
+pub use units::NaturalUnits;
+
 use crate::geometry::Placement;
 use serde::{Deserialize, Serialize};
-
-/// Bytes per node and fixed bytes of the memory estimate.
-const MEMORY_PER_NODE: u64 = 1600;
-const MEMORY_BASE: u64 = 64 * 1024 * 1024;
-
-/// Largest node count accepted at all (memory is checked separately).
-pub const MAX_NODES: usize = 4_000_000;
-
-/// How the load is given and applied.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Loading {
-    /// Every node starts with the same outward radial velocity.
-    Impact {
-        /// Radial velocity v0 (m/s). Exactly one of `velocity`, `energy_ratio`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        velocity: Option<f64>,
-        /// Imparted energy in units of E* = M v*^2 / 2.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        energy_ratio: Option<f64>,
-    },
-    /// A fixed internal pressure on the current surface.
-    Pressure {
-        /// Pressure P0 (Pa). Exactly one of `pressure`, `pressure_ratio`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        pressure: Option<f64>,
-        /// Pressure in units of the ideal burst pressure P* = 2 E h eps_c / R.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        pressure_ratio: Option<f64>,
-        /// How a triangle's area vector is split among its corners.
-        #[serde(default)]
-        pressure_split: PressureSplit,
-        /// Triangles with a broken edge stop carrying pressure (extension).
-        #[serde(default)]
-        vent: bool,
-    },
-}
-
-impl Loading {
-    /// Impact with the energy E0 = `energy_ratio` E*.
-    pub fn impact(energy_ratio: f64) -> Loading {
-        Loading::Impact {
-            velocity: None,
-            energy_ratio: Some(energy_ratio),
-        }
-    }
-
-    /// Internal pressure P0 = `ratio` P*, with the default split and no venting.
-    pub fn pressure(ratio: f64) -> Loading {
-        Loading::Pressure {
-            pressure: None,
-            pressure_ratio: Some(ratio),
-            pressure_split: PressureSplit::default(),
-            vent: false,
-        }
-    }
-}
-
-impl Default for Loading {
-    fn default() -> Self {
-        Loading::impact(1.2)
-    }
-}
 
 /// The time integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -82,16 +29,12 @@ pub enum Integrator {
     Gear,
 }
 
-/// Split of each triangle's pressure force among its three nodes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PressureSplit {
-    /// By the signed circumcentric fractions of the initial triangle (matches the Voronoi masses).
-    #[default]
-    Voronoi,
-    /// One third per node (the exact gradient of the enclosed volume).
-    Barycentric,
-}
+/// Bytes per node and fixed bytes of the memory estimate.
+const MEMORY_PER_NODE: u64 = 1600;
+const MEMORY_BASE: u64 = 64 * 1024 * 1024;
+
+/// Largest node count accepted at all (memory is checked separately).
+pub const MAX_NODES: usize = 4_000_000;
 
 /// One simulation run. All lengths in m, times in s unless the name says otherwise; `max_time`,
 /// `quiet_time`, `sample_interval` and `record_interval` are in units of the elastic transit
@@ -120,8 +63,29 @@ pub struct RunConfig {
     /// Relative spread of breaking thresholds (extension): eps_c of each bond is drawn uniformly
     /// from eps_c * [1 - s, 1 + s]; 0 = equal thresholds (the paper). 0 ..= 0.99.
     pub breaking_strain_spread: f64,
+    /// What a bond is: "spring" (default, the paper) or "beam".
+    pub bond_model: BondModel,
+    /// Poisson ratio nu of the material (beams: shear modulus E / (2 (1 + nu))), 0 ..= 0.49.
+    pub poisson_ratio: f64,
+    /// How cross-sections come from the tessellation: "dual_edge" (default), "equal",
+    /// "triangles".
+    pub cross_section: CrossSection,
+    /// Bending threshold theta_th of the beams' breaking rule (rad); default (null):
+    /// 2 eps_c. (0, 1].
+    pub bending_threshold: Option<f64>,
+    /// How thresholds scatter: "uniform" (default, with `breaking_strain_spread`) or
+    /// "weibull" (with `weibull_shape`).
+    pub threshold_distribution: ThresholdDistribution,
+    /// Weibull shape m of the thresholds, 1 ..= 100.
+    pub weibull_shape: f64,
+    /// Softening: past its threshold a bond's force falls to zero as the breaking criterion
+    /// grows by this much more (relative), instead of at once; 0 = brittle. 0 ..= 1.
+    pub softening: f64,
     /// Bond-axis dashpot damping as a fraction zeta of critical damping per bond, 0 ..= 1.
     pub damping: f64,
+    /// Beams: dashpot on the nodes' relative angular velocity, as a fraction of critical
+    /// damping of the bond's bending, 0 ..= 1.
+    pub rotational_damping: f64,
     /// Time step as a fraction of the stable step 2 / omega_max, (0, 2].
     pub dt_fraction: f64,
     /// Time integrator: "velocity_verlet" (default) or "gear".
@@ -130,6 +94,10 @@ pub struct RunConfig {
     pub max_time: f64,
     /// Stop when no bond broke for this long, in R/c, (0, 100000].
     pub quiet_time: f64,
+    /// With a value f: the quiet stop also waits until the fragments' internal kinetic energy
+    /// (relative to each fragment's rigid motion) is below f times the energy put in; default
+    /// (null): the quiet time alone. (0, 1].
+    pub relax_fraction: Option<f64>,
     /// Time-series sampling interval in R/c; default (null): 1/50 of the breathing period.
     pub sample_interval: Option<f64>,
     /// The load.
@@ -153,11 +121,20 @@ impl Default for RunConfig {
             density: 1.0,
             breaking_strain: 0.02,
             breaking_strain_spread: 0.0,
+            bond_model: BondModel::Spring,
+            poisson_ratio: 0.3,
+            cross_section: CrossSection::DualEdge,
+            bending_threshold: None,
+            threshold_distribution: ThresholdDistribution::Uniform,
+            weibull_shape: 6.0,
+            softening: 0.0,
             damping: 0.0,
+            rotational_damping: 0.0,
             dt_fraction: 0.1,
             integrator: Integrator::VelocityVerlet,
             max_time: 40.0,
             quiet_time: 6.0,
+            relax_fraction: None,
             sample_interval: None,
             loading: Loading::default(),
             record: false,
@@ -180,7 +157,7 @@ impl std::fmt::Display for ConfigError {
 }
 impl std::error::Error for ConfigError {}
 
-fn err(field: &str, message: String) -> ConfigError {
+pub(crate) fn err(field: &str, message: String) -> ConfigError {
     ConfigError {
         field: field.to_string(),
         message,
@@ -207,25 +184,6 @@ fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> ConfigError {
         path
     };
     err(&field, e.inner().to_string())
-}
-
-/// Natural units of a configuration (DESIGN section 2).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NaturalUnits {
-    /// Bar wave speed c = sqrt(E/rho) (m/s).
-    pub wave_speed: f64,
-    /// Elastic transit time R/c (s).
-    pub transit_time: f64,
-    /// Ideal burst pressure P* = 2 E h eps_c / R (Pa).
-    pub p_star: f64,
-    /// Critical impact velocity v* = eps_c sqrt(2 E / rho) (m/s).
-    pub v_star: f64,
-    /// E* = M v*^2 / 2 with M = rho h 4 pi R^2 (J).
-    pub e_star: f64,
-    /// Total mass M (kg).
-    pub total_mass: f64,
-    /// Breathing period 2 pi R sqrt(rho / (2E)) (s).
-    pub breathing_period: f64,
 }
 
 impl RunConfig {
@@ -266,6 +224,29 @@ impl RunConfig {
             false,
         )?;
         check("damping", self.damping, 0.0, 1.0, false)?;
+        check("poisson_ratio", self.poisson_ratio, 0.0, 0.49, false)?;
+        if let Some(t) = self.bending_threshold {
+            check("bending_threshold", t, 0.0, 1.0, true)?;
+        }
+        check("weibull_shape", self.weibull_shape, 1.0, 100.0, false)?;
+        check("softening", self.softening, 0.0, 1.0, false)?;
+        check(
+            "rotational_damping",
+            self.rotational_damping,
+            0.0,
+            1.0,
+            false,
+        )?;
+        if let Some(f) = self.relax_fraction {
+            check("relax_fraction", f, 0.0, 1.0, true)?;
+        }
+        if self.bond_model == BondModel::Beam && self.integrator == Integrator::Gear {
+            return Err(err(
+                "integrator",
+                "\"gear\" integrates bond_model \"spring\" only; beams use \"velocity_verlet\""
+                    .into(),
+            ));
+        }
         check("dt_fraction", self.dt_fraction, 0.0, 2.0, true)?;
         check("max_time", self.max_time, 0.0, 1e5, true)?;
         check("quiet_time", self.quiet_time, 0.0, 1e5, true)?;
@@ -362,42 +343,4 @@ impl RunConfig {
     pub fn max_nodes_for_memory(bytes: u64) -> u64 {
         bytes.saturating_sub(MEMORY_BASE) / MEMORY_PER_NODE
     }
-}
-
-/// Applies a `key=value` override (dotted key, JSON value or a bare string) to a JSON config.
-pub fn apply_override(config: &mut serde_json::Value, assignment: &str) -> Result<(), ConfigError> {
-    let (key, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| err("--set", format!("expected key=value, got `{assignment}`")))?;
-    let value: serde_json::Value =
-        serde_json::from_str(raw).unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
-    let mut node = config;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, part) in parts.iter().enumerate() {
-        if !node.is_object() {
-            return Err(err(key, "cannot set a field inside a non-object".into()));
-        }
-        let obj = node.as_object_mut().expect("checked to be an object");
-        if i + 1 == parts.len() {
-            obj.insert(part.to_string(), value);
-            return Ok(());
-        }
-        let leaf = parts[parts.len() - 1];
-        node = obj.entry(part.to_string()).or_insert_with(|| {
-            // A missing `loading` object gets the kind its field implies.
-            let mut m = serde_json::Map::new();
-            if *part == "loading" {
-                let kind = match leaf {
-                    "velocity" | "energy_ratio" => Some("impact"),
-                    "pressure" | "pressure_ratio" | "pressure_split" | "vent" => Some("pressure"),
-                    _ => None,
-                };
-                if let Some(k) = kind {
-                    m.insert("kind".into(), serde_json::Value::String(k.into()));
-                }
-            }
-            serde_json::Value::Object(m)
-        });
-    }
-    Ok(())
 }
