@@ -11,6 +11,7 @@ pub mod config;
 pub mod cracks;
 pub mod dynamics;
 pub mod events;
+pub mod figure3;
 pub mod fragments;
 pub mod geometry;
 pub mod integrator;

@@ -263,7 +263,7 @@ fn rotate<L, const DAMP: bool, const DIAG: bool>(
         unreachable!("beams are integrated by velocity Verlet");
     };
     let wn = w + alpha * kick;
-    let qn = (DQuat::from_scaled_axis(wn * drift) * inp.q[i]).normalize();
+    let qn = (turn(wn * drift) * inp.q[i]).normalize();
     if DIAG {
         sums.finite &= wn.is_finite() && qn.is_finite();
     }
@@ -273,48 +273,71 @@ fn rotate<L, const DAMP: bool, const DIAG: bool>(
     energy
 }
 
+/// The rotation by the vector `theta` (angle |theta| about its direction) as a quaternion:
+/// (cos(a), sin(a) theta / |theta|) with a = |theta| / 2. A step turns a node by far less than
+/// 0.01 rad, where the Taylor series to a^6 is exact to round-off and much cheaper than sin
+/// and cos.
+#[inline(always)]
+fn turn(theta: DVec3) -> DQuat {
+    let s = 0.25 * theta.length_squared();
+    if s < 1e-4 {
+        let cos = 1.0 - s * (0.5 - s * (1.0 / 24.0 - s / 720.0));
+        let sinc = 1.0 - s * (1.0 / 6.0 - s * (1.0 / 120.0 - s / 5040.0));
+        let v = 0.5 * sinc * theta;
+        DQuat::from_xyzw(v.x, v.y, v.z, cos)
+    } else {
+        DQuat::from_scaled_axis(theta)
+    }
+}
+
 /// A bond's state in its lower -> higher frame.
 struct Geometry {
-    /// Chord x_b - x_a, its length and its direction.
+    /// Chord x_b - x_a, its length and its inverse, and its direction.
     d: DVec3,
     len: f64,
+    inv_len: f64,
     e: DVec3,
     /// The rest direction and normal as each node has turned them.
     ta: DVec3,
     tb: DVec3,
     na: DVec3,
     nb: DVec3,
-    /// The ends' bending rotations e x t.
-    pa: DVec3,
-    pb: DVec3,
+    /// e . t of both ends: |phi|^2 = |e x t|^2 = 1 - (e . t)^2.
+    ca: f64,
+    cb: f64,
 }
 
 #[inline(always)]
 fn geometry(bm: &BeamEntry, xa: DVec3, xb: DVec3, ra: &DMat3, rb: &DMat3) -> Geometry {
     let d = xb - xa;
     let len = d.length();
-    let e = d / len;
+    let inv_len = 1.0 / len;
+    let e = d * inv_len;
     let (e0, n0) = (DVec3::from_array(bm.axis), DVec3::from_array(bm.normal));
     let (ta, tb) = (*ra * e0, *rb * e0);
     Geometry {
         d,
         len,
+        inv_len,
         e,
         ta,
         tb,
         na: *ra * n0,
         nb: *rb * n0,
-        pa: e.cross(ta),
-        pb: e.cross(tb),
+        ca: e.dot(ta),
+        cb: e.dot(tb),
     }
 }
 
-/// The breaking rule's left-hand side: (eps / eps_th)^2 + max(|phi_a|, |phi_b|) / theta_th.
+/// Whether the breaking rule (eps / eps_th)^2 + max(|phi_a|, |phi_b|) / theta_th >= 1 holds,
+/// without a square root: with r = 1 - (eps / eps_th)^2, broken iff r <= 0 or
+/// max |phi|^2 >= (r theta_th)^2.
 #[inline(always)]
-fn criterion(g: &Geometry, bm: &BeamEntry) -> f64 {
+fn breaks(g: &Geometry, bm: &BeamEntry) -> bool {
     let strain = (g.len / bm.rest_length - 1.0).max(0.0) * bm.inv_strain_threshold;
-    let bend = g.pa.length_squared().max(g.pb.length_squared()).sqrt();
-    strain * strain + bend * bm.inv_bending_threshold
+    let room = 1.0 - strain * strain;
+    let bend2 = (1.0 - g.ca * g.ca).max(1.0 - g.cb * g.cb);
+    room <= 0.0 || bend2 * bm.inv_bending_threshold * bm.inv_bending_threshold >= room * room
 }
 
 /// The elastic loads of a bond: the force on its lower node (the higher one gets the
@@ -334,21 +357,27 @@ fn loads(g: &Geometry, en: &Entry, bm: &BeamEntry) -> Loads {
     let bh = e.cross(nh);
     let [cn1, cn2] = bm.bend_normal;
     let [ct1, ct2] = bm.bend_transverse;
-    let (pan, pab, pbn, pbb) = (g.pa.dot(nh), g.pa.dot(bh), g.pb.dot(nh), g.pb.dot(bh));
+    // phi = e x t in the frame: phi . n^ = -t . b^, phi . b^ = t . n^.
+    let (ta_dn, ta_db, tb_dn, tb_db) = (g.ta.dot(nh), g.ta.dot(bh), g.tb.dot(nh), g.tb.dot(bh));
+    let (pan, pab, pbn, pbb) = (-ta_db, ta_dn, -tb_db, tb_dn);
     let (man, mbn) = (cn1 * pan + cn2 * pbn, cn2 * pan + cn1 * pbn);
     let (mab, mbb) = (ct1 * pab + ct2 * pbb, ct2 * pab + ct1 * pbb);
     let nanb = g.na.cross(g.nb);
     let psi = nanb.dot(e);
     let twist = bm.torsion * psi;
-    // t x n^ and t x b^ of both ends: in the torques (a x e is -b^ for n^, n^ for b^) and in
-    // dU/de.
-    let (ta_n, ta_b) = (g.ta.cross(nh), g.ta.cross(bh));
-    let (tb_n, tb_b) = (g.tb.cross(nh), g.tb.cross(bh));
-    let torque_a = man * ta_b - mab * ta_n - twist * g.na.cross(g.nb.cross(e));
-    let torque_b = mbn * tb_b - mbb * tb_n - twist * g.nb.cross(e.cross(g.na));
+    // t x n^ and t x b^ = e (t . n^) - n^ (t . e) of both ends: in the torques (a x e is -b^
+    // for n^, n^ for b^) and in dU/de.
+    let (ta_n, ta_b) = (g.ta.cross(nh), ta_dn * e - g.ca * nh);
+    let (tb_n, tb_b) = (g.tb.cross(nh), tb_dn * e - g.cb * nh);
+    // n_a x (n_b x e) and n_b x (e x n_a), expanded.
+    let (nae, nbe, nab) = (g.na.dot(e), g.nb.dot(e), g.na.dot(g.nb));
+    let twist_a = nae * g.nb - nab * e;
+    let twist_b = nab * e - nbe * g.na;
+    let torque_a = man * ta_b - mab * ta_n - twist * twist_a;
+    let torque_b = mbn * tb_b - mbb * tb_n - twist * twist_b;
     let du_de = man * ta_n + mab * ta_b + mbn * tb_n + mbb * tb_b + twist * nanb;
-    let bending = (du_de - du_de.dot(e) * e) / g.len;
-    let axial = (en.k - en.k_l0 / g.len) * g.d;
+    let bending = (du_de - du_de.dot(e) * e) * g.inv_len;
+    let axial = (en.k - en.k_l0 * g.inv_len) * g.d;
     Loads {
         force_a: axial + bending,
         torque_a,
@@ -374,7 +403,7 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     let (x, m) = (inp.nodes.x, inp.m);
     let (xa, xb) = (DVec3::from_array(x[lo]), DVec3::from_array(x[hi]));
     let g = geometry(bm, xa, xb, &m[lo], &m[hi]);
-    if criterion(&g, bm) >= 1.0 {
+    if breaks(&g, bm) {
         // Reported once: by the lower node's chunk.
         if me == lo {
             let energy = energy_half_step_back(inp, lo, hi, en, bm, half);
@@ -397,7 +426,7 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     add(&mut acc.torque[s_other], t_other.to_array());
     if DAMP {
         let v = inp.nodes.v;
-        let fd = dashpot_force(b.damp[k], g.d.to_array(), v[lo], v[hi], 1.0 / g.len);
+        let fd = dashpot_force(b.damp[k], g.d.to_array(), v[lo], v[hi], g.inv_len);
         let fd_me = if me == lo { fd } else { fd.map(|c| -c) };
         add(&mut acc.damp[s_me], fd_me);
         sub(&mut acc.damp[s_other], fd_me);
