@@ -59,6 +59,7 @@ fn table(model: &Model) -> BondTable {
             breaking_strain: &model.breaking_strain,
             damping: &model.damping,
             beams: Some((model.beams.as_ref().unwrap(), &model.bending_threshold)),
+            softening: 0.0,
         },
     )
 }
@@ -381,10 +382,11 @@ fn a_rigid_rotation_turns_the_loads_and_strains_nothing() {
     }
 }
 
-/// Beams with breaking, disorder, dashpots and pressure: bit-identical for 1 and 2 threads.
+/// Beams with breaking, disorder, dashpots, pressure and softening: bit-identical for 1 and 2
+/// threads.
 #[test]
 fn beam_results_do_not_depend_on_the_thread_count() {
-    for loading in [Loading::impact(1.1), Loading::pressure(0.7)] {
+    for (loading, softening) in [(Loading::impact(1.1), 0.0), (Loading::pressure(0.7), 0.3)] {
         let cfg = RunConfig {
             nodes: 6000,
             max_time: 3.0,
@@ -392,6 +394,7 @@ fn beam_results_do_not_depend_on_the_thread_count() {
             threshold_distribution: ThresholdDistribution::Weibull,
             damping: 0.1,
             rotational_damping: 0.1,
+            softening,
             loading,
             ..RunConfig::default()
         };

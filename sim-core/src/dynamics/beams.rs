@@ -158,6 +158,7 @@ struct Acc<'a> {
     torque_damp: &'a mut [V3],
     elastic: f64,
     broken: &'a mut Vec<(u32, f64)>,
+    softened: &'a mut Vec<(u32, f64, f64)>,
 }
 
 fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
@@ -188,6 +189,7 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         torque_damp,
         elastic: 0.0,
         broken: &mut out.broken,
+        softened: &mut out.softened,
     };
     for k in inp.bonds.chunk_entries(c) {
         beam_entry::<L, DAMP, DIAG>(inp, k, &mut acc, e.half);
@@ -340,6 +342,15 @@ fn breaks(g: &Geometry, bm: &BeamEntry) -> bool {
     room <= 0.0 || bend2 * bm.inv_bending_threshold * bm.inv_bending_threshold >= room * room
 }
 
+/// The breaking rule's left-hand side g = (eps / eps_th)^2 + max(|phi_a|, |phi_b|) /
+/// theta_th (the softening law's measure of how far past its threshold a bond is).
+#[inline(always)]
+fn criterion(g: &Geometry, bm: &BeamEntry) -> f64 {
+    let strain = (g.len / bm.rest_length - 1.0).max(0.0) * bm.inv_strain_threshold;
+    let bend2 = (1.0 - g.ca * g.ca).max(1.0 - g.cb * g.cb).max(0.0);
+    strain * strain + bend2.sqrt() * bm.inv_bending_threshold
+}
+
 /// The elastic loads of a bond: the force on its lower node (the higher one gets the
 /// opposite), the torques on both nodes, and the energy of bending and twist.
 struct Loads {
@@ -347,6 +358,16 @@ struct Loads {
     torque_a: DVec3,
     torque_b: DVec3,
     energy: f64,
+}
+
+impl Loads {
+    /// A damaged bond's loads: (1 - D) of the elastic ones.
+    fn scale(&mut self, keep: f64) {
+        self.force_a *= keep;
+        self.torque_a *= keep;
+        self.torque_b *= keep;
+        self.energy *= keep;
+    }
 }
 
 #[inline(always)]
@@ -403,15 +424,33 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     let (x, m) = (inp.nodes.x, inp.m);
     let (xa, xb) = (DVec3::from_array(x[lo]), DVec3::from_array(x[hi]));
     let g = geometry(bm, xa, xb, &m[lo], &m[hi]);
+    let mut keep = 1.0 - bm.damage;
     if breaks(&g, bm) {
-        // Reported once: by the lower node's chunk.
-        if me == lo {
-            let energy = energy_half_step_back(inp, lo, hi, en, bm, half);
-            acc.broken.push((b.bond[k], energy));
+        let damage = if b.softening > 0.0 {
+            bm.damage
+                .max(((criterion(&g, bm) - 1.0) / b.softening).min(1.0))
+        } else {
+            1.0
+        };
+        if damage >= 1.0 {
+            // Reported once: by the lower node's chunk.
+            if me == lo {
+                let energy = energy_half_step_back(inp, lo, hi, en, bm, half);
+                acc.broken.push((b.bond[k], (1.0 - bm.damage) * energy));
+            }
+            return;
         }
-        return;
+        if damage > bm.damage && me == lo {
+            let u = energy_half_step_back(inp, lo, hi, en, bm, half);
+            acc.softened
+                .push((b.bond[k], damage, (damage - bm.damage) * u));
+        }
+        keep = 1.0 - damage;
     }
-    let l = loads(&g, en, bm);
+    let mut l = loads(&g, en, bm);
+    if keep < 1.0 {
+        l.scale(keep);
+    }
     let spare = acc.force.len() - 1;
     let (s_me, s_other, inside) = slots(me, other, acc.first, spare);
     let f_me = if me == lo { l.force_a } else { -l.force_a };
@@ -426,11 +465,11 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     add(&mut acc.torque[s_other], t_other.to_array());
     if DAMP {
         let v = inp.nodes.v;
-        let fd = dashpot_force(b.damp[k], g.d.to_array(), v[lo], v[hi], g.inv_len);
+        let fd = dashpot_force(keep * b.damp[k], g.d.to_array(), v[lo], v[hi], g.inv_len);
         let fd_me = if me == lo { fd } else { fd.map(|c| -c) };
         add(&mut acc.damp[s_me], fd_me);
         sub(&mut acc.damp[s_other], fd_me);
-        let td_lo = bm.rotational_damping * (inp.w[hi] - inp.w[lo]);
+        let td_lo = keep * bm.rotational_damping * (inp.w[hi] - inp.w[lo]);
         let td_me = if me == lo { td_lo } else { -td_lo };
         add(&mut acc.torque_damp[s_me], td_me.to_array());
         sub(&mut acc.torque_damp[s_other], td_me.to_array());
@@ -438,7 +477,7 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     if DIAG {
         let dl = en.k * g.len - en.k_l0;
         let share = energy_fraction(inside);
-        acc.elastic += share * (dl * dl / en.k) + 2.0 * share * l.energy;
+        acc.elastic += keep * share * (dl * dl / en.k) + 2.0 * share * l.energy;
     }
 }
 

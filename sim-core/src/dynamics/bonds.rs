@@ -50,6 +50,18 @@ pub struct BeamEntry {
     pub inv_bending_threshold: f64,
     /// Rotational dashpot (N m s).
     pub rotational_damping: f64,
+    /// Damage D of the softening law (0: intact); the loads are (1 - D) times the elastic ones.
+    pub damage: f64,
+}
+
+/// What the cold path of a bond past its threshold reads: the softening law's inputs and state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Limit {
+    pub rest_length: f64,
+    /// 1 / eps_th.
+    pub inv_strain_threshold: f64,
+    /// Damage D (0: intact); see [`BondTable::set_damage`].
+    pub damage: f64,
 }
 
 /// Stiffness of a broken bond left in the loop by `neutralize` (bench only), see there.
@@ -76,6 +88,11 @@ pub struct BondTable {
     pub damp: Vec<f64>,
     /// The beam part of each entry (empty for springs).
     pub beam: Vec<BeamEntry>,
+    /// The softening law's data of each entry.
+    pub limit: Vec<Limit>,
+    /// Softening width s: past its threshold a bond's damage grows as (g - 1) / s with the
+    /// breaking criterion's value g, and it breaks at D = 1; 0 = brittle (it breaks at g = 1).
+    pub softening: f64,
     /// Where each bond's entries are: in the chunk of its lower node, in that of its higher node
     /// (`NONE` for a bond inside one chunk).
     slot: Vec<[u32; 2]>,
@@ -90,6 +107,8 @@ pub struct BondData<'a> {
     pub damping: &'a [f64],
     /// For beams: their sections and bending thresholds.
     pub beams: Option<(&'a crate::model::BeamSections, &'a [f64])>,
+    /// Softening width (see [`BondTable::softening`]).
+    pub softening: f64,
 }
 
 impl BondTable {
@@ -130,6 +149,8 @@ impl BondTable {
             bond: Vec::with_capacity(list.len()),
             damp: Vec::with_capacity(list.len()),
             beam: Vec::new(),
+            limit: Vec::with_capacity(list.len()),
+            softening: d.softening,
             slot: vec![[NONE; 2]; d.bonds.len()],
         };
         for (e, &(me, other, bi, side)) in list.iter().enumerate() {
@@ -144,6 +165,11 @@ impl BondTable {
             });
             t.bond.push(bi as u32);
             t.damp.push(d.damping[bi]);
+            t.limit.push(Limit {
+                rest_length: l0,
+                inv_strain_threshold: 1.0 / d.breaking_strain[bi],
+                damage: 0.0,
+            });
             if let Some((sections, theta_th)) = d.beams {
                 t.beam.push(BeamEntry {
                     axis: sections.axis[bi].to_array(),
@@ -155,6 +181,7 @@ impl BondTable {
                     inv_strain_threshold: 1.0 / d.breaking_strain[bi],
                     inv_bending_threshold: 1.0 / theta_th[bi],
                     rotational_damping: sections.rotational_damping[bi],
+                    damage: 0.0,
                 });
             }
             t.slot[bi][side] = e as u32;
@@ -183,6 +210,7 @@ impl BondTable {
             self.entries.swap(e as usize, last as usize);
             self.bond.swap(e as usize, last as usize);
             self.damp.swap(e as usize, last as usize);
+            self.limit.swap(e as usize, last as usize);
             if !self.beam.is_empty() {
                 self.beam.swap(e as usize, last as usize);
             }
@@ -196,6 +224,22 @@ impl BondTable {
     fn side_of(&self, e: usize) -> usize {
         let en = &self.entries[e];
         usize::from(en.me > en.other)
+    }
+
+    /// Sets the damage of bond `bond` (both of its entries): from now on its loads are (1 - D)
+    /// times the elastic ones, and every force path treats it as past its threshold (the
+    /// spring entry's breaking length is -1, so the vector path hands it to the scalar one).
+    pub fn set_damage(&mut self, bond: u32, damage: f64) {
+        for e in self.slot[bond as usize] {
+            if e != NONE {
+                let e = e as usize;
+                self.limit[e].damage = damage;
+                self.entries[e].break_len2 = -1.0;
+                if let Some(b) = self.beam.get_mut(e) {
+                    b.damage = damage;
+                }
+            }
+        }
     }
 
     /// Leaves a broken bond in the loop as a force-free entry instead of removing it: only for
@@ -253,6 +297,7 @@ mod tests {
                 breaking_strain: &ones,
                 damping: &ones,
                 beams: None,
+                softening: 0.0,
             },
         );
         let mut intact = vec![true; m];

@@ -29,6 +29,9 @@ pub const CHUNK: usize = 2048;
 pub struct ChunkOutput {
     /// Bonds broken in this step, reported by their lower node: (bond, released energy).
     pub broken: Vec<(u32, f64)>,
+    /// Bonds whose damage grew in this step (softening law), reported by their lower node:
+    /// (bond, new damage, energy released by the growth).
+    pub softened: Vec<(u32, f64, f64)>,
     /// Work of the load in this step, sum F_load . v_n dt.
     pub work: f64,
     /// Energy taken out by the dashpots in this step.
@@ -55,6 +58,7 @@ pub struct ChunkOutput {
 impl ChunkOutput {
     pub(super) fn reset(&mut self) {
         self.broken.clear();
+        self.softened.clear();
         self.work = 0.0;
         self.dissipated = 0.0;
         self.kinetic = 0.0;
@@ -151,6 +155,7 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         damp: &mut damp_acc,
         elastic: 0.0,
         broken: &mut out.broken,
+        softened: &mut out.softened,
     };
     chunk_bonds::<L, DAMP, DIAG>(inp, c, &mut acc, e.half);
     sums.elastic = acc.elastic;
@@ -187,6 +192,7 @@ struct BondSums<'a> {
     damp: &'a mut [V3],
     elastic: f64,
     broken: &'a mut Vec<(u32, f64)>,
+    softened: &'a mut Vec<(u32, f64, f64)>,
 }
 
 /// Spring (and dashpot) forces of the intact bonds of chunk c, into `acc`.
@@ -228,8 +234,10 @@ fn bond_entry<L, const DAMP: bool, const DIAG: bool>(
     let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     if r2 > en.break_len2 {
-        // Reported once: by the lower node's chunk.
-        if i < j {
+        if b.softening > 0.0 {
+            softening::<L, DAMP, DIAG>(inp, e, d, r2, acc, half);
+        } else if i < j {
+            // Reported once: by the lower node's chunk.
             report_broken(b.bond[e], en, d, v[i], v[j], half, acc.broken);
         }
         return;
@@ -246,6 +254,61 @@ fn bond_entry<L, const DAMP: bool, const DIAG: bool>(
     if DIAG {
         let dl = en.k * r2 * inv_r - en.k_l0;
         acc.elastic += energy_share(inside, dl, en.k);
+    }
+}
+
+/// Entry e past its threshold, or damaged, under the softening law: the damage grows to
+/// D = (g - 1) / s with g = eps / eps_th (it never heals), the forces are (1 - D) times the
+/// elastic ones, and the bond breaks at D = 1. The growth releases (D_new - D_old) U, a break
+/// the remaining (1 - D_old) U, both with U at x_{n-1/2} (where the work sums stand).
+#[cold]
+#[inline(never)]
+fn softening<L, const DAMP: bool, const DIAG: bool>(
+    inp: &KernelInputs<L>,
+    e: usize,
+    d: V3,
+    r2: f64,
+    acc: &mut BondSums,
+    half: f64,
+) {
+    let b = inp.bonds;
+    let (en, lim) = (&b.entries[e], &b.limit[e]);
+    let (i, j) = (en.me as usize, en.other as usize);
+    let (vi, vj) = (inp.v[i], inp.v[j]);
+    let g = (r2.sqrt() / lim.rest_length - 1.0).max(0.0) * lim.inv_strain_threshold;
+    let damage = lim.damage.max(((g - 1.0) / b.softening).min(1.0));
+    if damage >= 1.0 {
+        if i < j {
+            let before = acc.broken.len();
+            report_broken(b.bond[e], en, d, vi, vj, half, acc.broken);
+            acc.broken[before].1 *= 1.0 - lim.damage;
+        }
+        return;
+    }
+    let keep = 1.0 - damage;
+    let spare = acc.spring.len() - 1;
+    let (si, sj, inside) = slots(i, j, acc.first, spare);
+    let (f, inv_r) = spring_force(en.k, en.k_l0, d, r2);
+    let f = f.map(|c| c * keep);
+    add(&mut acc.spring[si], f);
+    sub(&mut acc.spring[sj], f);
+    if DAMP {
+        let fd = dashpot_force(b.damp[e], d, vi, vj, inv_r).map(|c| c * keep);
+        add(&mut acc.damp[si], fd);
+        sub(&mut acc.damp[sj], fd);
+    }
+    let dl = en.k * r2 * inv_r - en.k_l0;
+    if DIAG {
+        acc.elastic += keep * energy_share(inside, dl, en.k);
+    }
+    if damage > lim.damage && i < j {
+        // Its energy at x_{n-1/2}, as for a break (where the work sums stand).
+        let before = acc.broken.len();
+        report_broken(b.bond[e], en, d, vi, vj, half, acc.broken);
+        let (_, u) = acc.broken.pop().expect("just reported");
+        debug_assert_eq!(acc.broken.len(), before);
+        acc.softened
+            .push((b.bond[e], damage, (damage - lim.damage) * u));
     }
 }
 
@@ -455,6 +518,7 @@ mod tests {
                 breaking_strain: &breaking,
                 damping: &damping,
                 beams: None,
+                softening: 0.0,
             },
         );
         let x: Vec<V3> = mesh

@@ -51,6 +51,7 @@ impl Simulation {
                     .beams
                     .as_ref()
                     .map(|b| (b, &model.bending_threshold[..])),
+                softening: cfg.softening,
             },
         );
         let load = AnyLoad::new(cfg, &mesh, &model.breaking_strain);

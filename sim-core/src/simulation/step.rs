@@ -36,6 +36,7 @@ struct StepSums {
     elastic: f64,
     radius_sum: f64,
     broken: usize,
+    softened: usize,
 }
 
 impl Simulation {
@@ -119,13 +120,18 @@ impl Simulation {
             s.radius_sum += out.radius_sum;
             self.non_finite |= out.non_finite;
             s.broken += out.broken.len();
+            s.softened += out.softened.len();
         }
         s
     }
 
     /// Removes the bonds that broke in this step, in bond order (it fixes the order of the
-    /// survivors in every chunk's list, and so the order in which later forces are summed).
+    /// survivors in every chunk's list, and so the order in which later forces are summed),
+    /// and records the damage of the bonds that softened.
     fn fracture(&mut self, sums: &StepSums, t_n: f64) {
+        if sums.softened > 0 {
+            self.soften();
+        }
         if sums.broken == 0 {
             return;
         }
@@ -144,6 +150,19 @@ impl Simulation {
         self.fragments.dirty = true;
         self.damage.last_break_time = t_n;
         self.counters.breaking_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// The softening law's damage growth of this step, in bond order, and its released energy.
+    fn soften(&mut self) {
+        let mut grown: Vec<(u32, f64, f64)> = Vec::new();
+        for out in &self.outs {
+            grown.extend_from_slice(&out.softened);
+        }
+        grown.sort_unstable_by_key(|g| g.0);
+        for &(bond, damage, energy) in &grown {
+            self.bonds.set_damage(bond, damage);
+            self.ledger.released += energy;
+        }
     }
 
     fn break_bond(&mut self, bond: u32, t_n: f64) {
