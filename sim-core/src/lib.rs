@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod integrator;
 pub mod load;
 pub mod model;
+pub mod motion;
 pub mod observables;
 pub mod simulation;
 pub mod summary;

@@ -86,6 +86,8 @@ pub struct RunSummary {
     pub mbar: f64,
     /// Fragment masses (kg), largest first.
     pub fragment_masses: Vec<f64>,
+    /// The fragments' internal kinetic energy at the end: beyond each one's rigid motion (J).
+    pub internal_kinetic: f64,
     /// Crack diagnostics of the final state.
     pub cracks: CrackStats,
     pub energy: EnergyLedger,

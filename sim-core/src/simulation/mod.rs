@@ -154,6 +154,8 @@ pub struct Simulation {
     series: Vec<SeriesRow>,
     sample_interval: f64,
     next_sample: f64,
+    /// The last check of the fragments' internal motion for the relaxed stop: (time, J).
+    relax_check: Option<(f64, f64)>,
     pub counters: StageCounters,
     warnings: Vec<String>,
 }
@@ -271,6 +273,22 @@ impl Simulation {
         f.dirty = false;
         self.counters.labellings += 1;
         self.counters.labelling_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// The fragments' internal kinetic energy now (J): kinetic energy beyond each fragment's
+    /// rigid motion (see [`crate::motion`]), from x_n and the velocities the next step reads.
+    pub fn internal_kinetic_energy(&mut self) -> f64 {
+        self.relabel_if_needed();
+        let spin = self.state.rot.as_ref().zip(self.model.beams.as_ref());
+        crate::motion::internal_kinetic_energy(
+            &self.fragments.labels,
+            &crate::motion::NodeMotion {
+                x: &self.state.x_at_forces,
+                v: &self.state.v,
+                mass: &self.model.mass,
+                spin: spin.map(|(r, b)| (&r.w[..], &b.inertia[..])),
+            },
+        )
     }
 
     /// Relabels if bonds broke and puts the fragment statistics into the last scalars, so a

@@ -102,8 +102,8 @@ impl Simulation {
     }
 
     /// Why the run should stop now, if it should (checked after a step).
-    fn stop_reason(&self, control: &RunControl) -> Option<StopReason> {
-        let units = &self.units;
+    fn stop_reason(&mut self, control: &RunControl) -> Option<StopReason> {
+        let units = self.units.clone();
         let t = self.time();
         if control.cancel.load(Ordering::Relaxed) {
             return Some(StopReason::Cancelled);
@@ -122,13 +122,30 @@ impl Simulation {
             return Some(StopReason::AllBondsBroken);
         }
         let quiet = t - self.damage.last_break_time >= self.cfg.quiet_time * units.transit_time;
-        if quiet && self.skips.early_stop {
+        if quiet && self.skips.early_stop && self.fragments_at_rest(t) {
             return Some(StopReason::Relaxed);
         }
         if t >= self.cfg.max_time * units.transit_time {
             return Some(StopReason::TimeLimit);
         }
         None
+    }
+
+    /// With `relax_fraction` f: whether the fragments' internal kinetic energy has fallen
+    /// below f times the energy put in (checked once per sample interval); without: true.
+    fn fragments_at_rest(&mut self, t: f64) -> bool {
+        let Some(f) = self.cfg.relax_fraction else {
+            return true;
+        };
+        let due = self
+            .relax_check
+            .is_none_or(|(at, _)| t - at >= self.sample_interval);
+        if due {
+            let internal = self.internal_kinetic_energy();
+            self.relax_check = Some((t, internal));
+        }
+        let internal = self.relax_check.map_or(f64::INFINITY, |c| c.1);
+        internal < f * self.imparted_energy()
     }
 
     /// The summary of the run so far.
@@ -146,6 +163,7 @@ impl Simulation {
         let v0 = self.cfg.impact_velocity();
         let p0 = self.cfg.pressure();
         let residual = self.ledger.residual;
+        let internal_kinetic = self.internal_kinetic_energy();
         RunSummary {
             config: self.cfg.clone(),
             n_nodes: self.model.mesh.n_nodes(),
@@ -165,6 +183,7 @@ impl Simulation {
             m_max_over_m_tot: stats.m_max_over_m_tot,
             mbar: stats.mbar,
             fragment_masses: masses,
+            internal_kinetic,
             cracks: CrackStats::new(
                 &self.model.mesh,
                 &self.damage.log,

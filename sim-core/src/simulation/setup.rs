@@ -106,6 +106,7 @@ impl Simulation {
             series: Vec::new(),
             sample_interval,
             next_sample: 0.0,
+            relax_check: None,
             counters: StageCounters::default(),
             warnings,
             model,

@@ -1,0 +1,220 @@
+//! Fragments in motion: each fragment's centre of mass, its rigid motion (translation and
+//! rotation) and what is left, its internal kinetic energy (vibration, flapping, spreading).
+//!
+//! For a fragment of nodes with masses m_i at x_i moving with v_i (and, for beams, spinning
+//! with omega_i with inertia I_i): M = sum m_i, x_c and v_c the centre of mass and its
+//! velocity, L = sum m_i r_i x u_i + I_i omega_i its angular momentum about x_c (r = x - x_c,
+//! u = v - v_c), J = sum m_i (|r|^2 1 - r r^T) + I_i 1 its inertia tensor. Its rigid kinetic
+//! energy is M |v_c|^2 / 2 + L . J^-1 L / 2, the largest a rigid body with the same momenta
+//! could have less, and the internal kinetic energy is the rest. A single node is rigid by
+//! definition (its internal energy is 0).
+
+use glam::{DMat3, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// One fragment's motion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FragmentMotion {
+    /// The fragment's id (its smallest node index).
+    pub id: u32,
+    pub nodes: u32,
+    pub mass: f64,
+    pub centre: [f64; 3],
+    pub velocity: [f64; 3],
+    /// M |v_c|^2 / 2 + L . J^-1 L / 2 (J).
+    pub rigid_kinetic: f64,
+    /// Kinetic energy not in the rigid motion (J).
+    pub internal_kinetic: f64,
+}
+
+/// The nodes' state a motion analysis reads.
+pub struct NodeMotion<'a> {
+    pub x: &'a [[f64; 3]],
+    pub v: &'a [[f64; 3]],
+    pub mass: &'a [f64],
+    /// Beams: each node's angular velocity and moment of inertia.
+    pub spin: Option<(&'a [DVec3], &'a [f64])>,
+}
+
+/// Per-fragment sums, first and second pass.
+#[derive(Clone, Copy)]
+struct Sums {
+    nodes: u32,
+    mass: f64,
+    mx: DVec3,
+    mv: DVec3,
+    kinetic: f64,
+    l: DVec3,
+    j: DMat3,
+}
+
+/// The motion of every fragment of `labels` (fragment id per node), in order of id.
+pub fn fragment_motion(labels: &[u32], n: &NodeMotion) -> Vec<FragmentMotion> {
+    let count = labels.len();
+    // (glam's DMat3::default() is the identity, so the zeros are spelled out.)
+    let zero = Sums {
+        nodes: 0,
+        mass: 0.0,
+        mx: DVec3::ZERO,
+        mv: DVec3::ZERO,
+        kinetic: 0.0,
+        l: DVec3::ZERO,
+        j: DMat3::ZERO,
+    };
+    let mut sums = vec![zero; count];
+    for i in 0..count {
+        let s = &mut sums[labels[i] as usize];
+        let (x, v, m) = (
+            DVec3::from_array(n.x[i]),
+            DVec3::from_array(n.v[i]),
+            n.mass[i],
+        );
+        s.nodes += 1;
+        s.mass += m;
+        s.mx += m * x;
+        s.mv += m * v;
+        s.kinetic += 0.5 * m * v.length_squared();
+        if let Some((w, inertia)) = n.spin {
+            s.kinetic += 0.5 * inertia[i] * w[i].length_squared();
+        }
+    }
+    for i in 0..count {
+        let s = &mut sums[labels[i] as usize];
+        let (xc, vc) = (s.mx / s.mass, s.mv / s.mass);
+        let (m, r) = (n.mass[i], DVec3::from_array(n.x[i]) - xc);
+        let u = DVec3::from_array(n.v[i]) - vc;
+        s.l += m * r.cross(u);
+        s.j += m * (DMat3::from_diagonal(DVec3::splat(r.length_squared())) - outer(r, r));
+        if let Some((w, inertia)) = n.spin {
+            s.l += inertia[i] * w[i];
+            s.j += DMat3::from_diagonal(DVec3::splat(inertia[i]));
+        }
+    }
+    sums.iter()
+        .enumerate()
+        .filter(|(_, s)| s.nodes > 0)
+        .map(|(id, s)| {
+            let vc = s.mv / s.mass;
+            let translation = 0.5 * s.mass * vc.length_squared();
+            let rigid = if s.nodes == 1 {
+                s.kinetic
+            } else {
+                translation + 0.5 * s.l.dot(solve(s.j, s.l))
+            };
+            FragmentMotion {
+                id: id as u32,
+                nodes: s.nodes,
+                mass: s.mass,
+                centre: (s.mx / s.mass).to_array(),
+                velocity: vc.to_array(),
+                rigid_kinetic: rigid.min(s.kinetic),
+                internal_kinetic: (s.kinetic - rigid).max(0.0),
+            }
+        })
+        .collect()
+}
+
+/// The fragments' internal kinetic energy summed.
+pub fn internal_kinetic_energy(labels: &[u32], n: &NodeMotion) -> f64 {
+    fragment_motion(labels, n)
+        .iter()
+        .map(|f| f.internal_kinetic)
+        .sum()
+}
+
+fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
+}
+
+/// J^-1 L for a symmetric positive semi-definite J: a fragment of point masses on a line has
+/// no inertia about it (and no angular momentum about it), so J is regularised by 1e-9 of its
+/// trace, which leaves the other directions as they are.
+fn solve(j: DMat3, l: DVec3) -> DVec3 {
+    let trace = j.x_axis.x + j.y_axis.y + j.z_axis.z;
+    if trace <= 0.0 {
+        return DVec3::ZERO;
+    }
+    (j + DMat3::from_diagonal(DVec3::splat(1e-9 * trace))).inverse() * l
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rigidly moving and turning body has no internal energy; the same body also breathing
+    /// (moving apart from its centre) has exactly the breathing's kinetic energy inside.
+    #[test]
+    fn rigid_motion_is_not_internal_and_breathing_is() {
+        let x: Vec<[f64; 3]> = (0..20)
+            .map(|k| {
+                let t = k as f64;
+                [t.sin(), (1.3 * t).cos(), 0.1 * t]
+            })
+            .collect();
+        let mass: Vec<f64> = (0..20).map(|k| 1.0 + 0.1 * k as f64).collect();
+        let (vt, omega) = (DVec3::new(0.3, -0.1, 0.2), DVec3::new(0.5, 0.2, -0.4));
+        let rigid: Vec<[f64; 3]> = x
+            .iter()
+            .map(|&p| (vt + omega.cross(DVec3::from_array(p))).to_array())
+            .collect();
+        let labels = vec![0u32; 20];
+        let m = NodeMotion {
+            x: &x,
+            v: &rigid,
+            mass: &mass,
+            spin: None,
+        };
+        let f = fragment_motion(&labels, &m);
+        assert_eq!(f.len(), 1);
+        let total: f64 = rigid
+            .iter()
+            .zip(&mass)
+            .map(|(v, m)| 0.5 * m * DVec3::from_array(*v).length_squared())
+            .sum();
+        assert!((f[0].rigid_kinetic / total - 1.0).abs() < 1e-7);
+        assert!(f[0].internal_kinetic < 1e-7 * total);
+        // Breathing about the centre of mass carries no momentum and no angular momentum.
+        let xc = DVec3::from_array(f[0].centre);
+        let breathing: Vec<[f64; 3]> = x
+            .iter()
+            .zip(&rigid)
+            .map(|(&p, &v)| (DVec3::from_array(v) + 0.2 * (DVec3::from_array(p) - xc)).to_array())
+            .collect();
+        let e_breath: f64 = x
+            .iter()
+            .zip(&mass)
+            .map(|(&p, m)| 0.5 * m * (0.2 * (DVec3::from_array(p) - xc)).length_squared())
+            .sum();
+        let m = NodeMotion {
+            x: &x,
+            v: &breathing,
+            mass: &mass,
+            spin: None,
+        };
+        let f = fragment_motion(&labels, &m);
+        assert!(
+            (f[0].internal_kinetic / e_breath - 1.0).abs() < 1e-6,
+            "{}",
+            f[0].internal_kinetic
+        );
+    }
+
+    /// Two nodes flying apart along their line: all of it internal; a lone node: none.
+    #[test]
+    fn a_pair_flying_apart_is_internal_and_a_single_node_is_rigid() {
+        let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [5.0, 5.0, 5.0]];
+        let v = [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [3.0, 0.0, 0.0]];
+        let mass = [1.0, 1.0, 2.0];
+        let m = NodeMotion {
+            x: &x,
+            v: &v,
+            mass: &mass,
+            spin: None,
+        };
+        let f = fragment_motion(&[0, 0, 2], &m);
+        assert_eq!(f.len(), 2);
+        assert!((f[0].internal_kinetic - 1.0).abs() < 1e-9 && f[0].rigid_kinetic < 1e-9);
+        assert_eq!(f[1].internal_kinetic, 0.0);
+        assert!((f[1].rigid_kinetic - 9.0).abs() < 1e-12);
+    }
+}
