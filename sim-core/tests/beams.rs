@@ -81,6 +81,7 @@ fn loads(model: &Model, bonds: &BondTable, x: Vec<[f64; 3]>, q: &[DQuat]) -> Vec
         model,
         outs: &mut outs,
         damping: false,
+        vector: true,
     };
     // With v = 0 and one unit kick, the new velocities are F / m and tau / I.
     let unit_kick = Evaluation {
@@ -243,6 +244,7 @@ fn a_plucked_cantilever_swings_at_its_first_mode_frequency() {
         model: &model,
         outs: &mut outs,
         damping: false,
+        vector: true,
     };
     let mut verlet = VelocityVerlet::new(dt);
     verlet.start(&mut st, &mut forces);
@@ -418,4 +420,39 @@ fn beam_results_do_not_depend_on_the_thread_count() {
             .zip(&x2)
             .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
     }
+}
+
+/// The AVX2 path (four beams at a time) and the one-at-a-time loop give the same positions
+/// and the same broken bonds, bit for bit, with breaking, dashpots and softening.
+#[test]
+fn vector_and_scalar_beam_paths_agree_bit_for_bit() {
+    let cfg = RunConfig {
+        nodes: 4000,
+        max_time: 2.0,
+        bond_model: BondModel::Beam,
+        threshold_distribution: ThresholdDistribution::Weibull,
+        damping: 0.1,
+        rotational_damping: 0.1,
+        softening: 0.3,
+        loading: Loading::impact(0.9),
+        ..RunConfig::default()
+    };
+    let run = |vector: bool| {
+        let mut sim = Simulation::new(&cfg).unwrap();
+        sim.set_vector_path(vector);
+        let s = sim.run(&mut [], &RunControl::default());
+        (
+            s.broken_bonds,
+            sim.positions().to_vec(),
+            sim.broken_log().to_vec(),
+        )
+    };
+    let (n1, x1, b1) = run(true);
+    let (n2, x2, b2) = run(false);
+    assert!(n1 > 100, "{n1} broken");
+    assert_eq!((n1, b1), (n2, b2));
+    assert!(x1
+        .iter()
+        .zip(&x2)
+        .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
 }

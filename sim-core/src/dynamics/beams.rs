@@ -23,8 +23,12 @@
 //! evaluated once, a bond between chunks by both, each in the lower -> higher frame, so both
 //! compute the same numbers bit for bit.
 
+use super::beam_math::{
+    axial_energy2, breaks, criterion, geometry, loads, rule_parts, Geometry, Loads, Params,
+};
 use super::bonds::{BeamEntry, BondTable, Entry};
 use super::kernel::{add, dashpot_force, energy_fraction, slots, sub, ChunkOutput, CHUNK};
+use super::lanes::{F4, M, V};
 use super::node::{translate, NodeView, Sums};
 use super::state::Rotations;
 use super::State;
@@ -43,11 +47,15 @@ pub struct BeamForces<'a> {
     pub outs: &'a mut [ChunkOutput],
     /// Whether any dashpot (axial or rotational) acts.
     pub damping: bool,
+    /// Whether the kernel may use its AVX2 path.
+    pub vector: bool,
 }
 
 /// What the beam kernel reads.
 struct Inputs<'a, L> {
     bonds: &'a BondTable,
+    /// Whether the AVX2 path may run (results are the same either way).
+    vector: bool,
     nodes: NodeView<'a, L>,
     inv_inertia: &'a [f64],
     inertia: &'a [f64],
@@ -70,6 +78,7 @@ impl BeamForces<'_> {
         } = rot;
         let inp = Inputs {
             bonds: self.bonds,
+            vector: self.vector,
             nodes: NodeView {
                 load,
                 mass: &self.model.mass,
@@ -191,7 +200,14 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         broken: &mut out.broken,
         softened: &mut out.softened,
     };
-    for k in inp.bonds.chunk_entries(c) {
+    let range = inp.bonds.chunk_entries(c);
+    let mut k = range.start;
+    #[cfg(target_arch = "x86_64")]
+    if inp.vector && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 was detected.
+        k = unsafe { four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), &mut acc, e.half) };
+    }
+    for k in k..range.end {
         beam_entry::<L, DAMP, DIAG>(inp, k, &mut acc, e.half);
     }
     let mut sums = Sums {
@@ -292,123 +308,33 @@ fn turn(theta: DVec3) -> DQuat {
     }
 }
 
-/// A bond's state in its lower -> higher frame.
-struct Geometry {
-    /// Chord x_b - x_a, its length and its inverse, and its direction.
-    d: DVec3,
-    len: f64,
-    inv_len: f64,
-    e: DVec3,
-    /// The rest direction and normal as each node has turned them.
-    ta: DVec3,
-    tb: DVec3,
-    na: DVec3,
-    nb: DVec3,
-    /// e . t of both ends: |phi|^2 = |e x t|^2 = 1 - (e . t)^2.
-    ca: f64,
-    cb: f64,
+/// The entry's constants and its two nodes' positions and rotations, in its lower -> higher
+/// frame.
+#[inline(always)]
+fn scalar_geometry<L>(inp: &Inputs<L>, k: usize) -> (Params<f64>, Geometry<f64>) {
+    let b = inp.bonds;
+    let (en, bm) = (&b.entries[k], &b.beam[k]);
+    let (lo, hi) = lo_hi(en);
+    let p = Params::of(en, bm);
+    let (x, m) = (inp.nodes.x, inp.m);
+    let g = geometry(
+        &p,
+        V::from_array(x[lo]),
+        V::from_array(x[hi]),
+        &M::from_cols_array(&m[lo].to_cols_array()),
+        &M::from_cols_array(&m[hi].to_cols_array()),
+    );
+    (p, g)
 }
 
 #[inline(always)]
-fn geometry(bm: &BeamEntry, xa: DVec3, xb: DVec3, ra: &DMat3, rb: &DMat3) -> Geometry {
-    let d = xb - xa;
-    let len = d.length();
-    let inv_len = 1.0 / len;
-    let e = d * inv_len;
-    let (e0, n0) = (DVec3::from_array(bm.axis), DVec3::from_array(bm.normal));
-    let (ta, tb) = (*ra * e0, *rb * e0);
-    Geometry {
-        d,
-        len,
-        inv_len,
-        e,
-        ta,
-        tb,
-        na: *ra * n0,
-        nb: *rb * n0,
-        ca: e.dot(ta),
-        cb: e.dot(tb),
-    }
+fn lo_hi(en: &Entry) -> (usize, usize) {
+    let (me, other) = (en.me as usize, en.other as usize);
+    (me.min(other), me.max(other))
 }
 
-/// Whether the breaking rule (eps / eps_th)^2 + max(|phi_a|, |phi_b|) / theta_th >= 1 holds,
-/// without a square root: with r = 1 - (eps / eps_th)^2, broken iff r <= 0 or
-/// max |phi|^2 >= (r theta_th)^2.
-#[inline(always)]
-fn breaks(g: &Geometry, bm: &BeamEntry) -> bool {
-    let strain = (g.len / bm.rest_length - 1.0).max(0.0) * bm.inv_strain_threshold;
-    let room = 1.0 - strain * strain;
-    let bend2 = (1.0 - g.ca * g.ca).max(1.0 - g.cb * g.cb);
-    room <= 0.0 || bend2 * bm.inv_bending_threshold * bm.inv_bending_threshold >= room * room
-}
-
-/// The breaking rule's left-hand side g = (eps / eps_th)^2 + max(|phi_a|, |phi_b|) /
-/// theta_th (the softening law's measure of how far past its threshold a bond is).
-#[inline(always)]
-fn criterion(g: &Geometry, bm: &BeamEntry) -> f64 {
-    let strain = (g.len / bm.rest_length - 1.0).max(0.0) * bm.inv_strain_threshold;
-    let bend2 = (1.0 - g.ca * g.ca).max(1.0 - g.cb * g.cb).max(0.0);
-    strain * strain + bend2.sqrt() * bm.inv_bending_threshold
-}
-
-/// The elastic loads of a bond: the force on its lower node (the higher one gets the
-/// opposite), the torques on both nodes, and the energy of bending and twist.
-struct Loads {
-    force_a: DVec3,
-    torque_a: DVec3,
-    torque_b: DVec3,
-    energy: f64,
-}
-
-impl Loads {
-    /// A damaged bond's loads: (1 - D) of the elastic ones.
-    fn scale(&mut self, keep: f64) {
-        self.force_a *= keep;
-        self.torque_a *= keep;
-        self.torque_b *= keep;
-        self.energy *= keep;
-    }
-}
-
-#[inline(always)]
-fn loads(g: &Geometry, en: &Entry, bm: &BeamEntry) -> Loads {
-    let e = g.e;
-    let m = g.na + g.nb;
-    let nh = (m - m.dot(e) * e).normalize();
-    let bh = e.cross(nh);
-    let [cn1, cn2] = bm.bend_normal;
-    let [ct1, ct2] = bm.bend_transverse;
-    // phi = e x t in the frame: phi . n^ = -t . b^, phi . b^ = t . n^.
-    let (ta_dn, ta_db, tb_dn, tb_db) = (g.ta.dot(nh), g.ta.dot(bh), g.tb.dot(nh), g.tb.dot(bh));
-    let (pan, pab, pbn, pbb) = (-ta_db, ta_dn, -tb_db, tb_dn);
-    let (man, mbn) = (cn1 * pan + cn2 * pbn, cn2 * pan + cn1 * pbn);
-    let (mab, mbb) = (ct1 * pab + ct2 * pbb, ct2 * pab + ct1 * pbb);
-    let nanb = g.na.cross(g.nb);
-    let psi = nanb.dot(e);
-    let twist = bm.torsion * psi;
-    // t x n^ and t x b^ = e (t . n^) - n^ (t . e) of both ends: in the torques (a x e is -b^
-    // for n^, n^ for b^) and in dU/de.
-    let (ta_n, ta_b) = (g.ta.cross(nh), ta_dn * e - g.ca * nh);
-    let (tb_n, tb_b) = (g.tb.cross(nh), tb_dn * e - g.cb * nh);
-    // n_a x (n_b x e) and n_b x (e x n_a), expanded.
-    let (nae, nbe, nab) = (g.na.dot(e), g.nb.dot(e), g.na.dot(g.nb));
-    let twist_a = nae * g.nb - nab * e;
-    let twist_b = nab * e - nbe * g.na;
-    let torque_a = man * ta_b - mab * ta_n - twist * twist_a;
-    let torque_b = mbn * tb_b - mbb * tb_n - twist * twist_b;
-    let du_de = man * ta_n + mab * ta_b + mbn * tb_n + mbb * tb_b + twist * nanb;
-    let bending = (du_de - du_de.dot(e) * e) * g.inv_len;
-    let axial = (en.k - en.k_l0 * g.inv_len) * g.d;
-    Loads {
-        force_a: axial + bending,
-        torque_a,
-        torque_b,
-        energy: 0.5 * (man * pan + mbn * pbn + mab * pab + mbb * pbb + twist * psi),
-    }
-}
-
-/// Entry k of the table: its forces and torques into the accumulators, its energy, or its
-/// breaking.
+/// Entry k of the table, one at a time: its forces and torques into the accumulators, its
+/// energy, its damage growth or its breaking.
 #[inline(always)]
 fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,
@@ -417,40 +343,60 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     half: f64,
 ) {
     let b = inp.bonds;
-    let en = &b.entries[k];
-    let bm = &b.beam[k];
-    let (me, other) = (en.me as usize, en.other as usize);
-    let (lo, hi) = (me.min(other), me.max(other));
-    let (x, m) = (inp.nodes.x, inp.m);
-    let (xa, xb) = (DVec3::from_array(x[lo]), DVec3::from_array(x[hi]));
-    let g = geometry(bm, xa, xb, &m[lo], &m[hi]);
+    let (en, bm) = (&b.entries[k], &b.beam[k]);
+    let (lo, _) = lo_hi(en);
+    let (p, g) = scalar_geometry(inp, k);
     let mut keep = 1.0 - bm.damage;
-    if breaks(&g, bm) {
+    let (strain2, bend2) = rule_parts(&g, &p);
+    if breaks(strain2, bend2, bm.inv_bending_threshold) {
         let damage = if b.softening > 0.0 {
-            bm.damage
-                .max(((criterion(&g, bm) - 1.0) / b.softening).min(1.0))
+            let c = criterion(strain2, bend2, bm.inv_bending_threshold);
+            bm.damage.max(((c - 1.0) / b.softening).min(1.0))
         } else {
             1.0
         };
+        let first = en.me as usize == lo;
         if damage >= 1.0 {
             // Reported once: by the lower node's chunk.
-            if me == lo {
-                let energy = energy_half_step_back(inp, lo, hi, en, bm, half);
+            if first {
+                let energy = energy_half_step_back(inp, k, half);
                 acc.broken.push((b.bond[k], (1.0 - bm.damage) * energy));
             }
             return;
         }
-        if damage > bm.damage && me == lo {
-            let u = energy_half_step_back(inp, lo, hi, en, bm, half);
+        if damage > bm.damage && first {
+            let u = energy_half_step_back(inp, k, half);
             acc.softened
                 .push((b.bond[k], damage, (damage - bm.damage) * u));
         }
         keep = 1.0 - damage;
     }
-    let mut l = loads(&g, en, bm);
+    let mut l = loads(&g, &p);
     if keep < 1.0 {
         l.scale(keep);
     }
+    let energy = [axial_energy2(&g, &p), l.energy];
+    scatter::<L, DAMP, DIAG>(inp, k, &l, g.d.to_array(), g.inv_len, keep, energy, acc);
+}
+
+/// Adds one entry's loads (`l`, from its lower node's point of view), its dashpots and its
+/// energy share to the accumulators: the same operations whichever path computed `l`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn scatter<L, const DAMP: bool, const DIAG: bool>(
+    inp: &Inputs<L>,
+    k: usize,
+    l: &Loads<f64>,
+    d: [f64; 3],
+    inv_len: f64,
+    keep: f64,
+    [axial2, bending]: [f64; 2],
+    acc: &mut Acc,
+) {
+    let b = inp.bonds;
+    let en = &b.entries[k];
+    let (me, other) = (en.me as usize, en.other as usize);
+    let (lo, hi) = lo_hi(en);
     let spare = acc.force.len() - 1;
     let (s_me, s_other, inside) = slots(me, other, acc.first, spare);
     let f_me = if me == lo { l.force_a } else { -l.force_a };
@@ -465,42 +411,117 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     add(&mut acc.torque[s_other], t_other.to_array());
     if DAMP {
         let v = inp.nodes.v;
-        let fd = dashpot_force(keep * b.damp[k], g.d.to_array(), v[lo], v[hi], g.inv_len);
+        let fd = dashpot_force(keep * b.damp[k], d, v[lo], v[hi], inv_len);
         let fd_me = if me == lo { fd } else { fd.map(|c| -c) };
         add(&mut acc.damp[s_me], fd_me);
         sub(&mut acc.damp[s_other], fd_me);
-        let td_lo = keep * bm.rotational_damping * (inp.w[hi] - inp.w[lo]);
+        let td_lo = keep * b.beam[k].rotational_damping * (inp.w[hi] - inp.w[lo]);
         let td_me = if me == lo { td_lo } else { -td_lo };
         add(&mut acc.torque_damp[s_me], td_me.to_array());
         sub(&mut acc.torque_damp[s_other], td_me.to_array());
     }
     if DIAG {
-        let dl = en.k * g.len - en.k_l0;
         let share = energy_fraction(inside);
-        acc.elastic += keep * share * (dl * dl / en.k) + 2.0 * share * l.energy;
+        acc.elastic += keep * share * axial2 + 2.0 * share * bending;
     }
 }
 
-/// The energy of a breaking bond at the state half a step back (positions x - v h, the
+/// The entries of `range` four at a time with AVX2: the formulas of [`beam_math`] on four lanes
+/// (the same operations in the same order as one at a time, so bit-identical results); a group
+/// with a damaged or breaking bond goes to [`beam_entry`] whole. Returns where the one-at-a-time
+/// loop takes over.
+///
+/// # Safety
+/// AVX2 must be available.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
+    inp: &Inputs<L>,
+    range: std::ops::Range<usize>,
+    acc: &mut Acc,
+    half: f64,
+) -> usize {
+    let b = inp.bonds;
+    let (x, m) = (inp.nodes.x, inp.m);
+    let mut k = range.start;
+    while k + 4 <= range.end {
+        let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
+        let ends = [lo_hi(&en[0]), lo_hi(&en[1]), lo_hi(&en[2]), lo_hi(&en[3])];
+        let from_bm =
+            |f: fn(&BeamEntry) -> f64| F4::new([f(&bm[0]), f(&bm[1]), f(&bm[2]), f(&bm[3])]);
+        let from_en = |f: fn(&Entry) -> f64| F4::new([f(&en[0]), f(&en[1]), f(&en[2]), f(&en[3])]);
+        let p = Params {
+            axis: V::gather(|l| bm[l].axis),
+            normal: V::gather(|l| bm[l].normal),
+            cn1: from_bm(|b| b.bend_normal[0]),
+            cn2: from_bm(|b| b.bend_normal[1]),
+            ct1: from_bm(|b| b.bend_transverse[0]),
+            ct2: from_bm(|b| b.bend_transverse[1]),
+            torsion: from_bm(|b| b.torsion),
+            k: from_en(|e| e.k),
+            k_l0: from_en(|e| e.k_l0),
+            rest_length: from_bm(|b| b.rest_length),
+            inv_strain_threshold: from_bm(|b| b.inv_strain_threshold),
+            inv_bending_threshold: from_bm(|b| b.inv_bending_threshold),
+        };
+        let g = geometry(
+            &p,
+            V::gather(|l| x[ends[l].0]),
+            V::gather(|l| x[ends[l].1]),
+            &M::gather(|l| m[ends[l].0].to_cols_array()),
+            &M::gather(|l| m[ends[l].1].to_cols_array()),
+        );
+        let (strain2, bend2) = rule_parts(&g, &p);
+        let (strain2, bend2) = (strain2.lanes(), bend2.lanes());
+        let lane_special = |l: usize| {
+            bm[l].damage > 0.0 || breaks(strain2[l], bend2[l], bm[l].inv_bending_threshold)
+        };
+        let special = lane_special(0) || lane_special(1) || lane_special(2) || lane_special(3);
+        if special {
+            for k in k..k + 4 {
+                beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
+            }
+            k += 4;
+            continue;
+        }
+        let l4 = loads(&g, &p);
+        let axial2 = axial_energy2(&g, &p).lanes();
+        let (force, ta, tb) = (l4.force_a.lanes(), l4.torque_a.lanes(), l4.torque_b.lanes());
+        let (energy, inv_len, d) = (l4.energy.lanes(), g.inv_len.lanes(), g.d.lanes());
+        for l in 0..4 {
+            let one = Loads {
+                force_a: V::from_array(force[l]),
+                torque_a: V::from_array(ta[l]),
+                torque_b: V::from_array(tb[l]),
+                energy: energy[l],
+            };
+            let e2 = [axial2[l], energy[l]];
+            scatter::<L, DAMP, DIAG>(inp, k + l, &one, d[l], inv_len[l], 1.0, e2, acc);
+        }
+        k += 4;
+    }
+    k
+}
+
+/// The energy of entry k's bond at the state half a step back (positions x - v h, the
 /// orientations turned back by omega h), where the work sums have accounted for its forces.
 #[cold]
 #[inline(never)]
-fn energy_half_step_back<L>(
-    inp: &Inputs<L>,
-    lo: usize,
-    hi: usize,
-    en: &Entry,
-    bm: &BeamEntry,
-    h: f64,
-) -> f64 {
+fn energy_half_step_back<L>(inp: &Inputs<L>, k: usize, h: f64) -> f64 {
+    let b = inp.bonds;
+    let (en, bm) = (&b.entries[k], &b.beam[k]);
+    let (lo, hi) = lo_hi(en);
     let (x, v) = (inp.nodes.x, inp.nodes.v);
     let back = |i: usize| {
         let xi = DVec3::from_array(x[i]) - h * DVec3::from_array(v[i]);
         let ri = DMat3::from_quat(DQuat::from_scaled_axis(-h * inp.w[i])) * inp.m[i];
-        (xi, ri)
+        (
+            V::from_array(xi.to_array()),
+            M::from_cols_array(&ri.to_cols_array()),
+        )
     };
     let ((xa, ra), (xb, rb)) = (back(lo), back(hi));
-    let g = geometry(bm, xa, xb, &ra, &rb);
-    let dl = en.k * g.len - en.k_l0;
-    0.5 * dl * dl / en.k + loads(&g, en, bm).energy
+    let p = Params::of(en, bm);
+    let g = geometry(&p, xa, xb, &ra, &rb);
+    0.5 * axial_energy2(&g, &p) + loads(&g, &p).energy
 }

@@ -6,9 +6,11 @@
 //! both of its nodes. No chunk writes to another, there are no atomics and every sum has a fixed
 //! order: results are bit-identical for any thread count.
 
+pub mod beam_math;
 pub mod beams;
 pub mod bonds;
 pub mod kernel;
+pub mod lanes;
 pub mod node;
 pub mod springs;
 pub mod stability;

@@ -76,6 +76,7 @@ impl Simulation {
                 model: &self.model,
                 outs: &mut self.outs,
                 damping: cfg.damping > 0.0 || cfg.rotational_damping > 0.0,
+                vector: self.vector_path,
             };
             f(&mut *self.integrator, &mut self.state, &mut forces);
         } else {

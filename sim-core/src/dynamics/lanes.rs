@@ -1,0 +1,376 @@
+//! Numbers that are one value or four: the beam kernel's formulas are written once over
+//! [`Real`], and run on `f64` (one bond) and on [`F4`] (four bonds, one per lane). The lanes
+//! do the same operations in the same order as the scalar code (no fused multiply-add, no
+//! reassociation), so both paths give bit-identical results; inside a function compiled for
+//! AVX2 the per-lane loops of [`F4`] become one vector instruction each.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A real number, or four of them.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    fn splat(v: f64) -> Self;
+    fn sqrt(self) -> Self;
+    /// max(self, 0) as `if self > 0 { self } else { 0 }` (the vector instruction's rule, so
+    /// both paths agree even on NaN).
+    fn max0(self) -> Self;
+    /// The larger of the two, `if self > o { self } else { o }`.
+    fn max(self, o: Self) -> Self;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn splat(v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn max0(self) -> f64 {
+        Real::max(self, 0.0)
+    }
+    #[inline(always)]
+    fn max(self, o: f64) -> f64 {
+        if self > o {
+            self
+        } else {
+            o
+        }
+    }
+}
+
+/// Four lanes: an AVX register on x86-64 (its operations are used only inside functions
+/// compiled for AVX2, after the CPU was checked), four plain values elsewhere.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub struct F4(std::arch::x86_64::__m256d);
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::{Real, F4};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    // SAFETY (every `unsafe` below): F4 values exist only inside the kernel's AVX2 path,
+    // which runs after `is_x86_feature_detected!("avx2")`.
+    macro_rules! op {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for F4 {
+                type Output = F4;
+                #[inline(always)]
+                fn $f(self, o: F4) -> F4 {
+                    F4(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    op!(Add, add, _mm256_add_pd);
+    op!(Sub, sub, _mm256_sub_pd);
+    op!(Mul, mul, _mm256_mul_pd);
+    op!(Div, div, _mm256_div_pd);
+
+    impl Neg for F4 {
+        type Output = F4;
+        /// The sign bit flipped, as scalar negation does.
+        #[inline(always)]
+        fn neg(self) -> F4 {
+            F4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Real for F4 {
+        #[inline(always)]
+        fn splat(v: f64) -> F4 {
+            F4(unsafe { _mm256_set1_pd(v) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> F4 {
+            F4(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn max0(self) -> F4 {
+            self.max(F4::splat(0.0))
+        }
+        /// vmaxpd: `if a > b { a } else { b }`, NaN included.
+        #[inline(always)]
+        fn max(self, o: F4) -> F4 {
+            F4(unsafe { _mm256_max_pd(self.0, o.0) })
+        }
+    }
+
+    impl F4 {
+        #[inline(always)]
+        pub fn new(a: [f64; 4]) -> F4 {
+            F4(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+#[derive(Clone, Copy, Debug)]
+pub struct F4([f64; 4]);
+
+#[cfg(not(target_arch = "x86_64"))]
+mod plain {
+    use super::{Real, F4};
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    macro_rules! lanewise {
+        ($tr:ident, $f:ident, $op:tt) => {
+            impl $tr for F4 {
+                type Output = F4;
+                #[inline(always)]
+                fn $f(self, o: F4) -> F4 {
+                    let (a, b) = (self.0, o.0);
+                    F4([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+                }
+            }
+        };
+    }
+    lanewise!(Add, add, +);
+    lanewise!(Sub, sub, -);
+    lanewise!(Mul, mul, *);
+    lanewise!(Div, div, /);
+
+    impl Neg for F4 {
+        type Output = F4;
+        #[inline(always)]
+        fn neg(self) -> F4 {
+            let a = self.0;
+            F4([-a[0], -a[1], -a[2], -a[3]])
+        }
+    }
+
+    impl Real for F4 {
+        #[inline(always)]
+        fn splat(v: f64) -> F4 {
+            F4([v; 4])
+        }
+        #[inline(always)]
+        fn sqrt(self) -> F4 {
+            let a = self.0;
+            F4([a[0].sqrt(), a[1].sqrt(), a[2].sqrt(), a[3].sqrt()])
+        }
+        #[inline(always)]
+        fn max0(self) -> F4 {
+            self.max(F4([0.0; 4]))
+        }
+        #[inline(always)]
+        fn max(self, o: F4) -> F4 {
+            let (a, b) = (self.0, o.0);
+            F4([
+                Real::max(a[0], b[0]),
+                Real::max(a[1], b[1]),
+                Real::max(a[2], b[2]),
+                Real::max(a[3], b[3]),
+            ])
+        }
+    }
+
+    impl F4 {
+        pub fn new(a: [f64; 4]) -> F4 {
+            F4(a)
+        }
+        pub fn lanes(self) -> [f64; 4] {
+            self.0
+        }
+    }
+}
+
+/// A 3-vector of [`Real`]s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V<R> {
+    pub x: R,
+    pub y: R,
+    pub z: R,
+}
+
+impl<R: Real> V<R> {
+    #[inline(always)]
+    pub fn new(x: R, y: R, z: R) -> V<R> {
+        V { x, y, z }
+    }
+    #[inline(always)]
+    pub fn dot(self, o: V<R>) -> R {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    pub fn cross(self, o: V<R>) -> V<R> {
+        V::new(
+            self.y * o.z - o.y * self.z,
+            self.z * o.x - o.z * self.x,
+            self.x * o.y - o.x * self.y,
+        )
+    }
+    #[inline(always)]
+    pub fn length_squared(self) -> R {
+        self.dot(self)
+    }
+    #[inline(always)]
+    pub fn scale(self, s: R) -> V<R> {
+        V::new(self.x * s, self.y * s, self.z * s)
+    }
+}
+
+impl<R: Real> Add for V<R> {
+    type Output = V<R>;
+    #[inline(always)]
+    fn add(self, o: V<R>) -> V<R> {
+        V::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl<R: Real> Sub for V<R> {
+    type Output = V<R>;
+    #[inline(always)]
+    fn sub(self, o: V<R>) -> V<R> {
+        V::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl<R: Real> Neg for V<R> {
+    type Output = V<R>;
+    #[inline(always)]
+    fn neg(self) -> V<R> {
+        V::new(-self.x, -self.y, -self.z)
+    }
+}
+
+impl V<f64> {
+    #[inline(always)]
+    pub fn from_array(a: [f64; 3]) -> V<f64> {
+        V::new(a[0], a[1], a[2])
+    }
+    #[inline(always)]
+    pub fn to_array(self) -> [f64; 3] {
+        [self.x, self.y, self.z]
+    }
+}
+
+impl V<F4> {
+    /// Lane l of each vector from `f(l)`.
+    #[inline(always)]
+    pub fn gather(f: impl Fn(usize) -> [f64; 3]) -> V<F4> {
+        let a = [f(0), f(1), f(2), f(3)];
+        V::new(
+            F4::new([a[0][0], a[1][0], a[2][0], a[3][0]]),
+            F4::new([a[0][1], a[1][1], a[2][1], a[3][1]]),
+            F4::new([a[0][2], a[1][2], a[2][2], a[3][2]]),
+        )
+    }
+    /// The four lanes as arrays.
+    #[inline(always)]
+    pub fn lanes(self) -> [[f64; 3]; 4] {
+        let (x, y, z) = (self.x.lanes(), self.y.lanes(), self.z.lanes());
+        [0, 1, 2, 3].map(|l| [x[l], y[l], z[l]])
+    }
+}
+
+/// A rotation matrix as its three columns (glam's column-major `DMat3` order).
+#[derive(Clone, Copy, Debug)]
+pub struct M<R> {
+    pub cols: [V<R>; 3],
+}
+
+impl<R: Real> M<R> {
+    /// The matrix times v, summed column by column as glam does.
+    #[inline(always)]
+    pub fn apply(&self, v: V<R>) -> V<R> {
+        let [a, b, c] = self.cols;
+        a.scale(v.x) + b.scale(v.y) + c.scale(v.z)
+    }
+}
+
+impl M<f64> {
+    #[inline(always)]
+    pub fn from_cols_array(m: &[f64; 9]) -> M<f64> {
+        M {
+            cols: [
+                V::new(m[0], m[1], m[2]),
+                V::new(m[3], m[4], m[5]),
+                V::new(m[6], m[7], m[8]),
+            ],
+        }
+    }
+}
+
+impl M<F4> {
+    /// Lane l of each entry from `f(l)` (column-major, 9 values).
+    #[inline(always)]
+    pub fn gather(f: impl Fn(usize) -> [f64; 9]) -> M<F4> {
+        let a = [f(0), f(1), f(2), f(3)];
+        let e = |k: usize| F4::new([a[0][k], a[1][k], a[2][k], a[3][k]]);
+        M {
+            cols: [
+                V::new(e(0), e(1), e(2)),
+                V::new(e(3), e(4), e(5)),
+                V::new(e(6), e(7), e(8)),
+            ],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The four lanes compute exactly what the scalar code computes, lane by lane (max with a
+    /// NaN and a negative square root included).
+    #[test]
+    fn lanes_equal_scalars_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let a = [0.3, -1.7, 2.5e-7, f64::NAN];
+        let b = [1.1, 0.2, -3.3, 1e-3];
+        let f = |x: f64, y: f64| (x * y - x / y).sqrt().max0().max(y) + (-x);
+        let lanes = {
+            let (x, y) = (F4::new(a), F4::new(b));
+            ((x * y - x / y).sqrt().max0().max(y) + (-x)).lanes()
+        };
+        for l in 0..4 {
+            let want = f(a[l], b[l]);
+            if want.is_nan() {
+                // A NaN's sign bit may differ (the scalar and vector units make different
+                // default NaNs); it is a NaN either way, and a NaN ends the run as diverged.
+                assert!(lanes[l].is_nan(), "lane {l}");
+            } else {
+                assert_eq!(lanes[l].to_bits(), want.to_bits(), "lane {l}");
+            }
+        }
+        let u = V::gather(|l| [a[l], b[l], a[l] * b[l]]);
+        let w = V::gather(|l| [b[l], a[l], 1.0]);
+        let c = u.cross(w).lanes();
+        for l in 0..4 {
+            let s =
+                V::from_array([a[l], b[l], a[l] * b[l]]).cross(V::from_array([b[l], a[l], 1.0]));
+            assert_eq!(c[l].map(f64::to_bits), s.to_array().map(f64::to_bits));
+        }
+    }
+
+    /// The matrix product agrees with glam's to the bit (so a rotation matrix from glam turns
+    /// vectors here exactly as glam would).
+    #[test]
+    fn matrix_times_vector_is_glams() {
+        let q = glam::DQuat::from_axis_angle(glam::DVec3::new(1.0, 2.0, 3.0).normalize(), 0.3);
+        let m = glam::DMat3::from_quat(q);
+        let v = glam::DVec3::new(0.2, -0.7, 1.9);
+        let ours = M::from_cols_array(&m.to_cols_array()).apply(V::from_array(v.to_array()));
+        assert_eq!(ours.to_array(), (m * v).to_array());
+    }
+}
