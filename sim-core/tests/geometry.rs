@@ -1,6 +1,7 @@
 //! Tessellation invariants: closed 2-manifold, Delaunay, Voronoi areas and dual lengths.
 
-use sim_core::geometry::voronoi::{cross, dot, sub, unit};
+use glam::DVec3;
+use sim_core::geometry::voronoi::unit;
 use sim_core::geometry::{Mesh, Placement};
 use std::collections::HashMap;
 use std::f64::consts::PI;
@@ -40,18 +41,22 @@ fn check_manifold(mesh: &Mesh) {
 /// Every triangle is a hull facet seen from outside: all other points lie on the inner side of
 /// its plane (= empty circumcircle on the sphere), and it faces away from the centroid.
 fn check_delaunay(mesh: &Mesh, tol: f64) {
-    let p = &mesh.positions;
+    let p: Vec<DVec3> = mesh
+        .positions
+        .iter()
+        .map(|&x| DVec3::from_array(x))
+        .collect();
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|i| p[i as usize]);
-        let nrm = unit(cross(sub(b, a), sub(c, a)));
-        assert!(dot(nrm, a) > 0.0, "triangle {t:?} faces inward");
-        let off = dot(nrm, a);
+        let nrm = unit((b - a).cross(c - a));
+        assert!(nrm.dot(a) > 0.0, "triangle {t:?} faces inward");
+        let off = nrm.dot(a);
         for (i, q) in p.iter().enumerate() {
             if t.contains(&(i as u32)) {
                 continue;
             }
             assert!(
-                dot(nrm, *q) <= off + tol,
+                nrm.dot(*q) <= off + tol,
                 "point {i} inside the circumcircle of {t:?}"
             );
         }
@@ -95,13 +100,17 @@ fn dual_lengths_match_a_brute_force_voronoi_diagram() {
     // circle against every other point's half-space and measure what is left.
     let n = 300;
     let mesh = Mesh::generate(n, 1.0, Placement::Uniform, 0.0, 3).unwrap();
-    let p: Vec<[f64; 3]> = mesh.positions.iter().map(|&x| unit(x)).collect();
+    let p: Vec<DVec3> = mesh
+        .positions
+        .iter()
+        .map(|&x| unit(DVec3::from_array(x)))
+        .collect();
     let mut total_brute = 0.0;
     for (b, &[i, j]) in mesh.bonds.iter().enumerate() {
         let (pi, pj) = (p[i as usize], p[j as usize]);
-        let nrm = unit(sub(pi, pj));
-        let u = unit(sub([pi[0] + pj[0], pi[1] + pj[1], pi[2] + pj[2]], [0.0; 3]));
-        let w = cross(nrm, u);
+        let nrm = unit(pi - pj);
+        let u = unit(pi + pj);
+        let w = nrm.cross(u);
         // Points on the circle: c(theta) = cos(theta) u + sin(theta) w, theta in (-pi, pi].
         let (mut lo, mut hi) = (-PI, PI);
         for (k, &pk) in p.iter().enumerate() {
@@ -109,8 +118,8 @@ fn dual_lengths_match_a_brute_force_voronoi_diagram() {
                 continue;
             }
             // Need c . (pi - pk) >= 0: A cos + B sin >= 0, a half circle centred at atan2(B, A).
-            let d = sub(pi, pk);
-            let (a, bb) = (dot(u, d), dot(w, d));
+            let d = pi - pk;
+            let (a, bb) = (u.dot(d), w.dot(d));
             let centre = bb.atan2(a);
             // Allowed: |theta - centre| <= pi/2 (mod 2 pi). theta = 0 (the midpoint of ij) is
             // inside for a Delaunay edge, so keep the interval around 0.

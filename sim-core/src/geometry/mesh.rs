@@ -4,6 +4,7 @@ use super::placement::{place_points, Placement, PlacementError};
 use super::sfc::sort_along_curve;
 use super::triangulation::{triangulate_sphere, TriangulationError};
 use super::voronoi::{arc, circumcentre, circumcentric_fractions, solid_angle, unit, V3};
+use glam::DVec3;
 
 /// A closed triangulated sphere with its Voronoi dual. Nodes are numbered along a Hilbert curve.
 #[derive(Clone, Debug)]
@@ -65,7 +66,10 @@ impl Mesh {
         let n = positions.len();
         let (bonds, bond_triangles) =
             bonds_with_triangles(n, &triangles).map_err(MeshError::Triangulation)?;
-        let units: Vec<V3> = positions.iter().map(|&p| unit(p)).collect();
+        let units: Vec<DVec3> = positions
+            .iter()
+            .map(|&p| unit(DVec3::from_array(p)))
+            .collect();
         let r2 = radius * radius;
         let mut cell_areas = vec![0.0; n];
         let mut circumcentres = Vec::with_capacity(triangles.len());
@@ -75,8 +79,8 @@ impl Mesh {
             let [a, b, c] = t.map(|i| units[i as usize]);
             let cc = circumcentre(a, b, c);
             unit_cc.push(cc);
-            circumcentres.push(cc.map(|x| x * radius));
-            let [pa, pb, pc] = t.map(|i| positions[i as usize]);
+            circumcentres.push((cc * radius).to_array());
+            let [pa, pb, pc] = t.map(|i| DVec3::from_array(positions[i as usize]));
             fractions.push(circumcentric_fractions(pa, pb, pc));
         }
         // Voronoi cell areas as fans: bond ij with triangles t1 (left of i -> j) and t2 adds

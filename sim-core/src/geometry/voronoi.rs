@@ -7,63 +7,47 @@
 //! two triangles of the bond.
 //! Areas are computed on the sphere, exactly up to round-off, so they sum to 4 pi R^2.
 
+use glam::DVec3;
+
+/// A point or vector as the meshes and the kernels store it.
 pub type V3 = [f64; 3];
 
+/// `a / |a|` (a division, not glam's multiplication by the reciprocal: the tessellation's
+/// numbers stay the same to the bit).
 #[inline]
-pub fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-pub fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-pub fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
-#[inline]
-pub fn unit(a: V3) -> V3 {
-    let l = norm(a);
-    [a[0] / l, a[1] / l, a[2] / l]
+pub fn unit(a: DVec3) -> DVec3 {
+    a / a.length()
 }
 
 /// Signed solid angle of the spherical triangle with unit-vector corners (Van Oosterom and
 /// Strackee): positive when the corners run counter-clockwise seen from outside.
 #[inline]
-pub fn solid_angle(a: V3, b: V3, c: V3) -> f64 {
-    let num = dot(a, cross(b, c));
-    let den = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
+pub fn solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let num = a.dot(b.cross(c));
+    let den = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
     2.0 * num.atan2(den)
 }
 
 /// Unit spherical circumcentre of the outward-oriented triangle (a, b, c).
 #[inline]
-pub fn circumcentre(a: V3, b: V3, c: V3) -> V3 {
-    unit(cross(sub(b, a), sub(c, a)))
+pub fn circumcentre(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    unit((b - a).cross(c - a))
 }
 
 /// Circumcentric (Voronoi) fractions of the flat triangle (a, b, c): the share of its area that
 /// lies closer to each corner, by the cotangent formula. Signed (negative at the far corners of
 /// an obtuse triangle); they sum to 1.
-pub fn circumcentric_fractions(a: V3, b: V3, c: V3) -> [f64; 3] {
-    let ab = sub(b, a);
-    let ac = sub(c, a);
-    let bc = sub(c, b);
-    let n = cross(ab, ac);
-    let four_a2 = dot(n, n); // (2 area)^2
-                             // (2A) cot(angle at a) = ab . ac, etc.
-    let cot_a = dot(ab, ac);
-    let cot_b = -dot(ab, bc);
-    let cot_c = dot(ac, bc);
-    let (lab, lac, lbc) = (dot(ab, ab), dot(ac, ac), dot(bc, bc));
+pub fn circumcentric_fractions(a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
+    let ab = b - a;
+    let ac = c - a;
+    let bc = c - b;
+    let n = ab.cross(ac);
+    let four_a2 = n.dot(n); // (2 area)^2
+                            // (2A) cot(angle at a) = ab . ac, etc.
+    let cot_a = ab.dot(ac);
+    let cot_b = -ab.dot(bc);
+    let cot_c = ac.dot(bc);
+    let (lab, lac, lbc) = (ab.dot(ab), ac.dot(ac), bc.dot(bc));
     // Area of a's piece = (|ab|^2 cot C + |ac|^2 cot B) / 8; divided by the area A.
     let s = |l1: f64, c1: f64, l2: f64, c2: f64| (l1 * c1 + l2 * c2) / (4.0 * four_a2);
     [
@@ -75,8 +59,8 @@ pub fn circumcentric_fractions(a: V3, b: V3, c: V3) -> [f64; 3] {
 
 /// Arc length, on the unit sphere, between two unit vectors.
 #[inline]
-pub fn arc(a: V3, b: V3) -> f64 {
-    norm(cross(a, b)).atan2(dot(a, b))
+pub fn arc(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
 }
 
 #[cfg(test)]
@@ -86,30 +70,34 @@ mod tests {
     #[test]
     fn fractions_sum_to_one_and_match_the_equilateral_case() {
         let f = circumcentric_fractions(
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.5, 3f64.sqrt() / 2.0, 0.0],
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 3f64.sqrt() / 2.0, 0.0),
         );
         for x in f {
             assert!((x - 1.0 / 3.0).abs() < 1e-14);
         }
         // Right triangle: the circumcentre is the hypotenuse midpoint; corner b (right angle)
         // owns half, the others a quarter each.
-        let f = circumcentric_fractions([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]);
+        let f = circumcentric_fractions(DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0));
         assert!(
             (f[0] - 0.25).abs() < 1e-14
                 && (f[1] - 0.5).abs() < 1e-14
                 && (f[2] - 0.25).abs() < 1e-14
         );
-        let f = circumcentric_fractions([0.1, 0.2, 0.3], [1.7, -0.2, 0.0], [0.2, 0.1, -2.0]);
+        let f = circumcentric_fractions(
+            DVec3::new(0.1, 0.2, 0.3),
+            DVec3::new(1.7, -0.2, 0.0),
+            DVec3::new(0.2, 0.1, -2.0),
+        );
         assert!((f.iter().sum::<f64>() - 1.0).abs() < 1e-14);
     }
 
     #[test]
     fn octant_solid_angle_is_an_eighth_of_the_sphere() {
-        let w = solid_angle([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+        let w = solid_angle(DVec3::X, DVec3::Y, DVec3::Z);
         assert!((w - std::f64::consts::PI / 2.0).abs() < 1e-14);
-        let w = solid_angle([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+        let w = solid_angle(DVec3::Y, DVec3::X, DVec3::Z);
         assert!((w + std::f64::consts::PI / 2.0).abs() < 1e-14);
     }
 }
