@@ -7,6 +7,8 @@
 //! those are the convex-hull edges of the planar set joined to the pole. The planar part is done
 //! by `spade` (robust predicates, O(N log N) bulk loading).
 
+use super::voronoi::unit;
+use glam::DVec3;
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
 /// Why a point set could not be triangulated.
@@ -40,20 +42,6 @@ impl HasPosition for Projected {
     }
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 /// Triangles of the spherical Delaunay triangulation of `points` (all at the same distance from
 /// the origin), each oriented counter-clockwise seen from outside.
 pub fn triangulate_sphere(points: &[[f64; 3]]) -> Result<Vec<[u32; 3]>, TriangulationError> {
@@ -62,28 +50,25 @@ pub fn triangulate_sphere(points: &[[f64; 3]]) -> Result<Vec<[u32; 3]>, Triangul
         return Err(TriangulationError::TooFewPoints(n));
     }
     let pole_index = 0usize;
-    let r = dot(points[pole_index], points[pole_index]).sqrt();
-    let pole = points[pole_index].map(|c| c / r);
+    let at = |i: usize| DVec3::from_array(points[i]);
+    let r = at(pole_index).length();
+    let pole = at(pole_index) / r;
     // Orthonormal basis (e1, e2) of the projection plane.
-    let helper = if pole[0].abs() < 0.9 {
-        [1.0, 0.0, 0.0]
+    let helper = if pole.x.abs() < 0.9 {
+        DVec3::X
     } else {
-        [0.0, 1.0, 0.0]
+        DVec3::Y
     };
-    let e1 = {
-        let c = cross(pole, helper);
-        let l = dot(c, c).sqrt();
-        c.map(|x| x / l)
-    };
-    let e2 = cross(pole, e1);
+    let e1 = unit(pole.cross(helper));
+    let e2 = pole.cross(e1);
     let tiny = spade::MIN_ALLOWED_VALUE * 1e3;
     let mut projected = Vec::with_capacity(n - 1);
     for (i, p) in points.iter().enumerate() {
         if i == pole_index {
             continue;
         }
-        let q = p.map(|c| c / r);
-        let denom = 1.0 - dot(q, pole);
+        let q = DVec3::from_array(*p) / r;
+        let denom = 1.0 - q.dot(pole);
         if denom <= 0.0 {
             return Err(TriangulationError::Degenerate(format!(
                 "point {i} coincides with point {pole_index}"
@@ -91,7 +76,7 @@ pub fn triangulate_sphere(points: &[[f64; 3]]) -> Result<Vec<[u32; 3]>, Triangul
         }
         let clean = |x: f64| if x.abs() < tiny { 0.0 } else { x };
         projected.push(Projected {
-            pos: Point2::new(clean(dot(q, e1) / denom), clean(dot(q, e2) / denom)),
+            pos: Point2::new(clean(q.dot(e1) / denom), clean(q.dot(e2) / denom)),
             index: i as u32,
         });
     }
@@ -122,20 +107,12 @@ pub fn triangulate_sphere(points: &[[f64; 3]]) -> Result<Vec<[u32; 3]>, Triangul
     }
     // The projection keeps orientation for all triangles alike: fix it globally to outward,
     // judged against the centroid of all points (inside the hull even if the origin is not).
-    let g = {
-        let mut s = [0.0; 3];
-        for p in points {
-            for k in 0..3 {
-                s[k] += p[k];
-            }
-        }
-        s.map(|x| x / n as f64)
-    };
+    let g = points.iter().map(|&p| DVec3::from_array(p)).sum::<DVec3>() / n as f64;
     let volume_sign: f64 = triangles
         .iter()
         .map(|t| {
-            let [a, b, c] = t.map(|i| sub(points[i as usize], g));
-            dot(cross(a, b), c)
+            let [a, b, c] = t.map(|i| at(i as usize) - g);
+            a.cross(b).dot(c)
         })
         .sum();
     if volume_sign < 0.0 {
