@@ -27,8 +27,13 @@ use super::beam_math::{
     axial_energy2, breaks, criterion, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
 use super::bonds::{BeamEntry, BondTable, Entry};
+
+// The AVX2 path loads these records as rows of f64s.
+const _: () = assert!(std::mem::size_of::<Entry>() == 32);
+const _: () = assert!(std::mem::size_of::<BeamEntry>() == 128);
+const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
 use super::kernel::{add, dashpot_force, energy_fraction, slots, sub, ChunkOutput, CHUNK};
-use super::lanes::{F4, M, V};
+use super::lanes::{M, V};
 use super::node::{translate, NodeView, Sums};
 use super::state::Rotations;
 use super::State;
@@ -441,36 +446,84 @@ unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
     acc: &mut Acc,
     half: f64,
 ) -> usize {
+    use super::lanes::avx::{gather3, quad};
     let b = inp.bonds;
     let (x, m) = (inp.nodes.x, inp.m);
+    assert!(range.end <= b.entries.len() && range.end <= b.beam.len());
+    assert!(b.n_nodes == x.len() && x.len() == m.len());
     let mut k = range.start;
+    // No closures in here: they would not be compiled for AVX2, nor inlined.
     while k + 4 <= range.end {
         let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
         let ends = [lo_hi(&en[0]), lo_hi(&en[1]), lo_hi(&en[2]), lo_hi(&en[3])];
-        let from_bm =
-            |f: fn(&BeamEntry) -> f64| F4::new([f(&bm[0]), f(&bm[1]), f(&bm[2]), f(&bm[3])]);
-        let from_en = |f: fn(&Entry) -> f64| F4::new([f(&en[0]), f(&en[1]), f(&en[2]), f(&en[3])]);
-        let p = Params {
-            axis: V::gather(|l| bm[l].axis),
-            normal: V::gather(|l| bm[l].normal),
-            cn1: from_bm(|b| b.bend_normal[0]),
-            cn2: from_bm(|b| b.bend_normal[1]),
-            ct1: from_bm(|b| b.bend_transverse[0]),
-            ct2: from_bm(|b| b.bend_transverse[1]),
-            torsion: from_bm(|b| b.torsion),
-            k: from_en(|e| e.k),
-            k_l0: from_en(|e| e.k_l0),
-            rest_length: from_bm(|b| b.rest_length),
-            inv_strain_threshold: from_bm(|b| b.inv_strain_threshold),
-            inv_bending_threshold: from_bm(|b| b.inv_bending_threshold),
-        };
-        let g = geometry(
-            &p,
-            V::gather(|l| x[ends[l].0]),
-            V::gather(|l| x[ends[l].1]),
-            &M::gather(|l| m[ends[l].0].to_cols_array()),
-            &M::gather(|l| m[ends[l].1].to_cols_array()),
+        let (lo, hi) = (
+            [ends[0].0, ends[1].0, ends[2].0, ends[3].0],
+            [ends[0].1, ends[1].1, ends[2].1, ends[3].1],
         );
+        let rows = [&en[0], &en[1], &en[2], &en[3]].map(|e| e as *const Entry as *const f64);
+        let beam_rows =
+            [&bm[0], &bm[1], &bm[2], &bm[3]].map(|e| e as *const BeamEntry as *const f64);
+        let x_lo = [
+            x[lo[0]].as_ptr(),
+            x[lo[1]].as_ptr(),
+            x[lo[2]].as_ptr(),
+            x[lo[3]].as_ptr(),
+        ];
+        let x_hi = [
+            x[hi[0]].as_ptr(),
+            x[hi[1]].as_ptr(),
+            x[hi[2]].as_ptr(),
+            x[hi[3]].as_ptr(),
+        ];
+        let m_lo =
+            [&m[lo[0]], &m[lo[1]], &m[lo[2]], &m[lo[3]]].map(|r| r as *const DMat3 as *const f64);
+        let m_hi =
+            [&m[hi[0]], &m[hi[1]], &m[hi[2]], &m[hi[3]]].map(|r| r as *const DMat3 as *const f64);
+        // SAFETY: AVX2 is available (this function's contract); an Entry is 4 and a BeamEntry
+        // 16 f64s, repr(C) (checked at compile time above), so the loads stay inside them; the
+        // node indices are below n_nodes (checked when the table was built); a DMat3 is 9 f64s
+        // and each column read is 3 of them.
+        let (g, p) = unsafe {
+            let [_, k4, k_l0, _] = quad(&rows, 0);
+            let [a0, a1, a2, a3] = [
+                quad(&beam_rows, 0),
+                quad(&beam_rows, 1),
+                quad(&beam_rows, 2),
+                quad(&beam_rows, 3),
+            ];
+            let p = Params {
+                axis: V::new(a0[0], a0[1], a0[2]),
+                normal: V::new(a0[3], a1[0], a1[1]),
+                cn1: a1[2],
+                cn2: a1[3],
+                ct1: a2[0],
+                ct2: a2[1],
+                torsion: a2[2],
+                k: k4,
+                k_l0,
+                rest_length: a2[3],
+                inv_strain_threshold: a3[0],
+                inv_bending_threshold: a3[1],
+            };
+            let col = |r: &[*const f64; 4], c: usize| {
+                [r[0].add(c), r[1].add(c), r[2].add(c), r[3].add(c)]
+            };
+            let ra = M {
+                cols: [
+                    gather3(&m_lo),
+                    gather3(&col(&m_lo, 3)),
+                    gather3(&col(&m_lo, 6)),
+                ],
+            };
+            let rb = M {
+                cols: [
+                    gather3(&m_hi),
+                    gather3(&col(&m_hi, 3)),
+                    gather3(&col(&m_hi, 6)),
+                ],
+            };
+            (geometry(&p, gather3(&x_lo), gather3(&x_hi), &ra, &rb), p)
+        };
         let (strain2, bend2) = rule_parts(&g, &p);
         let (strain2, bend2) = (strain2.lanes(), bend2.lanes());
         let lane_special = |l: usize| {

@@ -51,10 +51,10 @@ impl Real for f64 {
 /// compiled for AVX2, after the CPU was checked), four plain values elsewhere.
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy, Debug)]
-pub struct F4(std::arch::x86_64::__m256d);
+pub struct F4(pub(crate) std::arch::x86_64::__m256d);
 
 #[cfg(target_arch = "x86_64")]
-mod avx {
+pub mod avx {
     use super::{Real, F4};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -103,6 +103,72 @@ mod avx {
         #[inline(always)]
         fn max(self, o: F4) -> F4 {
             F4(unsafe { _mm256_max_pd(self.0, o.0) })
+        }
+    }
+
+    /// Four rows of four values each (one row per lane's record) turned into four F4s, one per
+    /// column: the value at column c of every lane.
+    ///
+    /// # Safety
+    /// AVX must be available.
+    #[inline(always)]
+    pub unsafe fn transpose4(q: [__m256d; 4]) -> [F4; 4] {
+        unsafe {
+            let t0 = _mm256_unpacklo_pd(q[0], q[1]); // a0 b0 a2 b2
+            let t1 = _mm256_unpackhi_pd(q[0], q[1]); // a1 b1 a3 b3
+            let t2 = _mm256_unpacklo_pd(q[2], q[3]);
+            let t3 = _mm256_unpackhi_pd(q[2], q[3]);
+            [
+                F4(_mm256_permute2f128_pd::<0x20>(t0, t2)),
+                F4(_mm256_permute2f128_pd::<0x20>(t1, t3)),
+                F4(_mm256_permute2f128_pd::<0x31>(t0, t2)),
+                F4(_mm256_permute2f128_pd::<0x31>(t1, t3)),
+            ]
+        }
+    }
+
+    /// Values 4 q .. 4 q + 3 of the four records at `p[l]` (unaligned), as four F4s, one per
+    /// value.
+    ///
+    /// # Safety
+    /// AVX must be available and every `p[l]` must point to 4 (q + 1) readable f64s.
+    #[inline(always)]
+    pub unsafe fn quad(p: &[*const f64; 4], q: usize) -> [F4; 4] {
+        unsafe {
+            transpose4([
+                _mm256_loadu_pd(p[0].add(4 * q)),
+                _mm256_loadu_pd(p[1].add(4 * q)),
+                _mm256_loadu_pd(p[2].add(4 * q)),
+                _mm256_loadu_pd(p[3].add(4 * q)),
+            ])
+        }
+    }
+
+    /// Three consecutive f64s at each `p[l]` as a vector of lanes (three masked loads that never
+    /// read past the third value, and a transpose).
+    ///
+    /// # Safety
+    /// AVX must be available and every `p[l]` must point to 3 readable f64s.
+    #[inline(always)]
+    pub unsafe fn gather3(p: &[*const f64; 4]) -> super::V<F4> {
+        unsafe {
+            let xyz = _mm256_set_epi64x(0, -1, -1, -1);
+            // (No closures here: they would not be compiled for AVX, nor inlined.)
+            let q = [
+                _mm256_maskload_pd(p[0], xyz),
+                _mm256_maskload_pd(p[1], xyz),
+                _mm256_maskload_pd(p[2], xyz),
+                _mm256_maskload_pd(p[3], xyz),
+            ];
+            let lo01 = _mm256_unpacklo_pd(q[0], q[1]); // x0 x1 z0 z1
+            let hi01 = _mm256_unpackhi_pd(q[0], q[1]); // y0 y1 -  -
+            let lo23 = _mm256_unpacklo_pd(q[2], q[3]);
+            let hi23 = _mm256_unpackhi_pd(q[2], q[3]);
+            super::V::new(
+                F4(_mm256_permute2f128_pd::<0x20>(lo01, lo23)),
+                F4(_mm256_permute2f128_pd::<0x20>(hi01, hi23)),
+                F4(_mm256_permute2f128_pd::<0x31>(lo01, lo23)),
+            )
         }
     }
 
