@@ -25,7 +25,7 @@ import rerun.experimental as rx
 BIN = os.environ["SHELLFRAG_BIN"]
 RERUN = os.environ["RERUN"]
 WORK = Path(os.environ["WORK"])
-PALETTE = 1023  # server/src/record.rs: PALETTE
+PALETTE = 1023  # server/record/src/palette.rs: PALETTE
 
 ENERGY = ["kinetic", "elastic", "work", "dissipated", "released"]
 FRAGMENTS = ["broken_bonds", "n_fragments", "m_max_over_m_tot"]

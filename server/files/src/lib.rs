@@ -1,0 +1,12 @@
+//! The files of a run, in and out.
+//!
+//! - [`config`]: the one path by which a run configuration is read, for `shellfrag run`, the
+//!   base of `shellfrag sweep` and the body of `POST /api/runs`: JSON text, `--set` overrides,
+//!   the shape, the ranges and the limits, each failure a typed [`config::ConfigLoadError`].
+//! - [`series`]: series.csv, its columns (from [`sim_core::Scalars::FIELDS`]), its writer and
+//!   its reader.
+//! - [`output`]: writing files atomically, and a run's summary.json with its series.csv.
+
+pub mod config;
+pub mod output;
+pub mod series;

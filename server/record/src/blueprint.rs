@@ -1,0 +1,115 @@
+//! The layout of a recording: where each scalar is logged, and the viewer's blueprint. Both
+//! follow [`Scalars::FIELDS`], so a scalar added there is recorded and plotted without a change
+//! here.
+
+use rerun::blueprint::{
+    Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical, Visualizer,
+    VisualizerComponentMapping,
+};
+use sim_core::{ScalarField, ScalarGroup, Scalars};
+
+/// The entity path of a scalar: `plots/{group}/{name}`, e.g. `plots/energy/kinetic`.
+pub fn scalar_path(f: &ScalarField) -> String {
+    format!("plots/{}/{}", group_name(f.group), f.name)
+}
+
+/// The group's name as in the JSON of [`ScalarGroup`] (`energy`, `fragments`, `shape`).
+fn group_name(g: ScalarGroup) -> String {
+    serde_json::to_value(g)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| format!("{g:?}").to_lowercase())
+}
+
+/// The time-series views: one per group, the counts of a group apart from its other values
+/// (broken bonds and fragments on one axis, M_max / M_tot on another), in table order.
+fn plot_views() -> Vec<TimeSeriesView> {
+    let mut keys: Vec<(ScalarGroup, bool)> = Vec::new();
+    for f in &Scalars::FIELDS {
+        if !keys.contains(&(f.group, f.integer)) {
+            keys.push((f.group, f.integer));
+        }
+    }
+    keys.into_iter()
+        .map(|(group, integer)| {
+            let fields: Vec<&ScalarField> = Scalars::FIELDS
+                .iter()
+                .filter(|f| f.group == group && f.integer == integer)
+                .collect();
+            let title = match group {
+                ScalarGroup::Energy => "Energy (J)".to_string(),
+                _ => capitalised(
+                    &fields
+                        .iter()
+                        .map(|f| f.label)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
+            };
+            let paths: Vec<String> = fields
+                .iter()
+                .map(|f| format!("/{}", scalar_path(f)))
+                .collect();
+            TimeSeriesView::new(title).with_contents(paths)
+        })
+        .collect()
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|first| first.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
+/// The viewer layout. The `shell` entity holds the nodes (`Points3D`) and the static
+/// triangles (`Mesh3D:triangle_indices`); the mesh visualizer takes its vertex positions
+/// and class ids from the points' components, so the positions are stored once.
+pub fn blueprint(playback_speed: f64) -> Blueprint {
+    let mesh = Visualizer::new("Mesh3D").with_mappings([
+        VisualizerComponentMapping::new_source_component(
+            "Mesh3D:vertex_positions",
+            "Points3D:positions",
+        )
+        .into(),
+    ]);
+    let shell = Spatial3DView::new("Shell (coloured by fragment)")
+        .with_origin("/shell")
+        .with_overrides("/shell", [Visualizer::new("Points3D"), mesh]);
+    let cracks = Spatial3DView::new("Cracks (reference sphere)").with_origin("/cracks");
+    let plots = Vertical::new(plot_views().into_iter().map(Into::into));
+    Blueprint::new(
+        Horizontal::new([shell.into(), cracks.into(), plots.into()])
+            .with_column_shares([2.0, 2.0, 1.5]),
+    )
+    .with_time_panel(
+        TimePanel::new()
+            .with_timeline("sim_time")
+            .with_playback_speed(playback_speed),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_scalar_has_a_path_under_its_group() {
+        let paths: Vec<String> = Scalars::FIELDS.iter().map(scalar_path).collect();
+        for p in [
+            "plots/energy/kinetic",
+            "plots/energy/released",
+            "plots/fragments/broken_bonds",
+            "plots/fragments/m_max_over_m_tot",
+            "plots/shape/mean_radius",
+        ] {
+            assert!(paths.iter().any(|q| q == p), "{p} not in {paths:?}");
+        }
+        let views = plot_views().len();
+        assert!(views >= 3, "{views} plot views");
+        assert_eq!(
+            capitalised("broken bonds, fragments"),
+            "Broken bonds, fragments"
+        );
+    }
+}

@@ -1,0 +1,369 @@
+//! REST handlers and the JSON error type. Every endpoint is documented in docs/api.md.
+
+use crate::api_error::ApiError;
+use crate::registry::{valid_id, App, Run, SubmitError};
+use crate::status::RunState;
+use crate::stream;
+use axum::body::Body;
+use axum::extract::{Path, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use serde_json::{json, Value};
+use shellfrag_files::config::{body_text, load_config, Limits};
+use shellfrag_files::series::{read_series, series_column_names};
+use shellfrag_wire::protocol::PROTOCOL_VERSION;
+use sim_core::RunConfig;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tower_http::services::ServeDir;
+
+pub fn router(app: Arc<App>) -> Router {
+    let api = Router::new()
+        .route("/health", get(health))
+        .route("/runs", get(list_runs).post(create_run))
+        .route("/runs/{id}", get(get_run).delete(delete_run))
+        .route("/runs/{id}/fragments", get(get_fragments))
+        .route("/runs/{id}/series", get(get_series))
+        .route("/runs/{id}/recording.rrd", get(get_recording))
+        .route("/runs/{id}/stream", get(stream::handler))
+        .fallback(api_not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .with_state(app.clone());
+    let web = ServeDir::new(&app.settings.web_dir).append_index_html_on_directories(true);
+    Router::new().nest("/api", api).fallback_service(web)
+}
+
+async fn api_not_found() -> ApiError {
+    ApiError::new(StatusCode::NOT_FOUND, "no such endpoint")
+}
+
+async fn method_not_allowed() -> ApiError {
+    ApiError::new(
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method not allowed on this endpoint",
+    )
+}
+
+async fn health(State(app): State<Arc<App>>) -> Json<Value> {
+    let (running, queued) = app.load();
+    let s = &app.settings;
+    Json(json!({
+        "status": if app.is_shutting_down() { "shutting_down" } else { "ok" },
+        "version": env!("CARGO_PKG_VERSION"),
+        "protocol": PROTOCOL_VERSION,
+        "running": running,
+        "queued": queued,
+        "stream_clients": app.ws_session_count(),
+        "limits": {
+            "max_concurrent": s.max_concurrent,
+            "queue_len": s.queue_len,
+            "max_nodes": s.max_nodes,
+            "max_time": s.max_time,
+            "max_body_bytes": s.max_body_bytes,
+            "max_clients": s.max_clients,
+        },
+    }))
+}
+
+fn links(id: &str) -> Value {
+    json!({
+        "self": format!("/api/runs/{id}"),
+        "stream": format!("/api/runs/{id}/stream"),
+        "fragments": format!("/api/runs/{id}/fragments"),
+        "series": format!("/api/runs/{id}/series"),
+        "recording": format!("/api/runs/{id}/recording.rrd"),
+    })
+}
+
+fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
+    let s = run.snapshot();
+    let mut v = json!({
+        "id": s.id,
+        "state": s.state,
+        "progress": s.progress,
+        "created_at": s.created_at,
+        "started_at": s.started_at,
+        "finished_at": s.finished_at,
+        "error": s.error,
+        "nodes": s.nodes,
+        "record": s.record,
+        "has_recording": s.has_recording,
+        "result": s.result,
+        "links": links(&run.id),
+    });
+    if s.state == RunState::Queued {
+        v["queue_position"] = json!(app.queue_position(&run.id));
+    }
+    if with_detail {
+        v["config"] = run.config.clone();
+        v["summary"] = if s.state.is_terminal() {
+            read_artifact(run, "summary.json")
+                .and_then(|b| serde_json::from_slice(&b).ok())
+                .unwrap_or(Value::Null)
+        } else {
+            Value::Null
+        };
+    }
+    v
+}
+
+/// summary.json, fragments.json or series.csv: from memory until written, then from disk.
+fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
+    if let Some(a) = run.artifacts() {
+        return Some(match name {
+            "summary.json" => a.summary.clone(),
+            "series.csv" => a.series.clone(),
+            _ => a.fragments.clone(),
+        });
+    }
+    std::fs::read(run.dir.join(name)).ok()
+}
+
+fn find(app: &App, id: &str) -> Result<Arc<Run>, ApiError> {
+    if !valid_id(id) {
+        return Err(ApiError::not_found_run(id));
+    }
+    app.get(id).ok_or_else(|| ApiError::not_found_run(id))
+}
+
+async fn list_runs(State(app): State<Arc<App>>) -> Json<Value> {
+    let runs: Vec<Value> = app
+        .list()
+        .iter()
+        .map(|r| {
+            let mut v = status_json(&app, r, false);
+            v["config"] = r.config.clone();
+            v
+        })
+        .collect();
+    Json(json!({"runs": runs}))
+}
+
+async fn get_run(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    let run = find(&app, &id)?;
+    let app2 = app.clone();
+    // Reading summary.json may touch the disk.
+    let v = tokio::task::spawn_blocking(move || status_json(&app2, &run, true))
+        .await
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
+    Ok(Json(v))
+}
+
+async fn get_fragments(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let run = find(&app, &id)?;
+    let state = run.state();
+    if !state.is_terminal() {
+        return Err(not_finished(state, "fragments are"));
+    }
+    let bytes = tokio::task::spawn_blocking(move || read_artifact(&run, "fragments.json"))
+        .await
+        .ok()
+        .flatten()
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::NOT_FOUND,
+                format!("run {id} has no fragments (it ended before the simulation ran)"),
+            )
+            .field("id")
+        })?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+}
+
+/// 409 `{"error", "field": "state", "state"}` for a run that has not finished yet.
+fn not_finished(state: RunState, what: &str) -> ApiError {
+    ApiError {
+        status: StatusCode::CONFLICT,
+        error: format!(
+            "run is {}; {what} available once it has finished",
+            state.as_str()
+        ),
+        field: Some("state".into()),
+        extra: Some(json!({"state": state})),
+    }
+}
+
+async fn get_series(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    let run = find(&app, &id)?;
+    let state = run.state();
+    if !state.is_terminal() {
+        // The rows live in the simulation thread until it stops.
+        return Err(not_finished(state, "its series is"));
+    }
+    let no_series = || {
+        ApiError::new(
+            StatusCode::NOT_FOUND,
+            format!("run {id} has no series (it ended before the simulation ran)"),
+        )
+        .field("id")
+    };
+    let bytes = tokio::task::spawn_blocking(move || read_artifact(&run, "series.csv"))
+        .await
+        .ok()
+        .flatten()
+        .ok_or_else(no_series)?;
+    let v = series_json(&bytes).map_err(|e| {
+        ApiError::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            format!("series.csv of run {id}: {e}"),
+        )
+    })?;
+    Ok(Json(v))
+}
+
+/// series.csv as `{"columns": [...], "rows": [[...], ...]}`: integer columns as integers, the
+/// others as numbers, a non-finite value (a diverged run) as null.
+fn series_json(csv: &[u8]) -> Result<Value, String> {
+    let text = std::str::from_utf8(csv).map_err(|e| e.to_string())?;
+    let rows = read_series(text)?;
+    Ok(json!({"columns": series_column_names(), "rows": rows}))
+}
+
+async fn get_recording(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let run = find(&app, &id)?;
+    let path = run.dir.join("recording.rrd");
+    let file = tokio::fs::File::open(&path).await.map_err(|_| {
+        ApiError::new(
+            StatusCode::NOT_FOUND,
+            format!("run {id} has no recording (POST a config with \"record\": true)"),
+        )
+        .field("id")
+    })?;
+    let len = file.metadata().await.map(|m| m.len()).ok();
+    let body = Body::from_stream(tokio_util::io::ReaderStream::new(file));
+    let mut resp = (
+        [
+            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"shellfrag-{id}.rrd\""),
+            ),
+        ],
+        body,
+    )
+        .into_response();
+    if let Some(l) = len {
+        resp.headers_mut()
+            .insert(header::CONTENT_LENGTH, HeaderValue::from(l));
+    }
+    Ok(resp)
+}
+
+async fn delete_run(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let run = find(&app, &id)?;
+    let before = app.cancel(&run, "cancelled by request");
+    if before.is_terminal() {
+        return Err(ApiError {
+            status: StatusCode::CONFLICT,
+            error: format!("run has already {}", finished_verb(before)),
+            field: Some("state".into()),
+            extra: Some(json!({"state": before})),
+        });
+    }
+    // The simulation checks the flag every step; wait (up to 2 s) for it to stop.
+    let t0 = Instant::now();
+    while !run.state().is_terminal() && t0.elapsed() < Duration::from_secs(2) {
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+    let terminal = run.state().is_terminal();
+    let mut v = status_json(&app, &run, false);
+    v["cancel_requested"] = json!(true);
+    let code = if terminal {
+        StatusCode::OK
+    } else {
+        StatusCode::ACCEPTED
+    };
+    Ok((code, Json(v)).into_response())
+}
+
+fn finished_verb(s: RunState) -> &'static str {
+    match s {
+        RunState::Completed => "completed",
+        RunState::Failed => "failed",
+        _ => "been cancelled",
+    }
+}
+
+/// Parses and checks a POSTed run config ([`shellfrag_files::config`]): 400 for a body that is
+/// not a JSON object or has a wrong shape (types, unknown fields), 422 for values out of range
+/// or over the server's limits.
+pub fn parse_config(bytes: &[u8], app: &App) -> Result<RunConfig, ApiError> {
+    let limits = Limits {
+        max_nodes: Some(app.settings.max_nodes),
+        max_time: Some(app.settings.max_time),
+    };
+    body_text(bytes)
+        .and_then(|text| load_config(text, &[], &limits))
+        .map_err(|e| {
+            let status = match e.is_malformed() {
+                true => StatusCode::BAD_REQUEST,
+                false => StatusCode::UNPROCESSABLE_ENTITY,
+            };
+            ApiError::new(status, e.message()).field(e.field())
+        })
+}
+
+async fn create_run(
+    State(app): State<Arc<App>>,
+    headers: HeaderMap,
+    body: Body,
+) -> Result<Response, ApiError> {
+    let max = app.settings.max_body_bytes;
+    let too_big = || {
+        ApiError::new(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            format!("the request body exceeds {max} bytes (--max-body-bytes)"),
+        )
+        .field("config")
+    };
+    if let Some(len) = headers
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        if len > max as u64 {
+            return Err(too_big());
+        }
+    }
+    let bytes = axum::body::to_bytes(body, max)
+        .await
+        .map_err(|_| too_big())?;
+    let cfg = parse_config(&bytes, &app)?;
+    let app2 = app.clone();
+    let submitted = tokio::task::spawn_blocking(move || app2.submit(cfg))
+        .await
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
+    let run = submitted.map_err(|e| match e {
+        SubmitError::QueueFull => ApiError::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            format!(
+                "the run queue is full ({} running, {} waiting); retry later",
+                app.settings.max_concurrent, app.settings.queue_len
+            ),
+        ),
+        SubmitError::ShuttingDown => ApiError::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "the server is shutting down",
+        ),
+        SubmitError::Io(m) => ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, m),
+    })?;
+    let v = status_json(&app, &run, false);
+    let location = format!("/api/runs/{}", run.id);
+    Ok((StatusCode::CREATED, [(header::LOCATION, location)], Json(v)).into_response())
+}

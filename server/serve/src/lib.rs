@@ -1,0 +1,29 @@
+//! `shellfrag serve`: the REST API, the WebSocket stream and the static viewer page.
+//!
+//! - [`registry`]: every run, the queue of runs waiting for a worker, persistence under
+//!   `<data-dir>/runs/<id>/`; [`status`]: a run's state.json;
+//! - [`worker`]: the simulation threads (K of them, never the async workers);
+//! - [`live`]: the "latest snapshot" a running simulation publishes for its stream clients,
+//!   and the [`sim_core::Sink`] that publishes it;
+//! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log);
+//! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer;
+//! - [`settings`], [`server`]: the limits, and serving until a signal.
+//!
+//! The bytes on the wire are shellfrag-wire's (docs/protocol.md); endpoints, status codes,
+//! limits and defaults: docs/api.md.
+
+pub mod api;
+pub mod api_error;
+mod error;
+pub mod live;
+pub mod registry;
+pub mod server;
+pub mod settings;
+pub mod status;
+pub mod stream;
+mod sync;
+pub mod worker;
+
+pub use error::ServeError;
+pub use server::run;
+pub use settings::Settings;

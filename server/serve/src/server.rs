@@ -1,0 +1,135 @@
+//! Serving: the tokio runtime, the listener, and the orderly shutdown (cancel the runs, let
+//! the simulation threads write their files, let the stream sessions close).
+
+use crate::api::router;
+use crate::error::ServeError;
+use crate::registry::App;
+use crate::settings::Settings;
+use crate::worker::start_workers;
+use std::path::Path;
+use std::time::Duration;
+
+/// Serves until Ctrl-C or SIGTERM. With `npm_install`, first runs `npm install` in the web
+/// directory if it has a package.json but no node_modules.
+pub fn run(settings: Settings, npm_install: bool) -> Result<(), ServeError> {
+    settings.check()?;
+    if npm_install {
+        npm_install_once(&settings.web_dir);
+    }
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .map_err(|e| ServeError::Failure(format!("tokio runtime: {e}")))?;
+    rt.block_on(serve(settings))
+}
+
+/// Runs `npm install` in `web` once if it has a package.json but no node_modules.
+fn npm_install_once(web: &Path) {
+    if !web.join("package.json").is_file() || web.join("node_modules").exists() {
+        return;
+    }
+    eprintln!(
+        "shellfrag serve: {} has no node_modules: running `npm install` once",
+        web.display()
+    );
+    match std::process::Command::new("npm")
+        .arg("install")
+        .current_dir(web)
+        .status()
+    {
+        Ok(s) if s.success() => eprintln!("shellfrag serve: npm install done"),
+        Ok(s) => eprintln!("shellfrag serve: warning: npm install failed ({s}); continuing"),
+        Err(e) => eprintln!(
+            "shellfrag serve: warning: could not run npm ({e}); the viewer page may miss its \
+             modules; continuing"
+        ),
+    }
+}
+
+async fn serve(settings: Settings) -> Result<(), ServeError> {
+    let app = App::open(settings.clone()).map_err(|e| {
+        ServeError::Failure(format!("--data-dir {}: {e}", settings.data_dir.display()))
+    })?;
+    let workers = start_workers(&app);
+    let listener = tokio::net::TcpListener::bind(settings.addr)
+        .await
+        .map_err(|e| ServeError::Failure(format!("--addr {}: {e}", settings.addr)))?;
+    let local = listener
+        .local_addr()
+        .map_err(|e| ServeError::Failure(format!("local address: {e}")))?;
+    if !settings.web_dir.is_dir() {
+        eprintln!(
+            "shellfrag serve: warning: web directory {} does not exist; / will answer 404",
+            settings.web_dir.display()
+        );
+    }
+    eprintln!(
+        "shellfrag serve: data in {}, {} run(s) at once, queue {}, web page from {}",
+        settings.data_dir.display(),
+        settings.max_concurrent,
+        settings.queue_len,
+        settings.web_dir.display()
+    );
+    eprintln!("shellfrag serve: listening on http://{local}");
+    let router = router(app.clone());
+    let shutdown_app = app.clone();
+    let server = axum::serve(listener, router).with_graceful_shutdown(async move {
+        wait_for_signal().await;
+        eprintln!("shellfrag serve: shutting down: cancelling runs");
+        shutdown_app.begin_shutdown();
+        // A second signal exits at once.
+        tokio::spawn(async {
+            wait_for_signal().await;
+            eprintln!("shellfrag serve: second signal: exiting now");
+            std::process::exit(130);
+        });
+    });
+    if let Err(e) = server.await {
+        eprintln!("shellfrag serve: server error: {e}");
+    }
+    // HTTP connections are done; wait for the simulation threads (they have been cancelled
+    // and write their files) and for the WebSocket sessions to send their close frames.
+    let app2 = app.clone();
+    let joined = tokio::task::spawn_blocking(move || {
+        for w in workers {
+            let _ = w.join();
+        }
+        app2.flush_state_files();
+    });
+    if tokio::time::timeout(Duration::from_secs(20), joined)
+        .await
+        .is_err()
+    {
+        eprintln!("shellfrag serve: warning: simulation threads did not stop within 20 s");
+    }
+    if tokio::time::timeout(Duration::from_secs(5), app.ws_sessions_done())
+        .await
+        .is_err()
+    {
+        eprintln!("shellfrag serve: warning: some stream clients did not close within 5 s");
+    }
+    eprintln!("shellfrag serve: stopped");
+    Ok(())
+}
+
+async fn wait_for_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = term => {},
+    }
+}

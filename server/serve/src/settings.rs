@@ -1,0 +1,111 @@
+//! The server's settings: every limit, with its default and its allowed range.
+
+use crate::error::ServeError;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+pub const DEFAULT_ADDR: &str = "127.0.0.1:3000";
+pub const DEFAULT_QUEUE_LEN: usize = 64;
+pub const DEFAULT_MAX_NODES: usize = 200_000;
+pub const DEFAULT_MAX_TIME: f64 = 1000.0;
+pub const DEFAULT_MAX_BODY_BYTES: usize = 1 << 20;
+pub const DEFAULT_MAX_CLIENTS: usize = 256;
+
+/// The settings of a server (docs/api.md lists them with their flags).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Settings {
+    /// Address to listen on (port 0 picks a free port).
+    pub addr: SocketAddr,
+    /// Where runs are persisted.
+    pub data_dir: PathBuf,
+    /// Simulations running at once, 1 ..= 1024.
+    pub max_concurrent: usize,
+    /// Runs waiting for a free slot, 0 ..= 1000000; beyond it POST /api/runs answers 503.
+    pub queue_len: usize,
+    /// Largest `nodes` a POSTed config may ask for, >= 4.
+    pub max_nodes: usize,
+    /// Largest `max_time` (in R/c) a POSTed config may ask for, > 0.
+    pub max_time: f64,
+    /// Largest request body in bytes, >= 64.
+    pub max_body_bytes: usize,
+    /// Largest number of WebSocket stream clients at once.
+    pub max_clients: usize,
+    /// Directory of the viewer page.
+    pub web_dir: PathBuf,
+}
+
+impl Settings {
+    /// The defaults, with the viewer page from `web_dir`: data in $XDG_DATA_HOME/shellfrag if
+    /// XDG_DATA_HOME is set, else ./data; as many simulations at once as there are cores.
+    pub fn defaults(web_dir: PathBuf) -> Settings {
+        let cores = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1);
+        let data_dir = match std::env::var_os("XDG_DATA_HOME") {
+            Some(x) if !x.is_empty() => PathBuf::from(x).join("shellfrag"),
+            _ => PathBuf::from("data"),
+        };
+        Settings {
+            addr: DEFAULT_ADDR.parse().expect("valid default address"),
+            data_dir,
+            max_concurrent: cores,
+            queue_len: DEFAULT_QUEUE_LEN,
+            max_nodes: DEFAULT_MAX_NODES,
+            max_time: DEFAULT_MAX_TIME,
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            max_clients: DEFAULT_MAX_CLIENTS,
+            web_dir,
+        }
+    }
+
+    /// Checks every setting against its range.
+    pub fn check(&self) -> Result<(), ServeError> {
+        let bad = |flag, message: &str| {
+            Err(ServeError::Setting {
+                flag,
+                message: message.into(),
+            })
+        };
+        if self.max_concurrent == 0 || self.max_concurrent > 1024 {
+            return bad("--max-concurrent", "must be in [1, 1024]");
+        }
+        if self.queue_len > 1_000_000 {
+            return bad("--queue-len", "must be in [0, 1000000]");
+        }
+        if self.max_nodes < 4 {
+            return bad("--max-nodes", "must be at least 4");
+        }
+        if !(self.max_time.is_finite() && self.max_time > 0.0) {
+            return bad("--max-time", "must be a positive number");
+        }
+        if self.max_body_bytes < 64 {
+            return bad("--max-body-bytes", "must be at least 64");
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_pass_and_a_bad_setting_names_its_flag() {
+        let d = Settings::defaults(PathBuf::from("web"));
+        assert_eq!(d.check(), Ok(()));
+        let e = Settings {
+            max_concurrent: 0,
+            ..d.clone()
+        }
+        .check()
+        .unwrap_err();
+        assert_eq!(e.to_string(), "--max-concurrent: must be in [1, 1024]");
+        assert!(e.is_bad_input());
+        assert!(Settings {
+            max_time: f64::NAN,
+            ..d
+        }
+        .check()
+        .is_err());
+    }
+}

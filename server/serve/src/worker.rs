@@ -1,0 +1,211 @@
+//! The simulation threads: each takes the next queued run from the registry and runs it with
+//! the live sink (and the recorder), never on the async workers. A run's results are in memory
+//! (the run is terminal) before its files are written, state.json last.
+
+use crate::live::{Live, LiveSink};
+use crate::registry::{App, Artifacts, Run};
+use crate::status::{end_message, Brief, RunState};
+use crate::sync::lock;
+use shellfrag_files::output::{write_atomic, write_run};
+use shellfrag_files::series::series_csv;
+use sim_core::{RunControl, RunSummary, Simulation, Sink, StopReason};
+use std::collections::BTreeMap;
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+
+/// Starts `max_concurrent` worker threads; they return once the server shuts down.
+pub fn start_workers(app: &Arc<App>) -> Vec<std::thread::JoinHandle<()>> {
+    (0..app.settings.max_concurrent)
+        .map(|k| {
+            let app = app.clone();
+            std::thread::Builder::new()
+                .name(format!("sim-worker-{k}"))
+                .spawn(move || {
+                    while let Some(run) = app.next_run() {
+                        execute(&app, &run);
+                        app.run_done();
+                    }
+                })
+                .expect("spawn a worker thread")
+        })
+        .collect()
+}
+
+fn execute(app: &App, run: &Arc<Run>) {
+    if run.cancel.load(Ordering::Acquire) {
+        app.finish_without_result(run, RunState::Cancelled, run.cancel_reason());
+        return;
+    }
+    {
+        let mut s = lock(&run.status);
+        s.state = RunState::Running;
+        s.started_at = Some(crate::registry::now_s());
+    }
+    run.write_state();
+    eprintln!("shellfrag serve: run {}: running", run.id);
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| simulate(app, run)));
+    match outcome {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => app.finish_without_result(run, RunState::Failed, e),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            app.finish_without_result(
+                run,
+                RunState::Failed,
+                format!("internal error: the simulation panicked: {msg}"),
+            );
+        }
+    }
+}
+
+/// The simulation thread's body: setup, run with the live sink (and the recorder), then
+/// results in memory (the run becomes terminal), then files.
+fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
+    let cfg = match &run.parsed {
+        Some(c) => c.clone(),
+        None => return Err("the run has no configuration".into()),
+    };
+    let live = run.live().unwrap_or_default();
+    let mut sim = Simulation::new(&cfg).map_err(|e| format!("setup: {e}"))?;
+    if run.cancel.load(Ordering::Acquire) {
+        app.finish_without_result(run, RunState::Cancelled, run.cancel_reason());
+        return Ok(());
+    }
+    let partial = run.dir.join("recording.rrd.partial");
+    let mut recorder = if cfg.record {
+        let r = shellfrag_record::recorder_sink(&partial, &cfg);
+        Some(r.map_err(|e| format!("recording: {e}"))?)
+    } else {
+        None
+    };
+    let mut live_sink = LiveSink::new(live.clone());
+    let control = RunControl {
+        cancel: run.cancel.clone(),
+    };
+    let summary = {
+        let mut sinks: Vec<&mut dyn Sink> = vec![&mut live_sink];
+        if let Some(r) = recorder.as_mut() {
+            sinks.push(r.as_mut());
+        }
+        sim.run_with_progress(&mut sinks, &control, &mut |f| run.set_progress(f))
+    };
+    drop(recorder);
+    let has_recording =
+        cfg.record && std::fs::rename(&partial, run.dir.join("recording.rrd")).is_ok();
+    let fragments = fragments_json(&mut sim);
+    let summary_json = serde_json::to_vec_pretty(&summary).map_err(|e| e.to_string())?;
+    *lock(&run.artifacts) = Some(Arc::new(Artifacts {
+        summary: summary_json.clone(),
+        fragments: fragments.clone(),
+        series: series_csv(sim.series()).into_bytes(),
+    }));
+    let (state, error) = end_state(run, &summary);
+    {
+        let mut s = lock(&run.status);
+        s.state = state;
+        s.error = error.clone();
+        s.progress = if state == RunState::Completed {
+            1.0
+        } else {
+            run.progress()
+        };
+        s.finished_at = Some(crate::registry::now_s());
+        s.has_recording = has_recording;
+        s.result = Some(Brief::of(&summary));
+    }
+    let summary_value: serde_json::Value =
+        serde_json::from_slice(&summary_json).unwrap_or(serde_json::Value::Null);
+    live.set_end(end_message(
+        state,
+        error.as_deref().unwrap_or(""),
+        Some(summary_value),
+    ));
+    eprintln!(
+        "shellfrag serve: run {}: {} ({:?}, {} steps, {:.2} s)",
+        run.id,
+        state.as_str(),
+        summary.stop_reason,
+        summary.steps,
+        summary.wall_s
+    );
+    save_files(run, &live, &summary, &sim, &fragments);
+    Ok(())
+}
+
+/// The terminal state of a run that stopped with `summary`, and its error.
+fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
+    match summary.stop_reason {
+        StopReason::Cancelled => (RunState::Cancelled, Some(run.cancel_reason())),
+        StopReason::Diverged => (
+            RunState::Failed,
+            Some(summary.failure.clone().unwrap_or_else(|| "diverged".into())),
+        ),
+        _ => (RunState::Completed, None),
+    }
+}
+
+/// Writes the run's files (state.json last); once all are on disk, the run is served from
+/// disk (stream clients still connected keep their `Arc` of the live state).
+fn save_files(run: &Run, live: &Live, summary: &RunSummary, sim: &Simulation, fragments: &[u8]) {
+    let mut ok = true;
+    let mut save = |what: &str, r: std::io::Result<()>| {
+        if let Err(e) = r {
+            ok = false;
+            eprintln!("shellfrag serve: run {}: writing {what}: {e}", run.id);
+        }
+    };
+    save(
+        "summary.json/series.csv",
+        write_run(&run.dir, summary, sim.series()),
+    );
+    save(
+        "fragments.json",
+        write_atomic(&run.dir.join("fragments.json"), fragments),
+    );
+    if let Some((topology, last)) = live.final_messages() {
+        save(
+            "topology.bin",
+            write_atomic(&run.dir.join("topology.bin"), &topology),
+        );
+        save(
+            "final_frame.bin",
+            write_atomic(&run.dir.join("final_frame.bin"), &last),
+        );
+    }
+    run.write_state();
+    if ok {
+        *lock(&run.artifacts) = None;
+        *lock(&run.live) = None;
+    }
+}
+
+/// fragments.json: fragment id of every node, the broken bonds in breaking order, and the
+/// fragments (id, node count, mass) largest first.
+fn fragments_json(sim: &mut Simulation) -> Vec<u8> {
+    let ids = sim.fragment_ids().to_vec();
+    let frags = sim.fragments();
+    let mut counts: BTreeMap<u32, usize> = BTreeMap::new();
+    for &i in &ids {
+        *counts.entry(i).or_default() += 1;
+    }
+    let fragments: Vec<serde_json::Value> = frags
+        .iter()
+        .map(|&(id, mass)| {
+            serde_json::json!({"id": id, "nodes": counts.get(&id).copied().unwrap_or(0), "mass": mass})
+        })
+        .collect();
+    let broken: Vec<u32> = sim.broken_log().iter().map(|b| b.bond).collect();
+    let v = serde_json::json!({
+        "n_nodes": ids.len(),
+        "n_bonds": sim.mesh().bonds.len(),
+        "n_fragments": frags.len(),
+        "fragment_ids": ids,
+        "broken_bonds": broken,
+        "fragments": fragments,
+    });
+    serde_json::to_vec(&v).unwrap_or_default()
+}

@@ -1,0 +1,8 @@
+//! The sub-commands other than `bench`: their options and how they map to the library calls.
+
+pub mod analyze;
+pub mod mesh;
+pub mod reproduce;
+pub mod run;
+pub mod serve;
+pub mod sweep;

@@ -1,0 +1,49 @@
+//! `shellfrag reproduce --preset quick|paper --out DIR`: the paper's two sweeps, the analysis,
+//! a few sensitivity sweeps and DIR/report.md ([`shellfrag_study::reproduce`]).
+
+use crate::error::CliError;
+use shellfrag_study::reproduce::presets::PresetName;
+use shellfrag_study::reproduce::{reproduce, ReproduceSpec};
+use std::path::PathBuf;
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PresetArg {
+    /// Small and fast (< 3 minutes on 2 cores): the qualitative facts, asserted (CI).
+    Quick,
+    /// Large enough for exponents, with a finite-size check (target < 15 minutes on 2 cores).
+    Paper,
+}
+
+/// Options of this sub-command.
+#[derive(clap::Args, Debug)]
+pub struct ReproduceArgs {
+    /// Which preset.
+    #[arg(long, value_enum, default_value = "quick")]
+    pub preset: PresetArg,
+    /// Output directory (report.md, analysis.json, figures/, sweeps/).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Runs executed at the same time (default: number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Skip the sensitivity sweeps (N, damping, placement, dt, venting).
+    #[arg(long)]
+    pub no_variants: bool,
+    /// Do not fail when a qualitative check fails (the report still marks it).
+    #[arg(long)]
+    pub no_check: bool,
+}
+
+pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
+    let spec = ReproduceSpec {
+        preset: match args.preset {
+            PresetArg::Quick => PresetName::Quick,
+            PresetArg::Paper => PresetName::Paper,
+        },
+        out: args.out,
+        jobs: args.jobs,
+        variants: !args.no_variants,
+        check: !args.no_check,
+    };
+    Ok(reproduce(&spec)?)
+}

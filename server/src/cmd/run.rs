@@ -1,0 +1,105 @@
+//! `shellfrag run`: one simulation, written as summary.json and series.csv.
+
+use crate::error::CliError;
+use indicatif::{ProgressBar, ProgressStyle};
+use shellfrag_files::config::{load_config, read_config_file, Limits};
+use shellfrag_files::output::write_run;
+use sim_core::{RunControl, Simulation, Sink, StopReason};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Options of `shellfrag run`.
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// Run configuration (JSON). Without it, the defaults are used.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override a field: `--set nodes=20000`, `--set loading.pressure_ratio=1.5` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Output directory for summary.json and series.csv.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write a Rerun recording to this file.
+    #[arg(long)]
+    pub rrd: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar and no summary line.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+pub fn main(args: RunArgs) -> Result<(), CliError> {
+    let text = read_config_file(args.config.as_deref())?;
+    let cfg = load_config(&text, &args.set, &Limits::default())?;
+    if let Some(t) = args.threads {
+        if t == 0 || t > 1024 {
+            return Err(CliError::bad_input(format!(
+                "--threads: must be in [1, 1024], got {t}"
+            )));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| CliError::failure(format!("thread pool: {e}")))?;
+    }
+    let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
+    for w in sim.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let mut sinks: Vec<Box<dyn Sink>> = Vec::new();
+    if let Some(path) = &args.rrd {
+        let recorder = shellfrag_record::recorder_sink(path, &cfg);
+        sinks.push(recorder.map_err(|e| CliError::bad_input(format!("--rrd: {e}")))?);
+    }
+    let mut sink_refs: Vec<&mut dyn Sink> = sinks
+        .iter_mut()
+        .map(|s| s.as_mut() as &mut dyn Sink)
+        .collect();
+    let show = !args.quiet && std::io::stderr().is_terminal();
+    let bar = if show {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% of max_time {msg}",
+            )
+            .expect("valid template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let control = RunControl::default();
+    let summary = sim.run_with_progress(&mut sink_refs, &control, &mut |f| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    drop(sink_refs);
+    drop(sinks);
+    write_run(&args.out, &summary, sim.series())
+        .map_err(|e| CliError::failure(format!("--out {}: {e}", args.out.display())))?;
+    if !args.quiet {
+        eprintln!(
+            "{:?} after {} steps ({:.3} R/c) in {:.2} s: {} bonds broken, {} fragments, M_max/M_tot = {:.4}",
+            summary.stop_reason,
+            summary.steps,
+            summary.sim_time_natural,
+            summary.wall_s,
+            summary.broken_bonds,
+            summary.n_fragments,
+            summary.m_max_over_m_tot
+        );
+    }
+    if summary.stop_reason == StopReason::Diverged {
+        return Err(CliError::failure(
+            summary.failure.unwrap_or_else(|| "diverged".into()),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,68 @@
+//! `shellfrag serve` (also the default without a sub-command): its options, resolved into the
+//! server's [`Settings`].
+
+use crate::error::CliError;
+use shellfrag_serve::Settings;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+/// Options of `shellfrag serve`.
+#[derive(clap::Args, Debug, Default, Clone)]
+pub struct ServeArgs {
+    /// Address to listen on (port 0 picks a free port; the address is printed).
+    #[arg(long)]
+    pub addr: Option<SocketAddr>,
+    /// Where runs are persisted (default: $XDG_DATA_HOME/shellfrag if XDG_DATA_HOME is set,
+    /// else ./data).
+    #[arg(long)]
+    pub data_dir: Option<PathBuf>,
+    /// Simulations running at once (default: the number of cores).
+    #[arg(long)]
+    pub max_concurrent: Option<usize>,
+    /// Runs waiting for a free slot; beyond it POST /api/runs answers 503 (default 64).
+    #[arg(long)]
+    pub queue_len: Option<usize>,
+    /// Largest `nodes` a POSTed config may ask for (default 200000).
+    #[arg(long)]
+    pub max_nodes: Option<usize>,
+    /// Largest `max_time` (in R/c) a POSTed config may ask for (default 1000).
+    #[arg(long)]
+    pub max_time: Option<f64>,
+    /// Largest request body in bytes (default 1048576).
+    #[arg(long)]
+    pub max_body_bytes: Option<usize>,
+    /// Largest number of WebSocket stream clients at once (default 256).
+    #[arg(long)]
+    pub max_clients: Option<usize>,
+    /// Directory of the viewer page (default: the web/ directory of the source tree).
+    #[arg(long)]
+    pub web_dir: Option<PathBuf>,
+    /// Do not run `npm install` in the web directory when node_modules is missing.
+    #[arg(long)]
+    pub no_npm_install: bool,
+}
+
+impl ServeArgs {
+    /// The settings: each option given, else its default.
+    fn settings(&self) -> Settings {
+        let web = Path::new(env!("CARGO_MANIFEST_DIR")).join("../web");
+        let d = Settings::defaults(self.web_dir.clone().unwrap_or(web));
+        Settings {
+            addr: self.addr.unwrap_or(d.addr),
+            data_dir: self.data_dir.clone().unwrap_or(d.data_dir),
+            max_concurrent: self.max_concurrent.unwrap_or(d.max_concurrent),
+            queue_len: self.queue_len.unwrap_or(d.queue_len),
+            max_nodes: self.max_nodes.unwrap_or(d.max_nodes),
+            max_time: self.max_time.unwrap_or(d.max_time),
+            max_body_bytes: self.max_body_bytes.unwrap_or(d.max_body_bytes),
+            max_clients: self.max_clients.unwrap_or(d.max_clients),
+            web_dir: d.web_dir,
+        }
+    }
+}
+
+pub fn main(args: ServeArgs) -> Result<(), CliError> {
+    // The page's modules are installed only into the source tree's own web/ directory.
+    let npm_install = args.web_dir.is_none() && !args.no_npm_install;
+    Ok(shellfrag_serve::run(args.settings(), npm_install)?)
+}

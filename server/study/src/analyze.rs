@@ -1,0 +1,168 @@
+//! Analysing sweeps: merge the sweep files, find the critical points, fit the exponents with
+//! bootstrap errors and draw the figures (method: docs/analysis.md); writes analysis.json,
+//! merged.csv and figures/*.svg.
+
+use crate::analysis::{self, figures, Dataset, DatasetResult, Options};
+use crate::error::StudyError;
+use crate::sweep_file::read_runs;
+use serde::Serialize;
+use shellfrag_files::output::write_atomic;
+use std::path::{Path, PathBuf};
+
+/// What to analyse and where to write the results.
+#[derive(Clone, Debug)]
+pub struct AnalysisSpec {
+    /// Sweep CSVs (shards are merged; `FILE.masses.jsonl` next to each is read too).
+    pub inputs: Vec<PathBuf>,
+    /// Output directory: analysis.json, merged.csv, figures/*.svg.
+    pub out: PathBuf,
+    pub options: Options,
+}
+
+/// What analysis.json holds.
+#[derive(Serialize)]
+pub struct AnalysisOutput {
+    pub inputs: Vec<String>,
+    pub n_runs: usize,
+    pub duplicates_dropped: usize,
+    pub options: Options,
+    pub datasets: Vec<DatasetResult>,
+    /// Figure files written (relative to the output directory).
+    pub figures: Vec<String>,
+}
+
+impl AnalysisOutput {
+    /// The qualitative checks that failed, as "name (N = n)".
+    pub fn failed_checks(&self) -> Vec<String> {
+        self.datasets
+            .iter()
+            .flat_map(|d| {
+                d.checks
+                    .iter()
+                    .filter(|c| !c.passed)
+                    .map(move |c| format!("{} (N = {})", c.name, d.n_nodes))
+            })
+            .collect()
+    }
+}
+
+/// The primary dataset of a kind for the paper's figures: most runs, then the largest N.
+pub fn primary(results: &[(Dataset, DatasetResult)], kind: &str) -> Option<usize> {
+    (0..results.len())
+        .filter(|&i| results[i].0.kind == kind)
+        .max_by_key(|&i| (results[i].0.runs.len(), results[i].0.n_nodes))
+}
+
+/// Runs the analysis and writes its files; returns what analysis.json holds and the datasets
+/// with their results.
+pub fn run_analysis(
+    spec: &AnalysisSpec,
+) -> Result<(AnalysisOutput, Vec<(Dataset, DatasetResult)>), StudyError> {
+    let opts = spec.options.clone();
+    let read = read_runs(&spec.inputs).map_err(StudyError::Input)?;
+    if read.runs.is_empty() {
+        return Err(StudyError::Input("--input: no runs found".into()));
+    }
+    let figures_dir = spec.out.join("figures");
+    std::fs::create_dir_all(&figures_dir).map_err(|e| StudyError::io(&spec.out, e))?;
+    let write = |p: &Path, bytes: &[u8]| write_atomic(p, bytes).map_err(|e| StudyError::io(p, e));
+    // The merged, sorted sweep.
+    let mut merged = read.header.clone();
+    merged.push('\n');
+    for r in &read.runs {
+        merged.push_str(&r.line);
+        merged.push('\n');
+    }
+    write(&spec.out.join("merged.csv"), merged.as_bytes())?;
+    let results: Vec<(Dataset, DatasetResult)> = analysis::datasets(&read.runs, &opts)
+        .into_iter()
+        .map(|ds| {
+            let r = analysis::analyze_dataset(&ds, &opts);
+            (ds, r)
+        })
+        .collect();
+    let mut figs = Vec::new();
+    for (name, svg) in paper_figures(&results, &opts) {
+        write(&figures_dir.join(&name), svg.as_bytes())?;
+        figs.push(format!("figures/{name}"));
+    }
+    let out = AnalysisOutput {
+        inputs: spec
+            .inputs
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect(),
+        n_runs: read.runs.len(),
+        duplicates_dropped: read.duplicates,
+        options: opts,
+        datasets: results.iter().map(|(_, r)| r.clone()).collect(),
+        figures: figs,
+    };
+    let json = serde_json::to_vec_pretty(&out).map_err(|e| StudyError::Failure(e.to_string()))?;
+    write(&spec.out.join("analysis.json"), &json)?;
+    Ok((out, results))
+}
+
+/// The figures (file name, SVG): Fig. 2, 4 and 5 of the paper from each kind's primary
+/// dataset, and the finite-size comparison of each kind with more than one N.
+fn paper_figures(results: &[(Dataset, DatasetResult)], opts: &Options) -> Vec<(String, String)> {
+    let pairs: Vec<(&Dataset, &DatasetResult)> = ["impact", "pressure"]
+        .iter()
+        .filter_map(|k| primary(results, k))
+        .map(|i| (&results[i].0, &results[i].1))
+        .collect();
+    let all_pairs: Vec<(&Dataset, &DatasetResult)> = results.iter().map(|(d, r)| (d, r)).collect();
+    let mut out = Vec::new();
+    if !pairs.is_empty() {
+        out.push((
+            "fig2_mass_distribution.svg".into(),
+            figures::fig2(&pairs, opts),
+        ));
+        out.push(("fig4_largest_fragment.svg".into(), figures::fig4(&pairs)));
+        out.push((
+            "fig5_scaling_and_collapse.svg".into(),
+            figures::fig5(&pairs, opts),
+        ));
+    }
+    for kind in ["impact", "pressure"] {
+        if let Some(svg) = figures::fig_sizes(&all_pairs, kind) {
+            out.push((format!("finite_size_{kind}.svg"), svg));
+        }
+    }
+    out
+}
+
+/// A one-screen summary of the results.
+pub fn summary_text(out: &AnalysisOutput) -> String {
+    let mut s = String::new();
+    for d in &out.datasets {
+        s.push_str(&format!(
+            "{} N={} ({} runs, {} seeds, {} diverged, {} time-limited)\n",
+            d.kind, d.n_nodes, d.n_runs, d.n_seeds, d.diverged, d.time_limited
+        ));
+        if let Some(x) = &d.x_c {
+            s.push_str(&format!("  x_c = {:.4} +- {:.4}\n", x.value, x.err));
+        }
+        for (k, e) in &d.exponents {
+            s.push_str(&format!("  {k} = {:.3} +- {:.3}\n", e.value, e.err));
+        }
+        for (t, e) in &d.tau {
+            s.push_str(&format!(
+                "  tau(load {}) = {:.3} +- {:.3}\n",
+                t.load, e.value, e.err
+            ));
+        }
+        if let Some((_, e)) = &d.collapse {
+            s.push_str(&format!("  delta = {:.3} +- {:.3}\n", e.value, e.err));
+        }
+        for c in &d.checks {
+            s.push_str(&format!(
+                "  [{}] {}: {}\n",
+                if c.passed { "pass" } else { "FAIL" },
+                c.name,
+                c.detail
+            ));
+        }
+    }
+    s
+}

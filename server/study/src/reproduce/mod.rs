@@ -1,0 +1,182 @@
+//! Reproducing the paper: the two sweeps of a preset (impact and pressure), their analysis,
+//! a few sensitivity sweeps, and `OUT/report.md`.
+//!
+//! Sweeps go to OUT/sweeps/*.csv and are resumable: running the same preset again after an
+//! interruption redoes only the missing runs.
+
+pub mod presets;
+mod report;
+
+use crate::analysis::{Dataset, DatasetResult, Options};
+use crate::analyze::{run_analysis, summary_text, AnalysisSpec};
+use crate::error::StudyError;
+use crate::loads::parse_loads;
+use crate::sweep::{run_sweep, Shard, SweepSpec};
+use presets::{preset, Preset, PresetName, PresetSweep};
+use shellfrag_files::output::write_atomic;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What to reproduce and where.
+#[derive(Clone, Debug)]
+pub struct ReproduceSpec {
+    pub preset: PresetName,
+    /// Output directory (report.md, analysis.json, figures/, sweeps/).
+    pub out: PathBuf,
+    /// Runs executed at the same time; `None`: the number of cores.
+    pub jobs: Option<usize>,
+    /// Run the sensitivity sweeps (N, damping, placement, dt, venting) too.
+    pub variants: bool,
+    /// Fail when a qualitative check fails (the report marks it either way).
+    pub check: bool,
+}
+
+fn sweep_spec(
+    p: &Preset,
+    s: &PresetSweep,
+    dir: &Path,
+    jobs: usize,
+) -> Result<SweepSpec, StudyError> {
+    Ok(SweepSpec {
+        base: s.base_config(p),
+        kind: s.kind,
+        loads: parse_loads(s.loads).map_err(StudyError::Input)?,
+        raw: false,
+        realizations: s.realizations,
+        seed0: 1,
+        shard: Shard::ALL,
+        out: dir.join(format!("{}.csv", s.name)),
+        jobs: Some(jobs),
+        refine: s.refine,
+        refine_with: Vec::new(),
+        quiet: false,
+    })
+}
+
+fn analysis_spec(p: &Preset, inputs: Vec<PathBuf>, out: PathBuf, bootstrap: usize) -> AnalysisSpec {
+    AnalysisSpec {
+        inputs,
+        out,
+        options: Options {
+            window_above: p.window_above,
+            window_below: p.window_below,
+            bootstrap,
+            ..Options::default()
+        },
+    }
+}
+
+/// CPU seconds recorded in the rows (what the runs cost, whatever the machine's load).
+fn cpu_s(results: &[(Dataset, DatasetResult)]) -> f64 {
+    results
+        .iter()
+        .flat_map(|(d, _)| d.runs.iter().map(|r| r.cpu_s))
+        .filter(|x| x.is_finite())
+        .sum()
+}
+
+/// Runs the preset's sweeps, analyses them and writes the report.
+pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
+    let p = preset(spec.preset);
+    let t0 = Instant::now();
+    let sweeps = spec.out.join("sweeps");
+    std::fs::create_dir_all(&sweeps).map_err(|e| StudyError::io(&sweeps, e))?;
+    let jobs = spec
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let mut inputs = Vec::new();
+    let mut refined = Vec::new();
+    let (mut ran, mut skipped) = (0usize, 0usize);
+    for m in &p.main {
+        eprintln!(
+            "reproduce: sweep {} ({} + {} refined × {} realizations, N = {})",
+            m.name, m.loads, m.refine, m.realizations, m.nodes
+        );
+        let s = sweep_spec(&p, m, &sweeps, jobs)?;
+        let o = run_sweep(&s)?;
+        (ran, skipped) = (ran + o.ran, skipped + o.skipped);
+        inputs.push(s.out);
+        refined.push(o.refined);
+    }
+    let mut variant_inputs = Vec::new();
+    if spec.variants {
+        for v in &p.variants {
+            eprintln!("reproduce: sensitivity sweep {} ({})", v.spec.name, v.label);
+            let s = sweep_spec(&p, &v.spec, &sweeps, jobs)?;
+            let o = run_sweep(&s)?;
+            (ran, skipped) = (ran + o.ran, skipped + o.skipped);
+            variant_inputs.push((v.clone(), s.out));
+        }
+    }
+    let (out, results) = run_analysis(&analysis_spec(&p, inputs, spec.out.clone(), p.bootstrap))?;
+    let cpu_main = cpu_s(&results);
+    let mut cpu_all = cpu_main;
+    let mut variants = Vec::new();
+    for (v, csv) in variant_inputs {
+        let dir = spec.out.join("variants").join(v.spec.name);
+        let (o, vr) = run_analysis(&analysis_spec(&p, vec![csv], dir, 50))?;
+        cpu_all += cpu_s(&vr);
+        variants.push((v, o));
+    }
+    let runs: usize = results
+        .iter()
+        .map(|(d, _)| d.runs.len() + d.diverged)
+        .sum::<usize>()
+        + variants.iter().map(|(_, o)| o.n_runs).sum::<usize>();
+    let failed = out.failed_checks();
+    let wall = t0.elapsed().as_secs_f64();
+    let text = report::report(
+        &p,
+        &out,
+        &refined,
+        &variants,
+        (wall, cpu_main, cpu_all),
+        (runs, ran, skipped),
+        jobs,
+        &failed,
+    );
+    let rp = spec.out.join("report.md");
+    write_atomic(&rp, text.as_bytes()).map_err(|e| StudyError::io(&rp, e))?;
+    eprint!("{}", summary_text(&out));
+    eprintln!("reproduce: wrote {} in {:.0} s", rp.display(), wall);
+    if !failed.is_empty() && spec.check {
+        return Err(StudyError::Failure(format!(
+            "qualitative checks failed: {}",
+            failed.join("; ")
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::run_config;
+
+    #[test]
+    fn presets_parse() {
+        for name in [PresetName::Quick, PresetName::Paper] {
+            let p = preset(name);
+            for s in p.main.iter().chain(p.variants.iter().map(|v| &v.spec)) {
+                let spec = sweep_spec(&p, s, Path::new("/tmp"), 1).unwrap();
+                run_config(&spec.base, s.kind, false, 1.0, 1).unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn settings_read_as_the_overrides_they_stand_for() {
+        let p = preset(PresetName::Quick);
+        let cfg = p.main[0].base_config(&p);
+        assert_eq!((cfg.damping, cfg.dt_fraction, cfg.nodes), (0.1, 0.2, 2000));
+        let text: Vec<String> = p.base.iter().map(|s| s.to_string()).collect();
+        assert_eq!(
+            text,
+            ["damping=0.1", "loading.vent=true", "dt_fraction=0.2"]
+        );
+        // The same as the overrides on the defaults.
+        let overrides: Vec<String> = text.iter().cloned().chain(["nodes=2000".into()]).collect();
+        let value = shellfrag_files::config::config_value("{}", &overrides).unwrap();
+        assert_eq!(shellfrag_files::config::config_shape(value).unwrap(), cfg);
+    }
+}

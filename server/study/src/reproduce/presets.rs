@@ -1,0 +1,279 @@
+//! The presets of `shellfrag reproduce`: which sweeps, at which sizes and loads, with which
+//! settings, and how they are analysed.
+
+use crate::loads::LoadKind;
+use sim_core::{Loading, Placement, RunConfig};
+
+/// Which preset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PresetName {
+    /// Small and fast (< 3 minutes on 2 cores): the qualitative facts, asserted (CI).
+    Quick,
+    /// Large enough for exponents, with a finite-size check (target < 15 minutes on 2 cores).
+    Paper,
+}
+
+/// A change to the default run configuration, shown in the report as the `--set` override
+/// it stands for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Setting {
+    Damping(f64),
+    DtFraction(f64),
+    /// Triangles with a broken edge stop carrying pressure (a loading without a pressure
+    /// becomes a pressure loading whose value the sweep puts in).
+    Vent(bool),
+    Placement(Placement),
+}
+
+impl Setting {
+    pub fn apply(self, cfg: &mut RunConfig) {
+        match self {
+            Setting::Damping(d) => cfg.damping = d,
+            Setting::DtFraction(f) => cfg.dt_fraction = f,
+            Setting::Placement(p) => cfg.placement = p,
+            Setting::Vent(v) => match &mut cfg.loading {
+                Loading::Pressure { vent, .. } => *vent = v,
+                Loading::Impact { .. } => {
+                    cfg.loading = Loading::Pressure {
+                        pressure: None,
+                        pressure_ratio: None,
+                        pressure_split: Default::default(),
+                        vent: v,
+                    }
+                }
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Setting::Damping(d) => write!(f, "damping={d}"),
+            Setting::DtFraction(x) => write!(f, "dt_fraction={x}"),
+            Setting::Vent(v) => write!(f, "loading.vent={v}"),
+            Setting::Placement(Placement::Uniform) => write!(f, "placement=uniform"),
+            Setting::Placement(Placement::PoissonDisk) => write!(f, "placement=poisson_disk"),
+        }
+    }
+}
+
+/// One sweep of a preset.
+#[derive(Clone, Debug)]
+pub struct PresetSweep {
+    pub name: &'static str,
+    pub kind: LoadKind,
+    /// The load grid, `a:b:n` or `a,b,c` (as the report shows it).
+    pub loads: &'static str,
+    pub realizations: u64,
+    pub nodes: usize,
+    /// Loads added after the grid where M_max/M_tot drops most (`sweep --refine`).
+    pub refine: usize,
+    /// Changes on top of the preset's base.
+    pub settings: Vec<Setting>,
+}
+
+impl PresetSweep {
+    /// The base configuration of its runs: the defaults, the preset's settings, N, its own
+    /// settings.
+    pub fn base_config(&self, preset: &Preset) -> RunConfig {
+        let mut cfg = RunConfig::default();
+        for s in &preset.base {
+            s.apply(&mut cfg);
+        }
+        cfg.nodes = self.nodes;
+        for s in &self.settings {
+            s.apply(&mut cfg);
+        }
+        cfg
+    }
+}
+
+/// A sensitivity sweep: what is changed, relative to which reference.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    pub label: &'static str,
+    pub spec: PresetSweep,
+}
+
+#[derive(Clone, Debug)]
+pub struct Preset {
+    pub name: &'static str,
+    /// Settings common to every sweep.
+    pub base: Vec<Setting>,
+    pub main: Vec<PresetSweep>,
+    pub variants: Vec<Variant>,
+    pub bootstrap: usize,
+    /// Fit windows in t = |x - x_c| / x_c above and (impact) below x_c.
+    pub window_above: (f64, f64),
+    pub window_below: (f64, f64),
+}
+
+/// The common physics of both presets: damping so that a damaged shell relaxes, venting so
+/// that a broken pressure vessel stops being pushed apart (see docs/reproduction.md). The time
+/// step stays at dt_fraction 0.2 (the run default is 0.1): the presets' observables
+/// M_max/M_tot and Mbar do not move with dt (bench accuracy, and the dt variant below), while
+/// the paper preset's time budget would double.
+const BASE: [Setting; 3] = [
+    Setting::Damping(0.1),
+    Setting::Vent(true),
+    Setting::DtFraction(0.2),
+];
+
+fn spec(
+    name: &'static str,
+    kind: LoadKind,
+    loads: &'static str,
+    realizations: u64,
+    nodes: usize,
+    settings: &[Setting],
+) -> PresetSweep {
+    PresetSweep {
+        name,
+        kind,
+        loads,
+        realizations,
+        nodes,
+        refine: 0,
+        settings: settings.to_vec(),
+    }
+}
+
+/// A main sweep whose grid is refined by `refine` loads.
+fn refined(s: PresetSweep, refine: usize) -> PresetSweep {
+    PresetSweep { refine, ..s }
+}
+
+pub fn preset(p: PresetName) -> Preset {
+    use LoadKind::{Impact, Pressure};
+    match p {
+        PresetName::Quick => Preset {
+            name: "quick",
+            base: BASE.to_vec(),
+            main: vec![
+                refined(
+                    spec(
+                        "impact_N2000",
+                        Impact,
+                        "0.9,1.0,1.1,1.2,1.3,1.4,1.5,1.6,1.8,2.0,2.2,2.4,2.6",
+                        6,
+                        2000,
+                        &[],
+                    ),
+                    3,
+                ),
+                refined(
+                    spec(
+                        "pressure_N2000",
+                        Pressure,
+                        "0.40,0.44,0.46,0.48,0.50,0.52,0.55,0.60,0.65,0.70,0.80,0.90",
+                        4,
+                        2000,
+                        &[],
+                    ),
+                    2,
+                ),
+            ],
+            variants: Vec::new(),
+            bootstrap: 100,
+            window_above: (0.02, 1.0),
+            window_below: (0.02, 0.6),
+        },
+        PresetName::Paper => Preset {
+            name: "paper",
+            base: BASE.to_vec(),
+            main: vec![
+                refined(
+                    spec("impact_N10000", Impact, "1.0:3.4:13", 6, 10_000, &[]),
+                    4,
+                ),
+                refined(
+                    spec("impact_N20000", Impact, "1.2:3.3:8", 4, 20_000, &[]),
+                    3,
+                ),
+                refined(
+                    spec(
+                        "pressure_N10000",
+                        Pressure,
+                        "0.44,0.46,0.48,0.49,0.50,0.51,0.52,0.55,0.60,0.70,0.85,1.00",
+                        5,
+                        10_000,
+                        &[],
+                    ),
+                    2,
+                ),
+            ],
+            variants: vec![
+                Variant {
+                    label: "impact, reference (N = 5000, damping 0.1)",
+                    spec: spec("v_impact_ref", Impact, "0.8:3.5:10", 2, 5000, &[]),
+                },
+                Variant {
+                    label: "impact, N = 5000, damping 0",
+                    spec: spec(
+                        "v_impact_d0",
+                        Impact,
+                        "0.80:1.16:10",
+                        2,
+                        5000,
+                        &[Setting::Damping(0.0)],
+                    ),
+                },
+                Variant {
+                    label: "impact, N = 5000, damping 0.3",
+                    spec: spec(
+                        "v_impact_d03",
+                        Impact,
+                        "1.0:4.6:10",
+                        2,
+                        5000,
+                        &[Setting::Damping(0.3)],
+                    ),
+                },
+                Variant {
+                    label: "impact, N = 5000, uniform (Poisson) placement",
+                    // Pure Poisson points have very short bonds, so a much smaller stable
+                    // step (up to 4.7x the steps per run): half the loads of the other
+                    // variants, at their spacing, around where the transition moves to.
+                    spec: spec(
+                        "v_impact_uniform",
+                        Impact,
+                        "1.4:2.6:5",
+                        2,
+                        5000,
+                        &[Setting::Placement(Placement::Uniform)],
+                    ),
+                },
+                Variant {
+                    label: "impact, N = 5000, dt_fraction 0.15 (presets: 0.2)",
+                    spec: spec(
+                        "v_impact_dt",
+                        Impact,
+                        "0.8:3.5:10",
+                        2,
+                        5000,
+                        &[Setting::DtFraction(0.15)],
+                    ),
+                },
+                Variant {
+                    label: "pressure, reference (N = 5000, vent)",
+                    spec: spec("v_pressure_ref", Pressure, "0.40:0.85:10", 2, 5000, &[]),
+                },
+                Variant {
+                    label: "pressure, N = 5000, no venting (the paper's model)",
+                    spec: spec(
+                        "v_pressure_novent",
+                        Pressure,
+                        "0.40:0.85:10",
+                        2,
+                        5000,
+                        &[Setting::Vent(false)],
+                    ),
+                },
+            ],
+            bootstrap: 200,
+            window_above: (0.02, 1.0),
+            window_below: (0.02, 0.6),
+        },
+    }
+}

@@ -1,0 +1,367 @@
+//! The sweep file: one CSV row per finished run ([`COLUMNS`]) and, in the companion
+//! `FILE.masses.jsonl`, one JSON line with the run's fragment masses. Written by appending
+//! (masses first: a run counts as done once its CSV row exists, so a killed sweep leaves at
+//! most a line to drop), read back by [`SweepFile::parse`], the only reader: resuming an
+//! interrupted sweep ([`resume_state`]) and the analysis ([`read_runs`]) both go through it.
+
+use crate::loads::LoadKind;
+use shellfrag_files::output::write_atomic;
+use sim_core::{RunSummary, StopReason};
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+
+/// The CSV columns, in order.
+pub const COLUMNS: &[&str] = &[
+    "kind",
+    "load",
+    "load_raw",
+    "seed",
+    "n_nodes",
+    "n_bonds",
+    "m_max_over_m_tot",
+    "mbar",
+    "mbar_over_m_tot",
+    "n_fragments",
+    "m_tot",
+    "m_node_mean",
+    "broken_bonds",
+    "stop_reason",
+    "steps",
+    "sim_time_natural",
+    "energy_relative_residual",
+    "damping",
+    "wall_s",
+    "cpu_s",
+];
+
+fn stop_name(r: StopReason) -> &'static str {
+    match r {
+        StopReason::Relaxed => "relaxed",
+        StopReason::TimeLimit => "time_limit",
+        StopReason::AllBondsBroken => "all_bonds_broken",
+        StopReason::Cancelled => "cancelled",
+        StopReason::Diverged => "diverged",
+    }
+}
+
+/// The CSV row of a finished run (without the newline).
+/// `wall_s` and `cpu_s` are measured by the caller (set-up plus run).
+pub fn csv_row(kind: LoadKind, load: f64, s: &RunSummary, wall_s: f64, cpu_s: f64) -> String {
+    let m_tot: f64 = s.fragment_masses.iter().sum();
+    let load_raw = match kind {
+        LoadKind::Impact => s.load.velocity,
+        LoadKind::Pressure => s.load.pressure,
+    };
+    format!(
+        "{},{},{:e},{},{},{},{:e},{:e},{:e},{},{:e},{:e},{},{},{},{:e},{:e},{},{:.3},{:.3}",
+        kind.name(),
+        load,
+        load_raw,
+        s.config.seed,
+        s.n_nodes,
+        s.n_bonds,
+        s.m_max_over_m_tot,
+        s.mbar,
+        if m_tot > 0.0 { s.mbar / m_tot } else { 0.0 },
+        s.n_fragments,
+        m_tot,
+        m_tot / s.n_nodes.max(1) as f64,
+        s.broken_bonds,
+        stop_name(s.stop_reason),
+        s.steps,
+        s.sim_time_natural,
+        s.energy.relative_residual,
+        s.config.damping,
+        wall_s,
+        cpu_s
+    )
+}
+
+/// The masses line of a finished run (JSON, without the newline).
+pub fn masses_line(load: f64, s: &RunSummary) -> String {
+    serde_json::json!({
+        "load": load,
+        "seed": s.config.seed,
+        "n_nodes": s.n_nodes,
+        "masses": s.fragment_masses,
+    })
+    .to_string()
+}
+
+/// The companion masses file of a CSV path.
+pub fn masses_path(csv: &Path) -> PathBuf {
+    let name = csv
+        .file_name()
+        .and_then(|s| s.to_str())
+        .unwrap_or("sweep.csv");
+    let stem = name.strip_suffix(".csv").unwrap_or(name);
+    csv.with_file_name(format!("{stem}.masses.jsonl"))
+}
+
+/// Key of a run for resuming: the exact bits of the load and the seed.
+pub fn run_key(load: f64, seed: u64) -> (u64, u64) {
+    (load.to_bits(), seed)
+}
+
+/// Complete lines of a file (a torn last line without newline is dropped).
+fn complete_lines(text: &str) -> Vec<&str> {
+    match text.rfind('\n') {
+        Some(p) if p > 0 => text[..p].split('\n').collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// One line of the masses file.
+#[derive(Clone, Debug)]
+pub struct MassesLine<'a> {
+    pub load: f64,
+    pub seed: u64,
+    /// 0 if the line does not say.
+    pub n_nodes: usize,
+    /// As written: fragment masses in kg.
+    pub masses: Vec<f64>,
+    pub line: &'a str,
+}
+
+/// A sweep file and its masses file as read: complete lines only (a torn last line, which a
+/// killed sweep can leave, is not part of it); masses lines without a load and a seed are left
+/// out.
+pub struct SweepFile<'a> {
+    /// The first line of the CSV, if it has one.
+    pub header: Option<&'a str>,
+    /// The CSV lines after the header.
+    pub rows: Vec<&'a str>,
+    pub masses: Vec<MassesLine<'a>>,
+    /// Whether both texts are exactly their complete lines (nothing torn, nothing unreadable).
+    pub clean: bool,
+}
+
+impl<'a> SweepFile<'a> {
+    pub fn parse(csv: &'a str, masses: &'a str) -> SweepFile<'a> {
+        let csv_lines = complete_lines(csv);
+        let mass_lines = complete_lines(masses);
+        let parsed: Vec<MassesLine> = mass_lines.iter().filter_map(|l| parse_masses(l)).collect();
+        let whole = |text: &str| text.is_empty() || text.ends_with('\n');
+        SweepFile {
+            header: csv_lines.first().copied(),
+            rows: csv_lines.iter().skip(1).copied().collect(),
+            clean: whole(csv) && whole(masses) && parsed.len() == mass_lines.len(),
+            masses: parsed,
+        }
+    }
+}
+
+fn parse_masses(line: &str) -> Option<MassesLine<'_>> {
+    let v: serde_json::Value = serde_json::from_str(line).ok()?;
+    Some(MassesLine {
+        load: v["load"].as_f64()?,
+        seed: v["seed"].as_u64()?,
+        n_nodes: v["n_nodes"].as_u64().unwrap_or(0) as usize,
+        masses: v["masses"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+            .unwrap_or_default(),
+        line,
+    })
+}
+
+/// A file's text, or "" if it does not exist.
+fn text_or_empty(p: &Path) -> Result<String, String> {
+    match std::fs::read_to_string(p) {
+        Ok(t) => Ok(t),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(String::new()),
+        Err(e) => Err(format!("{}: {e}", p.display())),
+    }
+}
+
+/// Reads what a previous, interrupted invocation left, keeps only runs present in both files
+/// (rewriting them atomically if anything had to be dropped) and returns their keys.
+pub fn resume_state(csv: &Path) -> Result<HashSet<(u64, u64)>, String> {
+    let masses = masses_path(csv);
+    let header = COLUMNS.join(",");
+    let (csv_text, masses_text) = (text_or_empty(csv)?, text_or_empty(&masses)?);
+    let file = SweepFile::parse(&csv_text, &masses_text);
+    if file.header.is_some_and(|h| h != header) {
+        return Err(format!(
+            "{}: exists with a different header; move it away or choose another --out",
+            csv.display()
+        ));
+    }
+    let mut mass_keys = HashSet::new();
+    let mass_lines: Vec<_> = file
+        .masses
+        .iter()
+        .filter(|m| mass_keys.insert(run_key(m.load, m.seed)))
+        .collect();
+    let mut done = HashSet::new();
+    let mut kept_rows = Vec::new();
+    for l in &file.rows {
+        let f: Vec<&str> = l.split(',').collect();
+        if f.len() != COLUMNS.len() {
+            continue;
+        }
+        let (Ok(load), Ok(seed)) = (f[1].parse::<f64>(), f[3].parse::<u64>()) else {
+            continue;
+        };
+        let k = run_key(load, seed);
+        if mass_keys.contains(&k) && done.insert(k) {
+            kept_rows.push(*l);
+        }
+    }
+    let kept_masses: Vec<&str> = mass_lines
+        .iter()
+        .filter(|m| done.contains(&run_key(m.load, m.seed)))
+        .map(|m| m.line)
+        .collect();
+    let dropped = kept_rows.len() != file.rows.len() || kept_masses.len() != file.masses.len();
+    if (!csv_text.is_empty() || !masses_text.is_empty()) && (dropped || !file.clean) {
+        let lines = |first: Option<&str>, rest: &[&str]| {
+            let mut s = String::new();
+            for l in first.iter().chain(rest) {
+                s.push_str(l);
+                s.push('\n');
+            }
+            s
+        };
+        write_atomic(csv, lines(Some(&header), &kept_rows).as_bytes())
+            .map_err(|e| format!("{}: {e}", csv.display()))?;
+        write_atomic(&masses, lines(None, &kept_masses).as_bytes())
+            .map_err(|e| format!("{}: {e}", masses.display()))?;
+    }
+    Ok(done)
+}
+
+/// One run as read back from a sweep CSV (masses relative to the total mass).
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub kind: String,
+    pub load: f64,
+    pub seed: u64,
+    pub n_nodes: usize,
+    pub m_max: f64,
+    pub mbar: f64,
+    pub n_fragments: f64,
+    pub stop_reason: String,
+    pub damping: f64,
+    /// CPU seconds of the run (NaN if the CSV has no cpu_s column).
+    pub cpu_s: f64,
+    /// Fragment masses over M_tot, largest first (empty if the masses file is missing).
+    pub masses: Vec<f64>,
+    /// The CSV line as read.
+    pub line: String,
+}
+
+/// The runs read from sweep CSVs.
+pub struct Runs {
+    /// Sorted by kind, N, load, seed.
+    pub runs: Vec<Run>,
+    /// The header of the first file.
+    pub header: String,
+    /// Runs that were in more than one file, left out.
+    pub duplicates: usize,
+}
+
+/// Reads and merges sweep CSVs (and their `.masses.jsonl` companions). Duplicate runs (same
+/// kind, N, load, seed) are kept once. Columns are found by name (a CSV without `cpu_s` is
+/// read too).
+pub fn read_runs(paths: &[PathBuf]) -> Result<Runs, String> {
+    let mut out = Runs {
+        runs: Vec::new(),
+        header: String::new(),
+        duplicates: 0,
+    };
+    let mut seen = HashSet::new();
+    for p in paths {
+        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        let masses_text = std::fs::read_to_string(masses_path(p)).unwrap_or_default();
+        let file = SweepFile::parse(&text, &masses_text);
+        let header = file
+            .header
+            .ok_or_else(|| format!("{}: empty", p.display()))?;
+        if out.header.is_empty() {
+            out.header = header.to_string();
+        }
+        let cols: Vec<&str> = header.split(',').collect();
+        let col = |name: &str| {
+            cols.iter()
+                .position(|c| *c == name)
+                .ok_or_else(|| format!("{}: no column `{name}`", p.display()))
+        };
+        let (c_kind, c_load, c_seed, c_nodes) =
+            (col("kind")?, col("load")?, col("seed")?, col("n_nodes")?);
+        let (c_m_max, c_mbar, c_fragments) = (
+            col("m_max_over_m_tot")?,
+            col("mbar_over_m_tot")?,
+            col("n_fragments")?,
+        );
+        let (c_stop, c_damping) = (col("stop_reason")?, col("damping")?);
+        let c_cpu = cols.iter().position(|c| *c == "cpu_s");
+        // Masses over M_tot, largest first, keyed by (load bits, seed, n_nodes).
+        let mut masses: BTreeMap<(u64, u64, usize), Vec<f64>> = BTreeMap::new();
+        for m in &file.masses {
+            let mut v = m.masses.clone();
+            let tot: f64 = v.iter().sum();
+            if tot > 0.0 {
+                v.iter_mut().for_each(|x| *x /= tot);
+            }
+            v.sort_by(|a, b| b.total_cmp(a));
+            masses.insert((m.load.to_bits(), m.seed, m.n_nodes), v);
+        }
+        for l in file.rows {
+            let f: Vec<&str> = l.split(',').collect();
+            if f.len() != cols.len() {
+                continue;
+            }
+            let num = |i: usize| f[i].parse::<f64>().unwrap_or(f64::NAN);
+            let load = num(c_load);
+            let Ok(seed) = f[c_seed].parse::<u64>() else {
+                continue;
+            };
+            let n_nodes = f[c_nodes].parse::<usize>().unwrap_or(0);
+            if !seen.insert((f[c_kind].to_string(), n_nodes, load.to_bits(), seed)) {
+                out.duplicates += 1;
+                continue;
+            }
+            out.runs.push(Run {
+                kind: f[c_kind].to_string(),
+                load,
+                seed,
+                n_nodes,
+                m_max: num(c_m_max),
+                mbar: num(c_mbar),
+                n_fragments: num(c_fragments),
+                stop_reason: f[c_stop].to_string(),
+                damping: num(c_damping),
+                cpu_s: c_cpu.map_or(f64::NAN, num),
+                masses: masses
+                    .remove(&(load.to_bits(), seed, n_nodes))
+                    .unwrap_or_default(),
+                line: l.to_string(),
+            });
+        }
+    }
+    out.runs.sort_by(|a, b| {
+        (a.kind.as_str(), a.n_nodes, a.load, a.seed)
+            .partial_cmp(&(b.kind.as_str(), b.n_nodes, b.load, b.seed))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn torn_lines_and_orphans_are_not_part_of_the_file() {
+        let csv = "h\nr1\nr2\nr3-torn";
+        let masses = "{\"load\": 1, \"seed\": 2, \"masses\": [3]}\nnot json\n{\"load\": 1";
+        let f = SweepFile::parse(csv, masses);
+        assert_eq!((f.header, f.rows), (Some("h"), vec!["r1", "r2"]));
+        assert_eq!(f.masses.len(), 1);
+        assert_eq!((f.masses[0].seed, f.masses[0].n_nodes), (2, 0));
+        assert!(!f.clean);
+        assert!(SweepFile::parse("h\nr1\n", "").clean);
+        assert!(SweepFile::parse("", "").header.is_none());
+    }
+}
