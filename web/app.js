@@ -179,6 +179,7 @@ function onBinary(buf) {
 
 function onTopology(t) {
   topo = t;
+  series.setScalarFields(t.scalarFields);
   hook.topology = {
     n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime,
     compact: t.compact, bondsListed: t.bonds.length / 2,
@@ -220,7 +221,7 @@ function applyFragments() {
 function onFrame(buf) {
   if (!topo) return;
   const t0 = performance.now();
-  const f = parseFrame(buf);
+  const f = parseFrame(buf, topo.scalarNames);
   hook.frames++;
   if (f.flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS)) hook.q16ChangeFrames++;
   if (f.key) {
@@ -242,8 +243,9 @@ function onFrame(buf) {
   }
   if (f.positions) view.setPositions(f.positions);
   const tNat = f.t / topo.transitTime;
-  series.push(tNat, f);
-  const c = { brokenBonds: f.brokenBonds, nFragments: f.nFragments, mMaxOverMTot: f.mMaxOverMTot, time: tNat };
+  series.push(tNat, f.scalars);
+  const s = f.scalars;
+  const c = { brokenBonds: s.broken_bonds, nFragments: s.n_fragments, mMaxOverMTot: s.m_max_over_m_tot, time: tNat };
   hook.counters = c;
   showCounters(c);
   const limit = topo.timeLimit / topo.transitTime;

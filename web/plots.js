@@ -3,12 +3,16 @@
 
 /* global uPlot */
 
-const ENERGY_SERIES = [
-  { key: 'kinetic', label: 'kinetic', stroke: '#d62728' },
-  { key: 'elastic', label: 'elastic', stroke: '#1f77b4' },
-  { key: 'work', label: 'work', stroke: '#2ca02c' },
-  { key: 'dissipated', label: 'dissipated', stroke: '#9467bd' },
-  { key: 'released', label: 'released', stroke: '#ff7f0e' },
+// Stroke colours of the energy series, in the order of the scalar table's energies.
+const ENERGY_STROKES = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#8c564b', '#e377c2', '#17becf', '#bcbd22', '#7f7f7f'];
+
+// The energies plotted before a topology has listed the scalars (docs/protocol.md).
+const DEFAULT_ENERGIES = [
+  { name: 'kinetic', label: 'kinetic' },
+  { name: 'elastic', label: 'elastic' },
+  { name: 'work', label: 'pressure work' },
+  { name: 'dissipated', label: 'dissipated' },
+  { name: 'released', label: 'released (broken bonds)' },
 ];
 
 const fmt = (v) => (v == null ? '–' : Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : +v.toPrecision(4));
@@ -31,23 +35,18 @@ function axisFont() {
   return { stroke: '#4b5563', grid: { stroke: '#e5e7eb', width: 1 }, ticks: { stroke: '#d1d5db', width: 1 } };
 }
 
-/** Live time series: energies against t (in R/c), and the fragment count. */
+/**
+ * Live time series: every energy of the scalar table against t (in R/c), and the fragment
+ * count with M_max/M_tot. Scalars are read by name, from frames (`push`) or from the rows of
+ * GET /api/runs/{id}/series (`setSeries`).
+ */
 export class SeriesPlots {
   constructor(energyEl, fragEl) {
     this.energyEl = energyEl;
     this.fragEl = fragEl;
+    this.energies = DEFAULT_ENERGIES;
     this.reset();
-    const x = { label: 't / (R/c)', ...axisFont(), values: (u, v) => v.map(fmt) };
-    this.energy = new uPlot({
-      ...sizeOf(energyEl),
-      title: 'Energy ledger (J)',
-      legend: { live: false },
-      cursor: { drag: { x: true, y: false } },
-      scales: { x: { time: false } },
-      series: [{ label: 't', value: (u, v) => fmt(v) },
-        ...ENERGY_SERIES.map((s) => ({ label: s.label, stroke: s.stroke, width: 1.5, value: (u, v) => fmt(v) }))],
-      axes: [x, { ...axisFont(), size: 60, values: (u, v) => v.map(fmt) }],
-    }, this.energyData(), energyEl);
+    this.energy = this.energyPlot();
     this.frag = new uPlot({
       ...sizeOf(fragEl),
       title: 'Fragments and largest fragment',
@@ -56,15 +55,46 @@ export class SeriesPlots {
       series: [{ label: 't', value: (u, v) => fmt(v) },
         { label: 'fragments', stroke: '#111827', width: 1.5, value: (u, v) => (v == null ? '–' : v) },
         { label: 'M_max/M_tot', stroke: '#0ea5e9', width: 1.5, scale: 'ratio', value: (u, v) => fmt(v) }],
-      axes: [x, { ...axisFont(), size: 50 },
+      axes: [xAxis(), { ...axisFont(), size: 50 },
         { ...axisFont(), scale: 'ratio', side: 1, size: 45, grid: { show: false } }],
     }, this.fragData(), fragEl);
     new ResizeObserver(() => this.resize()).observe(energyEl);
     this.resize();
   }
 
+  energyPlot() {
+    return new uPlot({
+      ...sizeOf(this.energyEl),
+      title: 'Energy ledger (J)',
+      legend: { live: false },
+      cursor: { drag: { x: true, y: false } },
+      scales: { x: { time: false } },
+      series: [{ label: 't', value: (u, v) => fmt(v) },
+        ...this.energies.map((e, k) => ({
+          label: e.label, stroke: ENERGY_STROKES[k % ENERGY_STROKES.length], width: 1.5, value: (u, v) => fmt(v),
+        }))],
+      axes: [xAxis(), { ...axisFont(), size: 60, values: (u, v) => v.map(fmt) }],
+    }, this.energyData(), this.energyEl);
+  }
+
+  /**
+   * The scalar table of a topology (`parseTopology(...).scalarFields`): the energy plot shows
+   * its energies (group `energy`), in its order; rebuilt only if they differ from those shown.
+   */
+  setScalarFields(fields) {
+    const energies = fields.filter((f) => f.group === 'energy').map((f) => ({ name: f.name, label: f.label }));
+    const same = energies.length === this.energies.length && energies.every((e, k) => e.name === this.energies[k].name);
+    if (same || energies.length === 0) return;
+    this.energies = energies;
+    this.reset();
+    this.energy.destroy();
+    this.energy = this.energyPlot();
+    this.resize();
+  }
+
   reset() {
-    this.cols = { t: [], kinetic: [], elastic: [], work: [], dissipated: [], released: [], frags: [], ratio: [] };
+    this.cols = { t: [], frags: [], ratio: [] };
+    for (const e of this.energies) this.cols[e.name] = [];
     this.lastT = -Infinity;
     this.dirty = true;
     this.source = null; // 'stream' (frames as they arrived) or 'api' (GET /api/runs/{id}/series)
@@ -82,50 +112,42 @@ export class SeriesPlots {
    */
   setSeries(columns, rows, transitTime) {
     const at = Object.fromEntries(columns.map((c, i) => [c, i]));
-    const need = ['t', 'kinetic', 'elastic', 'work', 'dissipated', 'released', 'n_fragments', 'm_max_over_m_tot'];
+    const need = ['t', 'n_fragments', 'm_max_over_m_tot', ...this.energies.map((e) => e.name)];
     if (!need.every((c) => c in at) || !(transitTime > 0)) return false;
     this.reset();
-    const c = this.cols;
     for (const r of rows) {
-      const tNat = r[at.t] / transitTime;
-      if (!(tNat > this.lastT)) continue;
-      this.lastT = tNat;
-      c.t.push(tNat);
-      c.kinetic.push(r[at.kinetic]);
-      c.elastic.push(r[at.elastic]);
-      c.work.push(r[at.work]);
-      c.dissipated.push(r[at.dissipated]);
-      c.released.push(r[at.released]);
-      c.frags.push(r[at.n_fragments]);
-      c.ratio.push(r[at.m_max_over_m_tot]);
+      const values = Object.fromEntries(columns.map((c, i) => [c, r[i]]));
+      this.append(r[at.t] / transitTime, values);
     }
     this.source = 'api';
     return true;
   }
 
   energyData() {
-    return [this.cols.t, ...ENERGY_SERIES.map((s) => this.cols[s.key])];
+    return [this.cols.t, ...this.energies.map((e) => this.cols[e.name])];
   }
 
   fragData() {
     return [this.cols.t, this.cols.frags, this.cols.ratio];
   }
 
-  /** Adds one frame's scalars (time in R/c). Frames at an older time are ignored. */
-  push(tNat, f) {
-    if (this.source === 'api' || !(tNat > this.lastT)) return;
+  /** One point of every series at `tNat`, from scalars by name; older times are ignored. */
+  append(tNat, scalars) {
+    if (!(tNat > this.lastT)) return;
     this.lastT = tNat;
-    this.source = 'stream';
     const c = this.cols;
     c.t.push(tNat);
-    c.kinetic.push(f.kinetic);
-    c.elastic.push(f.elastic);
-    c.work.push(f.work);
-    c.dissipated.push(f.dissipated);
-    c.released.push(f.released);
-    c.frags.push(f.nFragments);
-    c.ratio.push(f.mMaxOverMTot);
+    for (const e of this.energies) c[e.name].push(scalars[e.name]);
+    c.frags.push(scalars.n_fragments);
+    c.ratio.push(scalars.m_max_over_m_tot);
     this.dirty = true;
+  }
+
+  /** Adds one frame's scalars (by name, `parseFrame(...).scalars`) at `tNat` (in R/c). */
+  push(tNat, scalars) {
+    if (this.source === 'api' || !(tNat > this.lastT)) return;
+    this.source = 'stream';
+    this.append(tNat, scalars);
   }
 
   /** Redraws if data arrived (call at a few Hz, not per frame). */
@@ -140,6 +162,10 @@ export class SeriesPlots {
     this.energy.setSize(sizeOf(this.energyEl, this.energy));
     this.frag.setSize(sizeOf(this.fragEl, this.frag));
   }
+}
+
+function xAxis() {
+  return { label: 't / (R/c)', ...axisFont(), values: (u, v) => v.map(fmt) };
 }
 
 /**

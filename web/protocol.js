@@ -1,11 +1,11 @@
-// Decoder of the live stream (docs/protocol.md, version 1). Binary messages are viewed in place
+// Decoder of the live stream (docs/protocol.md, version 2). Binary messages are viewed in place
 // with typed arrays on the received ArrayBuffer; only q16 positions are decoded (into one
 // reused buffer, which the view copies at its next render). q16 changes and residuals apply to
 // the codes of the frames before, so every frame must be parsed, in order.
 
 export const MSG_TOPOLOGY = 1;
 export const MSG_FRAME = 2;
-export const PROTOCOL_VERSION = 1;
+export const PROTOCOL_VERSION = 2;
 
 export const FLAG_POSITIONS = 1;
 export const FLAG_FRAGMENTS = 2;
@@ -125,7 +125,14 @@ export function parseTopology(buf) {
   const dt = dv.getFloat64(24, true);
   const timeLimit = dv.getFloat64(32, true);
   const transitTime = dv.getFloat64(40, true);
-  let off = 48;
+  // The scalar table: S, the JSON's length L, the JSON, zero padding to 4 bytes.
+  const nScalars = dv.getUint32(48, true);
+  const tableLen = dv.getUint32(52, true);
+  const scalarFields = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 56, tableLen)));
+  if (!Array.isArray(scalarFields) || scalarFields.length !== nScalars) {
+    throw new Error(`topology: scalar table of ${scalarFields.length} entries, S = ${nScalars}`);
+  }
+  let off = 56 + Math.ceil(tableLen / 4) * 4;
   const take = (Ctor, count) => {
     const v = new Ctor(buf, off, count);
     off += count * 4;
@@ -143,7 +150,10 @@ export function parseTopology(buf) {
     ({ bonds, cracks } = deriveBondsAndCracks(n, triangles, positions, radius));
     if (bonds.length !== 2 * b) throw new Error(`topology: ${bonds.length / 2} edges, B = ${b}`);
   }
-  return { n, b, t, radius, dt, timeLimit, transitTime, positions, masses, bonds, triangles, cracks, compact };
+  return {
+    n, b, t, radius, dt, timeLimit, transitTime, positions, masses, bonds, triangles, cracks, compact,
+    scalarFields, scalarNames: scalarFields.map((f) => f.name),
+  };
 }
 
 /** What a compact topology leaves out (docs/protocol.md): the bonds, every triangle edge
@@ -213,37 +223,42 @@ export function deriveBondsAndCracks(n, triangles, positions, radius) {
   return { bonds, cracks };
 }
 
-/** Decodes a frame message into scalars and typed-array views on `buf`. */
-export function parseFrame(buf) {
+/** Offset of a frame's positions section: after the header of 40 + 8 S bytes. */
+export function framePositionsOffset(buf) {
+  return 40 + 8 * new DataView(buf).getUint32(32, true);
+}
+
+/**
+ * Decodes a frame message into its scalars and typed-array views on `buf`. `scalarNames` are
+ * the topology's (`parseTopology(...).scalarNames`): `frame.scalars` maps each name to its
+ * value (without names, the values are keyed by their index).
+ */
+export function parseFrame(buf, scalarNames = []) {
   const dv = new DataView(buf);
   if (dv.getUint8(0) !== MSG_FRAME) throw new Error('not a frame message');
+  const version = dv.getUint8(1);
+  if (version !== PROTOCOL_VERSION) throw new Error(`unsupported protocol version ${version}`);
   const flags = dv.getUint16(2, true);
   const n = dv.getUint32(4, true);
-  const f64 = (o) => dv.getFloat64(o, true);
+  const nScalars = dv.getUint32(32, true);
+  const scalars = {};
+  for (let k = 0; k < nScalars; k++) scalars[scalarNames[k] ?? k] = dv.getFloat64(40 + 8 * k, true);
   const frame = {
     flags,
     key: (flags & FLAG_KEY) !== 0,
     final: (flags & FLAG_FINAL) !== 0,
     n,
     step: Number(dv.getBigUint64(8, true)),
-    t: f64(16),
-    kinetic: f64(24),
-    elastic: f64(32),
-    work: f64(40),
-    dissipated: f64(48),
-    released: f64(56),
-    brokenBonds: f64(64),
-    nFragments: f64(72),
-    mMaxOverMTot: f64(80),
-    meanRadius: f64(88),
+    t: dv.getFloat64(16, true),
+    scalars,
     positions: null,
     broken: null,
     fragmentIds: null,
     fragmentDelta: null, // (node, id) pairs of the nodes whose id changed
   };
-  const k = dv.getUint32(96, true);
-  const nf = dv.getUint32(100, true);
-  let off = 104;
+  const k = dv.getUint32(24, true);
+  const nf = dv.getUint32(28, true);
+  let off = 40 + 8 * nScalars;
   if (flags & FLAG_POSITIONS && flags & FLAG_Q16) {
     const packed = flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS);
     const d = packed ? decodeQ16Packed(buf, off, n, (flags & FLAG_Q16_RESIDUALS) !== 0) : decodeQ16(buf, off, n);

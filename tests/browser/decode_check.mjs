@@ -11,8 +11,8 @@
 // coordinates, in units of R).
 import fs from 'node:fs';
 import {
-  parseFrame, parseTopology, messageType, MSG_FRAME, MSG_TOPOLOGY, FLAG_Q16, FLAG_Q16_CHANGES,
-  FLAG_Q16_RESIDUALS, TOPOLOGY_COMPACT,
+  parseFrame, parseTopology, messageType, framePositionsOffset, MSG_FRAME, MSG_TOPOLOGY, FLAG_Q16,
+  FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS, TOPOLOGY_COMPACT,
 } from '../../web/protocol.js';
 
 function* messages(path, type) {
@@ -45,7 +45,7 @@ for (const [m, f] of frames(compactPath)) {
   const r = ref.get(f.step);
   if (!r || !(f.flags & FLAG_Q16)) continue;
   out.common++;
-  const step = new Float32Array(m, 104 + 12, 3); // the grid's step per axis
+  const step = new Float32Array(m, framePositionsOffset(m) + 12, 3); // the grid's step per axis
   for (let k = 0; k < r.length; k++) {
     const e = Math.abs(r[k] - f.positions[k]) / step[k % 3];
     if (e > out.worstSteps) out.worstSteps = e;

@@ -35,6 +35,17 @@ function mesh(nodes, seed) {
 const runs = new Map();
 let nextId = 1;
 
+const PROTOCOL_VERSION = 2;
+// The scalars of the mock's frames, listed in its topology as the server lists its table (the
+// values are made up; the page reads them by name).
+const MOCK_SCALARS = [
+  ...['kinetic', 'elastic', 'work', 'dissipated', 'released'].map((name) => ({ name, label: name, group: 'energy', integer: false })),
+  { name: 'broken_bonds', label: 'broken bonds', group: 'fragments', integer: true },
+  { name: 'n_fragments', label: 'fragments', group: 'fragments', integer: true },
+  { name: 'm_max_over_m_tot', label: 'M_max / M_tot', group: 'fragments', integer: false },
+  { name: 'mean_radius', label: 'mean radius', group: 'shape', integer: false },
+];
+
 function validate(c) {
   const bad = (field, error) => ({ field, error });
   if (!Number.isInteger(c.nodes) || c.nodes < 4 || c.nodes > 4000000) return bad('nodes', `must be in [4, 4000000], got ${c.nodes}`);
@@ -76,12 +87,16 @@ function makeRun(cfg) {
   }
   const order = Array.from({ length: b }, (_, q) => q).filter((q) => isFinite(breakT[q])).sort((x, y) => breakT[x] - breakT[y]);
   const circ = m.circumcentres;
-  const topo = Buffer.alloc(48 + 12 * n + 4 * n + 8 * b + 12 * t + 24 * b);
-  topo.writeUInt8(1, 0); topo.writeUInt8(1, 1);
+  const table = Buffer.from(JSON.stringify(MOCK_SCALARS));
+  const tableEnd = 56 + Math.ceil(table.length / 4) * 4;
+  const topo = Buffer.alloc(tableEnd + 12 * n + 4 * n + 8 * b + 12 * t + 24 * b);
+  topo.writeUInt8(1, 0); topo.writeUInt8(PROTOCOL_VERSION, 1);
   topo.writeUInt32LE(n, 4); topo.writeUInt32LE(b, 8); topo.writeUInt32LE(t, 12);
   const radius = m.radius, transit = 1.0, timeLimit = 40.0;
   topo.writeDoubleLE(radius, 16); topo.writeDoubleLE(0.01, 24); topo.writeDoubleLE(timeLimit, 32); topo.writeDoubleLE(transit, 40);
-  let o = 48;
+  topo.writeUInt32LE(MOCK_SCALARS.length, 48); topo.writeUInt32LE(table.length, 52);
+  table.copy(topo, 56);
+  let o = tableEnd;
   for (const p of m.positions) { for (const x of p) { topo.writeFloatLE(x, o); o += 4; } }
   for (const x of m.masses) { topo.writeFloatLE(x, o); o += 4; }
   for (const [i, j] of m.bonds) { topo.writeUInt32LE(i, o); topo.writeUInt32LE(j, o + 4); o += 8; }
@@ -191,17 +206,20 @@ function sendFrame(run, c, final) {
   const nb = run.nBroken - from;
   const withIds = key || final || c.fragVersion !== run.fragVersion;
   const n = run.n;
-  const buf = Buffer.alloc(104 + 12 * n + 4 * nb + (withIds ? 4 * n : 0));
-  buf.writeUInt8(2, 0); buf.writeUInt8(1, 1);
+  const header = 40 + 8 * MOCK_SCALARS.length;
+  const buf = Buffer.alloc(header + 12 * n + 4 * nb + (withIds ? 4 * n : 0));
+  buf.writeUInt8(2, 0); buf.writeUInt8(PROTOCOL_VERSION, 1);
   buf.writeUInt16LE(1 | (withIds ? 2 : 0) | (key ? 4 : 0) | (final ? 8 : 0), 2);
   buf.writeUInt32LE(n, 4);
   buf.writeBigUInt64LE(BigInt(Math.round(run.t / 0.01)), 8);
-  const e = energy(run);
-  const vals = [run.t, e.kinetic, e.elastic, e.work, e.dissipated, e.released, run.nBroken, run.stats.nFragments, run.stats.ratio, run.radius];
-  vals.forEach((v, i) => buf.writeDoubleLE(v, 16 + 8 * i));
-  buf.writeUInt32LE(nb, 96); buf.writeUInt32LE(withIds ? n : 0, 100);
-  Buffer.from(run.pos.buffer, run.pos.byteOffset, run.pos.byteLength).copy(buf, 104);
-  let o = 104 + 12 * n;
+  buf.writeDoubleLE(run.t, 16);
+  buf.writeUInt32LE(nb, 24); buf.writeUInt32LE(withIds ? n : 0, 28); buf.writeUInt32LE(MOCK_SCALARS.length, 32);
+  const values = {
+    ...energy(run), broken_bonds: run.nBroken, n_fragments: run.stats.nFragments, m_max_over_m_tot: run.stats.ratio, mean_radius: run.radius,
+  };
+  MOCK_SCALARS.forEach((f, i) => buf.writeDoubleLE(values[f.name], 40 + 8 * i));
+  Buffer.from(run.pos.buffer, run.pos.byteOffset, run.pos.byteLength).copy(buf, header);
+  let o = header + 12 * n;
   for (let q = from; q < run.nBroken; q++) { buf.writeUInt32LE(run.order[q], o); o += 4; }
   if (withIds) Buffer.from(run.fragIds.buffer).copy(buf, o);
   c.sentKey = true; c.brokenSent = run.nBroken; c.fragVersion = run.fragVersion;
@@ -230,7 +248,7 @@ function onUpgrade(req, sock) {
   sock.on('error', () => {});
   sock.on('data', () => {});
   const c = { sock, sentKey: false, brokenSent: 0, fragVersion: -1 };
-  wsSend(sock, 1, Buffer.from(JSON.stringify({ type: 'hello', protocol: 1, run_id: run.id, state: run.state })));
+  wsSend(sock, 1, Buffer.from(JSON.stringify({ type: 'hello', protocol: PROTOCOL_VERSION, run_id: run.id, state: run.state })));
   wsSend(sock, 2, run.topo);
   if (run.state !== 'running') { sendFrame(run, c, true); closeClient(run, c); return; }
   run.clients.add(c);

@@ -96,7 +96,7 @@ fn follow_inner(mut ws: Ws, keep_positions: bool) -> StreamLog {
                         if log.hello.is_some() || log.topology.is_some() {
                             log.violations.push("hello not first".into());
                         }
-                        if v["protocol"] != 1 {
+                        if v["protocol"] != crate::protocol::PROTOCOL_VERSION {
                             log.violations
                                 .push(format!("hello protocol {}", v["protocol"]));
                         }
@@ -192,11 +192,18 @@ fn check_frame(log: &mut StreamLog, seen: &mut std::collections::HashSet<u32>, f
         }
     }
     log.broken.extend_from_slice(&f.bonds);
-    if log.broken.len() as f64 != f.broken_count() {
+    let said = f.scalar(topo, "broken_bonds");
+    if said != Some(log.broken.len() as f64) {
         log.violations.push(format!(
-            "reconstructed {} broken bonds but the frame says {}",
+            "reconstructed {} broken bonds but the frame says {said:?}",
             log.broken.len(),
-            f.broken_count()
+        ));
+    }
+    if f.scalars.len() != topo.scalars.len() {
+        log.violations.push(format!(
+            "frame has {} scalars, the topology's table {}",
+            f.scalars.len(),
+            topo.scalars.len()
         ));
     }
     if let Some(ids) = &f.fragment_ids {

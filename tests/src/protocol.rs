@@ -25,8 +25,13 @@ fn f32_at(b: &[u8], o: usize) -> f32 {
     f32::from_le_bytes(b[o..o + 4].try_into().unwrap())
 }
 
+/// The protocol version this client decodes.
+pub const PROTOCOL_VERSION: u8 = 2;
+
 #[derive(Debug, Clone)]
 pub struct Topology {
+    /// The names of the scalars every frame carries, in their order (the scalar table).
+    pub scalars: Vec<String>,
     pub n: usize,
     pub bonds: Vec<[u32; 2]>,
     pub triangles: Vec<[u32; 3]>,
@@ -43,25 +48,30 @@ pub struct Topology {
 pub const TOPOLOGY_COMPACT: u16 = 1;
 
 pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
-    if b.len() < 48 {
-        return Err(format!("topology: {} bytes, header needs 48", b.len()));
+    if b.len() < 56 {
+        return Err(format!("topology: {} bytes, header needs 56", b.len()));
     }
     let flags = u16_at(b, 2);
-    if b[0] != 1 || b[1] != 1 || flags & !TOPOLOGY_COMPACT != 0 {
+    if b[0] != 1 || b[1] != PROTOCOL_VERSION || flags & !TOPOLOGY_COMPACT != 0 {
         return Err(format!("topology: bad type/version/flags {:?}", &b[..4]));
     }
     let compact = flags & TOPOLOGY_COMPACT != 0;
     let n = u32_at(b, 4) as usize;
     let nb = u32_at(b, 8) as usize;
     let nt = u32_at(b, 12) as usize;
+    let (scalars, table_len) = decode_scalar_table(b)?;
     let want = match compact {
-        false => 48 + 4 * (3 * n + n + 2 * nb + 3 * nt + 6 * nb),
-        true => 48 + 4 * (3 * n + n + 3 * nt),
+        false => table_len + 4 * (3 * n + n + 2 * nb + 3 * nt + 6 * nb),
+        true => table_len + 4 * (3 * n + n + 3 * nt),
     };
-    if b.len() != want {
-        return Err(format!("topology: {} bytes, expected {want}", b.len()));
+    if b.len() != 48 + want {
+        return Err(format!(
+            "topology: {} bytes, expected {}",
+            b.len(),
+            48 + want
+        ));
     }
-    let mut o = 48;
+    let mut o = 48 + table_len;
     let positions = f32s(b, o, 3 * n);
     o += 12 * n;
     let masses = f32s(b, o, n);
@@ -98,6 +108,7 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
         return Err("topology: a node mass is not positive".into());
     }
     Ok(Topology {
+        scalars,
         n,
         bonds,
         triangles,
@@ -109,6 +120,45 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
         masses,
         cracks,
     })
+}
+
+/// The scalar table at offset 48: the names of the S scalars, in order, and the section's
+/// length (8 + L rounded up to a multiple of 4). Every entry must have a name, a label, a
+/// group and the integer flag.
+fn decode_scalar_table(b: &[u8]) -> Result<(Vec<String>, usize), String> {
+    let (count, len) = (u32_at(b, 48) as usize, u32_at(b, 52) as usize);
+    let end = 56 + len;
+    let section = 8 + len.next_multiple_of(4);
+    let text = b.get(56..end).ok_or("topology: scalar table cut short")?;
+    if b.get(end..48 + section)
+        .is_none_or(|p| p.iter().any(|&z| z != 0))
+    {
+        return Err("topology: scalar table padding missing or not zero".into());
+    }
+    let table: serde_json::Value =
+        serde_json::from_slice(text).map_err(|e| format!("topology: scalar table: {e}"))?;
+    let entries = table
+        .as_array()
+        .ok_or("topology: scalar table is not an array")?;
+    if entries.len() != count {
+        return Err(format!(
+            "topology: S = {count}, table has {}",
+            entries.len()
+        ));
+    }
+    let mut names = Vec::with_capacity(count);
+    for e in entries {
+        let (Some(name), Some(_), Some(_), Some(_)) = (
+            e["name"].as_str(),
+            e["label"].as_str(),
+            e["group"].as_str(),
+            e["integer"].as_bool(),
+        ) else {
+            return Err(format!("topology: scalar table entry {e}"));
+        };
+        names.push(name.to_string());
+    }
+    Ok((names, section))
 }
 
 /// What a compact topology leaves out, as docs/protocol.md derives it: the bonds are the
@@ -231,8 +281,8 @@ pub struct Frame {
     pub n: usize,
     pub step: u64,
     pub time: f64,
-    /// kinetic, elastic, work, dissipated, released, broken, n_fragments, m_max/m_tot, radius.
-    pub scalars: [f64; 9],
+    /// The scalars in the order of the topology's scalar table.
+    pub scalars: Vec<f64>,
     /// x, y, z per node; for a q16 frame decoded in f64 as lo + code * step.
     pub positions: Option<Vec<f64>>,
     /// The box of a q16 frame.
@@ -248,8 +298,10 @@ impl Frame {
     pub fn is_final(&self) -> bool {
         self.flags & FLAG_FINAL != 0
     }
-    pub fn broken_count(&self) -> f64 {
-        self.scalars[5]
+    /// The scalar `name` of the topology's table, if it lists it.
+    pub fn scalar(&self, topology: &Topology, name: &str) -> Option<f64> {
+        let k = topology.scalars.iter().position(|s| s == name)?;
+        self.scalars.get(k).copied()
     }
 }
 
@@ -401,19 +453,28 @@ fn decode_positions(
 
 /// Decodes a frame; `state` carries the q16 codes from one frame to the next.
 pub fn decode_frame(b: &[u8], state: &mut Q16State) -> Result<Frame, String> {
-    if b.len() < 104 {
-        return Err(format!("frame: {} bytes, header needs 104", b.len()));
+    if b.len() < 40 {
+        return Err(format!("frame: {} bytes, header needs 40", b.len()));
     }
-    if b[0] != 2 || b[1] != 1 {
+    if b[0] != 2 || b[1] != PROTOCOL_VERSION {
         return Err(format!("frame: bad type/version {:?}", &b[..2]));
+    }
+    let n_scalars = u32_at(b, 32) as usize;
+    let header = 40 + 8 * n_scalars;
+    if b.len() < header || u32_at(b, 36) != 0 {
+        return Err(format!(
+            "frame: {} bytes, header of {n_scalars} scalars needs {header}; reserved {}",
+            b.len(),
+            u32_at(b, 36)
+        ));
     }
     let flags = u16_at(b, 2);
     if flags & !0xff != 0 {
         return Err(format!("frame: unknown flags {flags:#x}"));
     }
     let n = u32_at(b, 4) as usize;
-    let k = u32_at(b, 96) as usize;
-    let f = u32_at(b, 100) as usize;
+    let k = u32_at(b, 24) as usize;
+    let f = u32_at(b, 28) as usize;
     let has_pos = flags & FLAG_POSITIONS != 0;
     let has_ids = flags & FLAG_IDS != 0;
     let delta = flags & FLAG_IDS_DELTA != 0;
@@ -442,11 +503,8 @@ pub fn decode_frame(b: &[u8], state: &mut Q16State) -> Result<Frame, String> {
             return Err(format!("frame: F = {f}, must be 0 or N = {n}"));
         }
     }
-    let mut scalars = [0.0; 9];
-    for (i, s) in scalars.iter_mut().enumerate() {
-        *s = f64_at(b, 24 + 8 * i);
-    }
-    let mut o = 104;
+    let scalars: Vec<f64> = (0..n_scalars).map(|i| f64_at(b, 40 + 8 * i)).collect();
+    let mut o = header;
     let (positions, q16) = if has_pos {
         let (p, bx, len) = decode_positions(b, o, n, flags, state)?;
         o += len;

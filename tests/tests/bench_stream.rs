@@ -88,18 +88,20 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
                             bytes += b.len() as u64;
                             frames += 1;
                             // Only the header fields (docs/protocol.md): the frame's flags,
-                            // F (offset 100) and the positions section's E (104 + 24).
+                            // F (offset 28) and the positions section's E (24 bytes into
+                            // it, after the header of 40 + 8 S bytes, S at offset 32).
                             let u32_at =
                                 |o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
                             let frame = b[0] == 2;
                             let flags = u16::from_le_bytes([b[2], b[3]]);
                             if frame && flags & FLAG_IDS != 0 {
                                 let per_id = if flags & FLAG_IDS_DELTA != 0 { 8 } else { 4 };
-                                id_bytes += u32_at(100) as u64 * per_id;
+                                id_bytes += u32_at(28) as u64 * per_id;
                             }
                             if frame && flags & FLAG_Q16 != 0 {
                                 if flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS) != 0 {
-                                    whole += u32_at(128) as u64;
+                                    let positions = 40 + 8 * u32_at(32) as usize;
+                                    whole += u32_at(positions + 24) as u64;
                                 }
                                 layouts[match flags {
                                     f if f & FLAG_Q16_RESIDUALS != 0 => 2,

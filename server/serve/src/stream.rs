@@ -459,7 +459,9 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
     })
     .await;
     let (topo, last, summary) = files.unwrap_or((None, None, None));
-    if let (Some(t), Some(l)) = (topo, last) {
+    // Files of an older protocol version (written by an older server) are not replayed.
+    let current = |m: &Vec<u8>| m.get(1) == Some(&PROTOCOL_VERSION);
+    if let (Some(t), Some(l)) = (topo.filter(current), last.filter(current)) {
         if !send(tx, Message::Binary(t.into())).await || !send(tx, Message::Binary(l.into())).await
         {
             return false;

@@ -1,9 +1,14 @@
 //! The binary messages of the live stream, byte for byte as docs/protocol.md specifies them
 //! (little-endian, every section 4-byte aligned).
+//!
+//! The scalars a frame carries follow [`Scalars::FIELDS`]: the topology message lists that
+//! table once (as JSON: name, label, group, integer), every frame carries the values in its
+//! order, so a scalar added to the table reaches every client without a change here.
 
 use sim_core::{Scalars, Topology};
 
-pub const PROTOCOL_VERSION: u8 = 1;
+/// Version 2: the scalar table in the topology, the frame's scalars in its order.
+pub const PROTOCOL_VERSION: u8 = 2;
 pub const MSG_TOPOLOGY: u8 = 1;
 pub const MSG_FRAME: u8 = 2;
 
@@ -26,10 +31,27 @@ pub const FLAG_Q16_RESIDUALS: u16 = 128;
 /// client derives from the triangles (asked for with `?topology=compact`).
 pub const TOPOLOGY_COMPACT: u16 = 1;
 
-/// Size of the fixed frame header.
-pub const FRAME_HEADER: usize = 104;
-/// Size of the fixed topology header.
+/// Size of the frame header before the scalars.
+pub const FRAME_FIXED: usize = 40;
+/// Size of the fixed topology header (the scalar table follows).
 pub const TOPOLOGY_HEADER: usize = 48;
+
+/// Size of the frame header with the scalars: 40 + 8 S.
+pub fn frame_header_len() -> usize {
+    FRAME_FIXED + 8 * Scalars::FIELDS.len()
+}
+
+/// The topology's scalar table section: S (u32), the length L of the table's JSON (u32), the
+/// JSON, zero padding to a multiple of 4.
+fn scalar_table() -> Vec<u8> {
+    let json = serde_json::to_vec(&Scalars::FIELDS).expect("the scalar table serialises");
+    let mut out = Vec::with_capacity(8 + json.len() + 3);
+    out.extend_from_slice(&(Scalars::FIELDS.len() as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(&json);
+    out.resize(out.len().next_multiple_of(4), 0);
+    out
+}
 
 pub(crate) fn put_f32s(out: &mut Vec<u8>, xs: impl Iterator<Item = f32>) {
     for x in xs {
@@ -49,7 +71,8 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     let n = m.positions.len();
     let b = m.bonds.len();
     let tri = m.triangles.len();
-    let size = TOPOLOGY_HEADER + 4 * (3 * n + n + 2 * b + 3 * tri + 6 * b);
+    let table = scalar_table();
+    let size = TOPOLOGY_HEADER + table.len() + 4 * (3 * n + n + 2 * b + 3 * tri + 6 * b);
     let mut out = Vec::with_capacity(size);
     out.push(MSG_TOPOLOGY);
     out.push(PROTOCOL_VERSION);
@@ -61,6 +84,7 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     out.extend_from_slice(&t.dt.to_le_bytes());
     out.extend_from_slice(&t.max_time.to_le_bytes());
     out.extend_from_slice(&t.transit_time.to_le_bytes());
+    out.extend_from_slice(&table);
     put_f32s(
         &mut out,
         m.positions.iter().flat_map(|p| p.map(|c| c as f32)),
@@ -88,15 +112,17 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     out
 }
 
-/// The compact topology (flag bit 0) of a full topology message: the header, the positions,
-/// the masses and the triangles; the bonds (every triangle edge i < j, ascending by (i, j)) and
-/// the crack segments (the circumcentres of a bond's two triangles) follow from them, so this
-/// is 48 + 16 N + 12 T bytes instead of 48 + 16 N + 32 B + 12 T (4.0 instead of 13.6 MB at
-/// 10^5 nodes). `None` if `full` is not a well-formed full topology.
+/// The compact topology (flag bit 0) of a full topology message: the header, the scalar
+/// table, the positions, the masses and the triangles; the bonds (every triangle edge i < j,
+/// ascending by (i, j)) and the crack segments (the circumcentres of a bond's two triangles)
+/// follow from them, so this is 16 N + 12 T bytes after the table instead of 16 N + 32 B +
+/// 12 T (4.0 instead of 13.6 MB at 10^5 nodes). `None` if `full` is not a well-formed full
+/// topology.
 pub fn compact_topology(full: &[u8]) -> Option<Vec<u8>> {
     let u32_at = |o: usize| Some(u32::from_le_bytes(full.get(o..o + 4)?.try_into().ok()?) as usize);
     let (n, b, t) = (u32_at(4)?, u32_at(8)?, u32_at(12)?);
-    let nodes = TOPOLOGY_HEADER + 16 * n;
+    let table_end = TOPOLOGY_HEADER + 8 + u32_at(TOPOLOGY_HEADER + 4)?.next_multiple_of(4);
+    let nodes = table_end + 16 * n;
     let triangles = nodes + 8 * b;
     let end = triangles + 12 * t;
     let flags = u16::from_le_bytes([*full.get(2)?, *full.get(3)?]);
@@ -185,31 +211,23 @@ pub fn encode_frame(
     if last {
         flags |= FLAG_FINAL;
     }
-    let size = FRAME_HEADER + f.positions.len() + 4 * bonds.len() + ids.len();
+    let header = frame_header_len();
+    let size = header + f.positions.len() + 4 * bonds.len() + ids.len();
     let mut out = Vec::with_capacity(size);
     out.push(MSG_FRAME);
     out.push(PROTOCOL_VERSION);
     out.extend_from_slice(&flags.to_le_bytes());
     out.extend_from_slice(&f.n_nodes.to_le_bytes());
     out.extend_from_slice(&f.step.to_le_bytes());
-    let s = f.scalars;
-    for x in [
-        f.time,
-        s.kinetic,
-        s.elastic,
-        s.work,
-        s.dissipated,
-        s.released,
-        s.broken_bonds as f64,
-        s.n_fragments as f64,
-        s.m_max_over_m_tot,
-        s.mean_radius,
-    ] {
-        out.extend_from_slice(&x.to_le_bytes());
-    }
+    out.extend_from_slice(&f.time.to_le_bytes());
     out.extend_from_slice(&(bonds.len() as u32).to_le_bytes());
     out.extend_from_slice(&(n_ids as u32).to_le_bytes());
-    debug_assert_eq!(out.len(), FRAME_HEADER);
+    out.extend_from_slice(&(Scalars::FIELDS.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0u32.to_le_bytes());
+    for x in f.scalars.values() {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    debug_assert_eq!(out.len(), header);
     out.extend_from_slice(f.positions);
     put_u32s(&mut out, bonds.iter().copied());
     out.extend_from_slice(ids);
@@ -222,17 +240,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn compact_topology_keeps_header_nodes_and_triangles_only() {
+    fn compact_topology_keeps_header_table_nodes_and_triangles_only() {
         // N = 1, B = 3, T = 2 (a made-up message: only the lengths matter here).
         let mut full = vec![MSG_TOPOLOGY, PROTOCOL_VERSION, 0, 0];
         for v in [1u32, 3, 2] {
             full.extend_from_slice(&v.to_le_bytes());
         }
         full.extend((16..48).map(|k| k as u8));
+        full.extend_from_slice(&scalar_table());
         let nodes = full.len() + 16;
         full.extend((0..16 + 8 * 3 + 12 * 2 + 24 * 3).map(|k| (k % 251) as u8));
         let c = compact_topology(&full).expect("well-formed");
-        assert_eq!(c.len(), 48 + 16 + 12 * 2);
+        assert_eq!(c.len(), nodes + 12 * 2);
         assert_eq!(u16::from_le_bytes([c[2], c[3]]), TOPOLOGY_COMPACT);
         assert_eq!(c[4..nodes], full[4..nodes]);
         assert_eq!(c[nodes..], full[nodes + 24..nodes + 24 + 24]);
@@ -240,5 +259,49 @@ mod tests {
         assert!(compact_topology(&full[..full.len() - 1]).is_none());
         assert!(compact_topology(&full[..10]).is_none());
         assert!(compact_topology(&c).is_none(), "already compact");
+    }
+
+    #[test]
+    fn the_topology_lists_the_scalars_and_frames_carry_them_in_that_order() {
+        let table = scalar_table();
+        let u32_at = |o: usize| u32::from_le_bytes(table[o..o + 4].try_into().unwrap()) as usize;
+        let (count, len) = (u32_at(0), u32_at(4));
+        assert_eq!(count, Scalars::FIELDS.len());
+        assert_eq!(table.len() % 4, 0);
+        assert!(table[8 + len..].iter().all(|&z| z == 0), "zero padding");
+        let listed: serde_json::Value = serde_json::from_slice(&table[8..8 + len]).unwrap();
+        let names: Vec<&str> = listed
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["name"].as_str().unwrap())
+            .collect();
+        let want: Vec<&str> = Scalars::FIELDS.iter().map(|f| f.name).collect();
+        assert_eq!(names, want);
+        assert_eq!(listed[4]["integer"], true, "{}", listed[4]);
+
+        let scalars = Scalars {
+            kinetic: 1.5,
+            broken_bonds: 7,
+            mean_radius: 0.25,
+            ..Scalars::default()
+        };
+        let data = FrameData {
+            step: 9,
+            time: 0.125,
+            scalars: &scalars,
+            n_nodes: 0,
+            positions: &[],
+            layout: PositionLayout::F32,
+        };
+        let frame = encode_frame(&data, &[3], IdsSection::None, true, false);
+        assert_eq!(frame.len(), frame_header_len() + 4);
+        assert_eq!(frame[..2], [MSG_FRAME, PROTOCOL_VERSION]);
+        let f64_at = |o: usize| f64::from_le_bytes(frame[o..o + 8].try_into().unwrap());
+        assert_eq!(f64_at(16), 0.125);
+        assert_eq!(frame[32..36], (want.len() as u32).to_le_bytes());
+        for (k, v) in scalars.values().iter().enumerate() {
+            assert_eq!(f64_at(FRAME_FIXED + 8 * k), *v, "{}", want[k]);
+        }
     }
 }
