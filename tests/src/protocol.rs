@@ -28,10 +28,18 @@ fn f32_at(b: &[u8], o: usize) -> f32 {
 /// The protocol version this client decodes.
 pub const PROTOCOL_VERSION: u8 = 2;
 
+/// One entry of the topology's scalar table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarEntry {
+    pub name: String,
+    /// Whether its values are whole numbers.
+    pub integer: bool,
+}
+
 #[derive(Debug, Clone)]
 pub struct Topology {
-    /// The names of the scalars every frame carries, in their order (the scalar table).
-    pub scalars: Vec<String>,
+    /// The scalars every frame carries, in their order (the scalar table).
+    pub scalars: Vec<ScalarEntry>,
     pub n: usize,
     pub bonds: Vec<[u32; 2]>,
     pub triangles: Vec<[u32; 3]>,
@@ -122,10 +130,10 @@ pub fn decode_topology(b: &[u8]) -> Result<Topology, String> {
     })
 }
 
-/// The scalar table at offset 48: the names of the S scalars, in order, and the section's
-/// length (8 + L rounded up to a multiple of 4). Every entry must have a name, a label, a
-/// group and the integer flag.
-fn decode_scalar_table(b: &[u8]) -> Result<(Vec<String>, usize), String> {
+/// The scalar table at offset 48: the S scalars, in order, and the section's length (8 + L
+/// rounded up to a multiple of 4). Every entry must have a name, a label, a group and the
+/// integer flag.
+fn decode_scalar_table(b: &[u8]) -> Result<(Vec<ScalarEntry>, usize), String> {
     let (count, len) = (u32_at(b, 48) as usize, u32_at(b, 52) as usize);
     let end = 56 + len;
     let section = 8 + len.next_multiple_of(4);
@@ -148,7 +156,7 @@ fn decode_scalar_table(b: &[u8]) -> Result<(Vec<String>, usize), String> {
     }
     let mut names = Vec::with_capacity(count);
     for e in entries {
-        let (Some(name), Some(_), Some(_), Some(_)) = (
+        let (Some(name), Some(_), Some(_), Some(integer)) = (
             e["name"].as_str(),
             e["label"].as_str(),
             e["group"].as_str(),
@@ -156,7 +164,10 @@ fn decode_scalar_table(b: &[u8]) -> Result<(Vec<String>, usize), String> {
         ) else {
             return Err(format!("topology: scalar table entry {e}"));
         };
-        names.push(name.to_string());
+        names.push(ScalarEntry {
+            name: name.to_string(),
+            integer,
+        });
     }
     Ok((names, section))
 }
@@ -300,7 +311,7 @@ impl Frame {
     }
     /// The scalar `name` of the topology's table, if it lists it.
     pub fn scalar(&self, topology: &Topology, name: &str) -> Option<f64> {
-        let k = topology.scalars.iter().position(|s| s == name)?;
+        let k = topology.scalars.iter().position(|s| s.name == name)?;
         self.scalars.get(k).copied()
     }
 }

@@ -269,9 +269,9 @@ fn sigterm_cancels_runs_and_closes_streams() {
     assert_eq!(st["summary"]["stop_reason"], "cancelled");
 }
 
-/// series.csv parsed as the endpoint should serve it (integers for the integer columns,
+/// series.csv parsed as the endpoint should serve it (integers for the `integer` columns,
 /// null for a non-finite value).
-fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<serde_json::Value>>) {
+fn csv_rows(text: &str, integer: &[&str]) -> (Vec<String>, Vec<Vec<serde_json::Value>>) {
     let mut lines = text.lines();
     let columns: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     let rows = lines
@@ -279,9 +279,9 @@ fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<serde_json::Value>>) {
         .map(|l| {
             l.split(',')
                 .zip(&columns)
-                .map(|(c, name)| match name.as_str() {
-                    "broken_bonds" | "n_fragments" | "step" => json!(c.parse::<u64>().unwrap()),
-                    _ => {
+                .map(|(c, name)| match integer.contains(&name.as_str()) {
+                    true => json!(c.parse::<u64>().unwrap()),
+                    false => {
                         let x: f64 = c.parse().unwrap();
                         if x.is_finite() {
                             json!(x)
@@ -322,24 +322,43 @@ fn series_endpoint_serves_series_csv() {
         .iter()
         .map(|c| c.as_str().unwrap())
         .collect();
-    assert_eq!(
-        columns,
-        [
-            "t",
-            "kinetic",
-            "elastic",
-            "work",
-            "dissipated",
-            "broken_bonds",
-            "n_fragments",
-            "m_max_over_m_tot",
-            "mean_radius",
-            "released",
-            "residual",
-            "step"
-        ]
-    );
-    let (csv_columns, csv) = csv_rows(&std::fs::read_to_string(rd.join("series.csv")).unwrap());
+    // t, the simulation's scalars in the order of its table (the same as the stream's scalar
+    // table, which lists them by name), residual, step.
+    let log = watch(s.addr, &id, 30);
+    log.assert_clean();
+    let table = &log.topology.as_ref().expect("a topology").scalars;
+    let mut want = vec!["t"];
+    want.extend(table.iter().map(|s| s.name.as_str()));
+    want.extend(["residual", "step"]);
+    assert_eq!(columns, want);
+    let mut integer: Vec<&str> = table
+        .iter()
+        .filter(|s| s.integer)
+        .map(|s| s.name.as_str())
+        .collect();
+    integer.push("step");
+    assert!(integer.contains(&"broken_bonds") && integer.contains(&"n_fragments"));
+    let at = |name: &str| {
+        columns
+            .iter()
+            .position(|c| *c == name)
+            .unwrap_or_else(|| panic!("no column {name} in {columns:?}"))
+    };
+    for name in [
+        "kinetic",
+        "elastic",
+        "work",
+        "dissipated",
+        "broken_bonds",
+        "n_fragments",
+        "m_max_over_m_tot",
+        "mean_radius",
+        "released",
+    ] {
+        at(name);
+    }
+    let series_csv = std::fs::read_to_string(rd.join("series.csv")).unwrap();
+    let (csv_columns, csv) = csv_rows(&series_csv, &integer);
     assert_eq!(csv_columns, columns);
     let rows = v["rows"].as_array().unwrap();
     assert!(rows.len() > 10, "{} rows", rows.len());
@@ -365,10 +384,11 @@ fn series_endpoint_serves_series_csv() {
     // Time and step increase; the last row's counts are at most the summary's.
     for w in rows.windows(2) {
         assert!(w[1][0].as_f64().unwrap() > w[0][0].as_f64().unwrap());
-        assert!(w[1][11].as_u64().unwrap() > w[0][11].as_u64().unwrap());
+        assert!(w[1][at("step")].as_u64().unwrap() > w[0][at("step")].as_u64().unwrap());
     }
     let last = rows.last().unwrap();
-    assert!(last[5].as_u64().unwrap() <= done["summary"]["broken_bonds"].as_u64().unwrap());
+    let broken = last[at("broken_bonds")].as_u64().unwrap();
+    assert!(broken <= done["summary"]["broken_bonds"].as_u64().unwrap());
 
     // The list carries each run's config.
     let list = get(s.addr, "/api/runs").json();
