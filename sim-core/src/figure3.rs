@@ -3,7 +3,9 @@
 //! Voronoi edges of the broken bonds) drawn as black lines. Two orthographic views, the front
 //! and the back hemisphere, side by side.
 
+use crate::config::Loading;
 use crate::geometry::Mesh;
+use crate::{RunSummary, Simulation};
 use glam::DVec3;
 use std::fmt::Write;
 
@@ -35,6 +37,34 @@ fn colour(id: u32, size: u32, largest: u32) -> String {
     let s = 55.0 + (id % 3) as f64 * 12.0;
     let l = 58.0 + (id % 4) as f64 * 6.0;
     format!("hsl({h:.0},{s:.0}%,{l:.0}%)")
+}
+
+/// The picture of a finished run, captioned with its load and its crack diagnostics (what
+/// `shellfrag run` and the server write as figure3.svg).
+pub fn run_picture(sim: &mut Simulation, summary: &RunSummary) -> String {
+    let load = match summary.config.loading {
+        Loading::Impact { .. } => format!("impact E0/E* = {:.4}", summary.load.energy_ratio),
+        Loading::Pressure { .. } => format!("pressure P0/P* = {:.4}", summary.load.pressure_ratio),
+    };
+    let c = &summary.cracks;
+    let caption = format!(
+        "N = {}, {load}: {} fragments, M_max/M_tot {:.3}, broken {:.3}, on boundaries {:.2}, {} crack clusters",
+        summary.n_nodes,
+        summary.n_fragments,
+        summary.m_max_over_m_tot,
+        c.broken_fraction,
+        c.boundary_fraction,
+        c.clusters
+    );
+    let broken: Vec<u32> = sim.broken_log().iter().map(|b| b.bond).collect();
+    let labels = sim.fragment_ids().to_vec();
+    Figure3 {
+        mesh: sim.mesh(),
+        labels: &labels,
+        broken: &broken,
+        caption: &caption,
+    }
+    .svg()
 }
 
 impl Figure3<'_> {

@@ -76,12 +76,31 @@ fn rest_life_cycle() {
         "summary.json",
         "series.csv",
         "fragments.json",
+        "figure3.svg",
     ] {
         assert!(rd.join(name).is_file(), "{name} missing");
     }
     assert!(std::fs::read_to_string(rd.join("series.csv"))
         .unwrap()
         .starts_with("t,kinetic"));
+
+    // The Figure 3 picture: SVG, one Voronoi cell per node, captioned with the summary's
+    // crack diagnostics.
+    let pic = get(s.addr, &format!("/api/runs/{id}/figure3.svg"));
+    assert_eq!(pic.status, 200);
+    assert_eq!(pic.header("content-type"), Some("image/svg+xml"));
+    let svg = pic.text();
+    assert_eq!(svg.matches("<polygon").count(), 2000);
+    let broken = summary["cracks"]["broken_fraction"].as_f64().unwrap();
+    assert!(
+        svg.contains(&format!("broken {broken:.3}")),
+        "caption of {broken}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(rd.join("figure3.svg")).unwrap(),
+        svg
+    );
+    assert_eq!(v["links"]["figure3"], format!("/api/runs/{id}/figure3.svg"));
 
     // No recording was asked for: 404 JSON.
     let rec = get(s.addr, &format!("/api/runs/{id}/recording.rrd"));

@@ -1,4 +1,4 @@
-//! Writing run results: summary.json and series.csv, each written atomically (temp file +
+//! Writing run results: summary.json, series.csv and figure3.svg, each written atomically (temp file +
 //! rename) so that a reader never sees half a file.
 
 use crate::series::series_csv;
@@ -22,10 +22,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// Writes summary.json and series.csv into `dir` (created if needed).
-pub fn write_run(dir: &Path, summary: &RunSummary, series: &[SeriesRow]) -> std::io::Result<()> {
+/// Writes summary.json, series.csv and the Figure 3 picture (`figure3`, SVG text) into `dir`
+/// (created if needed).
+pub fn write_run(
+    dir: &Path,
+    summary: &RunSummary,
+    series: &[SeriesRow],
+    figure3: &str,
+) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let json = serde_json::to_vec_pretty(summary).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("summary.json"), &json)?;
-    write_atomic(&dir.join("series.csv"), series_csv(series).as_bytes())
+    write_atomic(&dir.join("series.csv"), series_csv(series).as_bytes())?;
+    write_atomic(&dir.join("figure3.svg"), figure3.as_bytes())
 }

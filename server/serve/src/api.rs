@@ -26,6 +26,7 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs/{id}", get(get_run).delete(delete_run))
         .route("/runs/{id}/fragments", get(get_fragments))
         .route("/runs/{id}/series", get(get_series))
+        .route("/runs/{id}/figure3.svg", get(get_figure3))
         .route("/runs/{id}/recording.rrd", get(get_recording))
         .route("/runs/{id}/stream", get(stream::handler))
         .fallback(api_not_found)
@@ -74,6 +75,7 @@ fn links(id: &str) -> Value {
         "fragments": format!("/api/runs/{id}/fragments"),
         "series": format!("/api/runs/{id}/series"),
         "recording": format!("/api/runs/{id}/recording.rrd"),
+        "figure3": format!("/api/runs/{id}/figure3.svg"),
     })
 }
 
@@ -109,12 +111,14 @@ fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
     v
 }
 
-/// summary.json, fragments.json or series.csv: from memory until written, then from disk.
+/// summary.json, fragments.json, series.csv or figure3.svg: from memory until written, then
+/// from disk.
 fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
     if let Some(a) = run.artifacts() {
         return Some(match name {
             "summary.json" => a.summary.clone(),
             "series.csv" => a.series.clone(),
+            "figure3.svg" => a.figure3.clone(),
             _ => a.fragments.clone(),
         });
     }
@@ -158,23 +162,45 @@ async fn get_fragments(
     State(app): State<Arc<App>>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
-    let run = find(&app, &id)?;
+    let bytes =
+        finished_artifact(&app, &id, "fragments.json", "fragments are", "no fragments").await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+}
+
+/// The paper's Figure 3 picture of a finished run (SVG).
+async fn get_figure3(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let bytes = finished_artifact(&app, &id, "figure3.svg", "its picture is", "no picture").await?;
+    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], bytes).into_response())
+}
+
+/// A finished run's artifact `name`: 409 while the run is going, 404 when it ended before the
+/// simulation ran (`what` and `missing` word the errors).
+async fn finished_artifact(
+    app: &App,
+    id: &str,
+    name: &'static str,
+    what: &str,
+    missing: &str,
+) -> Result<Vec<u8>, ApiError> {
+    let run = find(app, id)?;
     let state = run.state();
     if !state.is_terminal() {
-        return Err(not_finished(state, "fragments are"));
+        return Err(not_finished(state, what));
     }
-    let bytes = tokio::task::spawn_blocking(move || read_artifact(&run, "fragments.json"))
+    tokio::task::spawn_blocking(move || read_artifact(&run, name))
         .await
         .ok()
         .flatten()
         .ok_or_else(|| {
             ApiError::new(
                 StatusCode::NOT_FOUND,
-                format!("run {id} has no fragments (it ended before the simulation ran)"),
+                format!("run {id} has {missing} (it ended before the simulation ran)"),
             )
             .field("id")
-        })?;
-    Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+        })
 }
 
 /// 409 `{"error", "field": "state", "state"}` for a run that has not finished yet.
@@ -194,24 +220,8 @@ async fn get_series(
     State(app): State<Arc<App>>,
     Path(id): Path<String>,
 ) -> Result<Json<Value>, ApiError> {
-    let run = find(&app, &id)?;
-    let state = run.state();
-    if !state.is_terminal() {
-        // The rows live in the simulation thread until it stops.
-        return Err(not_finished(state, "its series is"));
-    }
-    let no_series = || {
-        ApiError::new(
-            StatusCode::NOT_FOUND,
-            format!("run {id} has no series (it ended before the simulation ran)"),
-        )
-        .field("id")
-    };
-    let bytes = tokio::task::spawn_blocking(move || read_artifact(&run, "series.csv"))
-        .await
-        .ok()
-        .flatten()
-        .ok_or_else(no_series)?;
+    // The rows live in the simulation thread until it stops.
+    let bytes = finished_artifact(&app, &id, "series.csv", "its series is", "no series").await?;
     let v = series_json(&bytes).map_err(|e| {
         ApiError::new(
             StatusCode::INTERNAL_SERVER_ERROR,

@@ -26,6 +26,8 @@ pub struct Artifacts {
     pub fragments: Vec<u8>,
     /// series.csv text.
     pub series: Vec<u8>,
+    /// figure3.svg text.
+    pub figure3: Vec<u8>,
 }
 
 pub struct Run {

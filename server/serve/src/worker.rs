@@ -97,11 +97,13 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     let has_recording =
         cfg.record && std::fs::rename(&partial, run.dir.join("recording.rrd")).is_ok();
     let fragments = fragments_json(&mut sim);
+    let figure3 = sim_core::figure3::run_picture(&mut sim, &summary);
     let summary_json = serde_json::to_vec_pretty(&summary).map_err(|e| e.to_string())?;
     *lock(&run.artifacts) = Some(Arc::new(Artifacts {
         summary: summary_json.clone(),
         fragments: fragments.clone(),
         series: series_csv(sim.series()).into_bytes(),
+        figure3: figure3.clone().into_bytes(),
     }));
     let (state, error) = end_state(run, &summary);
     {
@@ -132,7 +134,7 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         summary.steps,
         summary.wall_s
     );
-    save_files(run, &live, &summary, &sim, &fragments);
+    save_files(run, &live, &summary, &sim, &fragments, &figure3);
     Ok(())
 }
 
@@ -150,7 +152,14 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
 
 /// Writes the run's files (state.json last); once all are on disk, the run is served from
 /// disk (stream clients still connected keep their `Arc` of the live state).
-fn save_files(run: &Run, live: &Live, summary: &RunSummary, sim: &Simulation, fragments: &[u8]) {
+fn save_files(
+    run: &Run,
+    live: &Live,
+    summary: &RunSummary,
+    sim: &Simulation,
+    fragments: &[u8],
+    figure3: &str,
+) {
     let mut ok = true;
     let mut save = |what: &str, r: std::io::Result<()>| {
         if let Err(e) = r {
@@ -159,8 +168,8 @@ fn save_files(run: &Run, live: &Live, summary: &RunSummary, sim: &Simulation, fr
         }
     };
     save(
-        "summary.json/series.csv",
-        write_run(&run.dir, summary, sim.series()),
+        "summary.json/series.csv/figure3.svg",
+        write_run(&run.dir, summary, sim.series(), figure3),
     );
     save(
         "fragments.json",

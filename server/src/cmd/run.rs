@@ -1,4 +1,4 @@
-//! `shellfrag run`: one simulation, written as summary.json and series.csv.
+//! `shellfrag run`: one simulation, written as summary.json, series.csv and figure3.svg.
 
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -17,9 +17,12 @@ pub struct RunArgs {
     /// Override a field: `--set nodes=20000`, `--set loading.pressure_ratio=1.5` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Output directory for summary.json and series.csv.
+    /// Output directory for summary.json, series.csv and figure3.svg.
     #[arg(long)]
     pub out: PathBuf,
+    /// Also write the paper's Figure 3 picture of the final state (SVG) to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub figure3: Option<PathBuf>,
     /// Also write a Rerun recording to this file.
     #[arg(long)]
     pub rrd: Option<PathBuf>,
@@ -82,8 +85,13 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
     }
     drop(sink_refs);
     drop(sinks);
-    write_run(&args.out, &summary, sim.series())
+    let picture = sim_core::figure3::run_picture(&mut sim, &summary);
+    write_run(&args.out, &summary, sim.series(), &picture)
         .map_err(|e| CliError::failure(format!("--out {}: {e}", args.out.display())))?;
+    if let Some(path) = &args.figure3 {
+        std::fs::write(path, &picture)
+            .map_err(|e| CliError::failure(format!("--figure3 {}: {e}", path.display())))?;
+    }
     if !args.quiet {
         eprintln!(
             "{:?} after {} steps ({:.3} R/c) in {:.2} s: {} bonds broken, {} fragments, M_max/M_tot = {:.4}",
