@@ -1,0 +1,50 @@
+//! Where and when bonds break: a histogram of break times (R/c) and, for the breaks after a
+//! given time, the sizes of the fragments their two nodes end in.
+//! `cargo run --release -p sim-core --example late_breaks -- CONFIG_JSON [AFTER_R_OVER_C]`
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let cfg = sim_core::RunConfig::from_json(args.get(1).map_or("{}", |s| s)).expect("config");
+    let after: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(10.0);
+    let mut sim = sim_core::Simulation::new(&cfg).expect("setup");
+    let s = sim.run(&mut [], &Default::default());
+    let tc = s.natural_units.transit_time;
+    let log = sim.broken_log().to_vec();
+    let labels = sim.fragment_ids().to_vec();
+    let mut size = vec![0usize; labels.len()];
+    for &l in &labels {
+        size[l as usize] += 1;
+    }
+    let mut hist = vec![0usize; (s.sim_time_natural.ceil() as usize).max(1) + 1];
+    for b in &log {
+        hist[(b.time / tc) as usize] += 1;
+    }
+    println!(
+        "stop {:?} at {:.1} R/c, {} broken",
+        s.stop_reason,
+        s.sim_time_natural,
+        log.len()
+    );
+    println!("breaks per R/c: {hist:?}");
+    let mut classes = std::collections::BTreeMap::new();
+    for b in log.iter().filter(|b| b.time / tc > after) {
+        let [i, j] = sim.mesh().bonds[b.bond as usize];
+        let (si, sj) = (
+            size[labels[i as usize] as usize],
+            size[labels[j as usize] as usize],
+        );
+        let class = |n: usize| match n {
+            1 => "1",
+            2..=9 => "2-9",
+            10..=99 => "10-99",
+            100..=999 => "100-999",
+            _ => "1000+",
+        };
+        let key = if labels[i as usize] == labels[j as usize] {
+            format!("inside {}", class(si))
+        } else {
+            format!("between {} and {}", class(si.min(sj)), class(si.max(sj)))
+        };
+        *classes.entry(key).or_insert(0usize) += 1;
+    }
+    println!("breaks after {after} R/c by final fragment sizes: {classes:?}");
+}
