@@ -30,6 +30,11 @@ pub const COLUMNS: &[&str] = &[
     "sim_time_natural",
     "energy_relative_residual",
     "damping",
+    "broken_fraction",
+    "boundary_fraction",
+    "crack_clusters",
+    "time_to_half",
+    "time_to_90",
     "wall_s",
     "cpu_s",
 ];
@@ -53,7 +58,7 @@ pub fn csv_row(kind: LoadKind, load: f64, s: &RunSummary, wall_s: f64, cpu_s: f6
         LoadKind::Pressure => s.load.pressure,
     };
     format!(
-        "{},{},{:e},{},{},{},{:e},{:e},{:e},{},{:e},{:e},{},{},{},{:e},{:e},{},{:.3},{:.3}",
+        "{},{},{:e},{},{},{},{:e},{:e},{:e},{},{:e},{:e},{},{},{},{:e},{:e},{},{:e},{:e},{},{:e},{:e},{:.3},{:.3}",
         kind.name(),
         load,
         load_raw,
@@ -72,6 +77,11 @@ pub fn csv_row(kind: LoadKind, load: f64, s: &RunSummary, wall_s: f64, cpu_s: f6
         s.sim_time_natural,
         s.energy.relative_residual,
         s.config.damping,
+        s.cracks.broken_fraction,
+        s.cracks.boundary_fraction,
+        s.cracks.clusters,
+        s.cracks.time_to_half.unwrap_or(f64::NAN),
+        s.cracks.time_to_90.unwrap_or(f64::NAN),
         wall_s,
         cpu_s
     )
@@ -245,10 +255,23 @@ pub struct Run {
     pub damping: f64,
     /// CPU seconds of the run (NaN if the CSV has no cpu_s column).
     pub cpu_s: f64,
+    /// The crack diagnostics (NaN where the CSV predates them).
+    pub cracks: CrackColumns,
     /// Fragment masses over M_tot, largest first (empty if the masses file is missing).
     pub masses: Vec<f64>,
     /// The CSV line as read.
     pub line: String,
+}
+
+/// A run's crack diagnostics as the sweep file holds them (see sim-core's `CrackStats`).
+#[derive(Clone, Copy, Debug)]
+pub struct CrackColumns {
+    pub broken_fraction: f64,
+    pub boundary_fraction: f64,
+    pub clusters: f64,
+    /// Time from the first break to half and to 90 % of all breaks (R/c; NaN without breaks).
+    pub time_to_half: f64,
+    pub time_to_90: f64,
 }
 
 /// The runs read from sweep CSVs.
@@ -295,7 +318,16 @@ pub fn read_runs(paths: &[PathBuf]) -> Result<Runs, String> {
             col("n_fragments")?,
         );
         let (c_stop, c_damping) = (col("stop_reason")?, col("damping")?);
-        let c_cpu = cols.iter().position(|c| *c == "cpu_s");
+        let optional = |name: &str| cols.iter().position(|c| *c == name);
+        let c_cpu = optional("cpu_s");
+        let c_cracks = [
+            "broken_fraction",
+            "boundary_fraction",
+            "crack_clusters",
+            "time_to_half",
+            "time_to_90",
+        ]
+        .map(optional);
         // Masses over M_tot, largest first, keyed by (load bits, seed, n_nodes).
         let mut masses: BTreeMap<(u64, u64, usize), Vec<f64>> = BTreeMap::new();
         for m in &file.masses {
@@ -313,6 +345,7 @@ pub fn read_runs(paths: &[PathBuf]) -> Result<Runs, String> {
                 continue;
             }
             let num = |i: usize| f[i].parse::<f64>().unwrap_or(f64::NAN);
+            let crack = |k: usize| c_cracks[k].map_or(f64::NAN, num);
             let load = num(c_load);
             let Ok(seed) = f[c_seed].parse::<u64>() else {
                 continue;
@@ -333,6 +366,13 @@ pub fn read_runs(paths: &[PathBuf]) -> Result<Runs, String> {
                 stop_reason: f[c_stop].to_string(),
                 damping: num(c_damping),
                 cpu_s: c_cpu.map_or(f64::NAN, num),
+                cracks: CrackColumns {
+                    broken_fraction: crack(0),
+                    boundary_fraction: crack(1),
+                    clusters: crack(2),
+                    time_to_half: crack(3),
+                    time_to_90: crack(4),
+                },
                 masses: masses
                     .remove(&(load.to_bits(), seed, n_nodes))
                     .unwrap_or_default(),
