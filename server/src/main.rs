@@ -31,7 +31,7 @@ struct Cli {
 enum Command {
     /// Serve the REST API, the WebSocket stream and the viewer page (the default).
     Serve(cmd::serve::ServeArgs),
-    /// Run one simulation and write summary.json and series.csv.
+    /// Run one simulation and write summary.json, series.csv and figure3.svg.
     Run(cmd::run::RunArgs),
     /// Export a tessellation as JSON.
     Mesh(cmd::mesh::MeshArgs),
@@ -41,6 +41,9 @@ enum Command {
     Analyze(cmd::analyze::AnalyzeArgs),
     /// Run the paper's sweeps and analysis and write a report.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// The model-variant study: each variant swept by impact and pressure around its
+    /// critical load, with crack diagnostics and Figure 3 pictures.
+    Variants(cmd::variants::VariantsArgs),
     /// Benchmarks: throughput, scaling, run time against error.
     Bench(bench::BenchArgs),
 }
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => cmd::sweep::main(a),
         Command::Analyze(a) => cmd::analyze::main(a),
         Command::Reproduce(a) => cmd::reproduce::main(a),
+        Command::Variants(a) => cmd::variants::main(a),
         Command::Bench(a) => bench::main(a),
     };
     match result {

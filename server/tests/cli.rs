@@ -38,10 +38,21 @@ fn run_writes_summary_and_series() {
     )
     .unwrap();
     let out = dir.join("out");
-    let st = run_seed3(&cfg, &out, &[]);
+    let picture = dir.join("picture.svg");
+    let st = run_seed3(&cfg, &out, &["--figure3", picture.to_str().unwrap()]);
     assert!(st.success());
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // The Figure 3 picture: in --out and where --figure3 says, one cell per node, captioned
+    // with the run's crack diagnostics.
+    let svg = std::fs::read_to_string(out.join("figure3.svg")).unwrap();
+    assert_eq!(std::fs::read_to_string(&picture).unwrap(), svg);
+    assert_eq!(svg.matches("<polygon").count(), 3000);
+    let broken = s["cracks"]["broken_fraction"].as_f64().unwrap();
+    assert!(
+        svg.contains(&format!("broken {broken:.3}")),
+        "caption of {broken}"
+    );
     for key in [
         "config",
         "n_nodes",
@@ -258,4 +269,57 @@ fn bench_accuracy_writes_table_csv_and_figure() {
     assert!(svg.contains("velocity_verlet") && svg.contains("gear"));
     // What went to stdout is the markdown table.
     assert_eq!(String::from_utf8_lossy(&out.stdout), md);
+}
+
+/// A small variant study end to end: its sweeps, the report in OUT and spliced into a
+/// document between the markers (the prose around them kept), the pictures beside it.
+#[test]
+fn variants_study_writes_its_report_and_pictures() {
+    let dir = temp_dir("variants");
+    let spec = dir.join("variants.json");
+    std::fs::write(
+        &spec,
+        r#"{"nodes": 400, "realizations": 2, "base": {"max_time": 4, "quiet_time": 1},
+            "variants": [{"name": "springs", "about": "central springs",
+                          "impact": [0.5, 3.0], "pressure": [0.3, 1.5]}]}"#,
+    )
+    .unwrap();
+    let doc = dir.join("doc.md");
+    std::fs::write(&doc, "# Variants\nprose before\n<!-- variants:begin -->\nold\n<!-- variants:end -->\nprose after\n").unwrap();
+    let out = dir.join("out");
+    let st = bin()
+        .args(["variants", "--spec", spec.to_str().unwrap()])
+        .args(["--out", out.to_str().unwrap(), "--jobs", "2"])
+        .args(["--report", doc.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    for kind in ["impact", "pressure"] {
+        let csv = std::fs::read_to_string(out.join(format!("springs-{kind}.csv"))).unwrap();
+        assert_eq!(
+            csv.lines().count(),
+            1 + 4,
+            "{kind}: header and 2 loads x 2 seeds"
+        );
+        assert!(csv.lines().next().unwrap().contains("boundary_fraction"));
+        let svg =
+            std::fs::read_to_string(dir.join(format!("img/variants/springs-{kind}.svg"))).unwrap();
+        assert_eq!(svg.matches("<polygon").count(), 400);
+    }
+    let text = std::fs::read_to_string(&doc).unwrap();
+    assert!(text.starts_with("# Variants\nprose before\n<!-- variants:begin -->\n"));
+    assert!(text.ends_with("<!-- variants:end -->\nprose after\n"));
+    assert!(!text.contains("\nold\n"));
+    assert!(text.contains("| springs | impact |") && text.contains("| springs | pressure |"));
+    assert!(text.contains("](img/variants/springs-impact.svg)"));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("](springs-pressure.svg)"));
+    // An unknown variant name is refused before anything runs.
+    let st = bin()
+        .args(["variants", "--spec", spec.to_str().unwrap()])
+        .args(["--out", out.to_str().unwrap(), "--only", "nope"])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("no variant `nope`"));
 }

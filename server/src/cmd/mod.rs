@@ -6,3 +6,4 @@ pub mod reproduce;
 pub mod run;
 pub mod serve;
 pub mod sweep;
+pub mod variants;

@@ -6,7 +6,7 @@
 //!   [`refine`]: the loads added where M_max/M_tot drops most;
 //! - [`analysis`]: critical points, exponents, F(m) and its collapse with bootstrap errors;
 //!   [`analyze`]: an analysis written to files; [`stats`] and [`svg`]: its tools;
-//! - [`reproduce`]: the paper's presets and the report.
+//! - [`reproduce`]: the paper's presets and the report; [`variants`]: the model-variant study.
 //!
 //! Every entry point takes a typed spec ([`sweep::SweepSpec`], [`analyze::AnalysisSpec`],
 //! [`reproduce::ReproduceSpec`]) and fails with a [`StudyError`].
@@ -21,5 +21,6 @@ pub mod stats;
 pub mod svg;
 pub mod sweep;
 pub mod sweep_file;
+pub mod variants;
 
 pub use error::StudyError;
