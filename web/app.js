@@ -12,7 +12,7 @@ const STREAM_FPS = Math.min(120, Math.max(1, Number(params.get('fps')) || 30));
 const hook = {
   state: 'idle',          // idle | connecting | queued | running | completed | failed | cancelled
   runId: null,
-  counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, time: null },
+  counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, boundaryFraction: null, crackClusters: null, time: null },
   shown: {},              // the counters' text as displayed
   frames: 0,
   keyFrames: 0,
@@ -59,7 +59,7 @@ function resetRun() {
   massPlot.clear();
   Object.assign(hook, {
     frames: 0, keyFrames: 0, q16ChangeFrames: 0, brokenReceived: 0, topology: null, lastSummary: null, endMessage: null,
-    counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, time: null },
+    counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, boundaryFraction: null, crackClusters: null, time: null },
     fm: { points: 0 },
   });
   showCounters(null);
@@ -88,11 +88,15 @@ function showCounters(c) {
     brokenBonds: fmtInt(c?.brokenBonds),
     nFragments: fmtInt(c?.nFragments),
     mMaxOverMTot: fmtRatio(c?.mMaxOverMTot),
+    boundaryFraction: fmtTime(c?.boundaryFraction),
+    crackClusters: fmtInt(c?.crackClusters),
     time: fmtTime(c?.time),
   };
   $('c-broken').textContent = shown.brokenBonds;
   $('c-fragments').textContent = shown.nFragments;
   $('c-ratio').textContent = shown.mMaxOverMTot;
+  $('c-boundary').textContent = shown.boundaryFraction;
+  $('c-clusters').textContent = shown.crackClusters;
   $('c-time').textContent = shown.time;
   hook.shown = shown;
 }
@@ -245,7 +249,10 @@ function onFrame(buf) {
   const tNat = f.t / topo.transitTime;
   series.push(tNat, f.scalars);
   const s = f.scalars;
-  const c = { brokenBonds: s.broken_bonds, nFragments: s.n_fragments, mMaxOverMTot: s.m_max_over_m_tot, time: tNat };
+  const c = {
+    brokenBonds: s.broken_bonds, nFragments: s.n_fragments, mMaxOverMTot: s.m_max_over_m_tot,
+    boundaryFraction: s.boundary_fraction, crackClusters: s.crack_clusters, time: tNat,
+  };
   hook.counters = c;
   showCounters(c);
   const limit = topo.timeLimit / topo.transitTime;
@@ -262,6 +269,8 @@ function onSummary(s) {
     brokenBonds: s.broken_bonds,
     nFragments: s.n_fragments,
     mMaxOverMTot: s.m_max_over_m_tot,
+    boundaryFraction: s.cracks?.boundary_fraction,
+    crackClusters: s.cracks?.clusters,
     time: s.sim_time_natural ?? (topo ? s.sim_time / topo.transitTime : null),
   };
   hook.counters = c;

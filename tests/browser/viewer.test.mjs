@@ -150,10 +150,14 @@ test('a run started through the form streams, finishes and shows the REST summar
     broken: (await page.textContent('#c-broken')).trim(),
     fragments: (await page.textContent('#c-fragments')).trim(),
     ratio: (await page.textContent('#c-ratio')).trim(),
+    boundary: (await page.textContent('#c-boundary')).trim(),
+    clusters: (await page.textContent('#c-clusters')).trim(),
   };
   assert.equal(shown.broken, String(s.broken_bonds), 'broken bonds');
   assert.equal(shown.fragments, String(s.n_fragments), 'fragments');
   assert.equal(shown.ratio, s.m_max_over_m_tot.toFixed(4), 'M_max/M_tot');
+  assert.equal(shown.boundary, s.cracks.boundary_fraction.toFixed(2), 'boundary fraction');
+  assert.equal(shown.clusters, String(s.cracks.clusters), 'crack clusters');
   assert.match(await page.textContent('#progress-text'), new RegExp(String(s.stop_reason).replace(/_/g, ' ')));
 
   // What the stream delivered reconstructs the final state.
