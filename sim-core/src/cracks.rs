@@ -9,9 +9,16 @@
 //! - break times: from the first break to 50 % and to 90 % of all breaks (a crack that grows
 //!   spreads its breaks over time; diffuse damage breaks everything at once).
 
-use crate::events::BrokenBond;
 use crate::geometry::Mesh;
 use serde::{Deserialize, Serialize};
+
+/// A bond that broke, in the order of breaking.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BrokenBond {
+    pub bond: u32,
+    pub step: u64,
+    pub time: f64,
+}
 
 /// The crack diagnostics of a broken state.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -4,17 +4,10 @@
 //! the simulation computes only what some sink asked for (energies need a diagnostic kernel
 //! pass, fragment ids a labelling). With no sink, no frame is built at all.
 
+use crate::cracks::BrokenBond;
 use crate::geometry::Mesh;
 use crate::summary::RunSummary;
 use serde::{Deserialize, Serialize};
-
-/// A bond that broke, in the order of breaking.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BrokenBond {
-    pub bond: u32,
-    pub step: u64,
-    pub time: f64,
-}
 
 /// Scalars at a frame's time: the one list that the time series (series.csv), the live
 /// stream, the recording and the summary carry. [`Scalars::FIELDS`] names them in the order of

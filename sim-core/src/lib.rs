@@ -25,7 +25,8 @@ pub mod summary;
 pub use config::{
     BondModel, CrossSection, Integrator, Loading, PressureSplit, RunConfig, ThresholdDistribution,
 };
-pub use events::{BrokenBond, Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology};
+pub use cracks::BrokenBond;
+pub use events::{Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology};
 pub use geometry::{Mesh, Placement};
 pub use simulation::{RunControl, SeriesRow, Simulation, Skips};
 pub use summary::{RunSummary, StopReason};

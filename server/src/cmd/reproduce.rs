@@ -10,7 +10,8 @@ use std::path::PathBuf;
 pub enum PresetArg {
     /// Small and fast (< 3 minutes on 2 cores): the qualitative facts, asserted (CI).
     Quick,
-    /// Large enough for exponents, with a finite-size check (target < 15 minutes on 2 cores).
+    /// The crack-forming model of configs/paper-impact.json (beams) at N = 10^4 and 2 x 10^4:
+    /// exponents with a finite-size check (hours on 2 cores).
     Paper,
 }
 

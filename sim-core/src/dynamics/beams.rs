@@ -26,12 +26,8 @@
 use super::beam_math::{
     axial_energy2, breaks, criterion, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
-use super::bonds::{BeamEntry, BondTable, Entry};
+use super::bonds::{BondTable, Entry};
 
-// The AVX2 path loads these records as rows of f64s.
-const _: () = assert!(std::mem::size_of::<Entry>() == 32);
-const _: () = assert!(std::mem::size_of::<BeamEntry>() == 128);
-const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
 use super::kernel::{add, dashpot_force, energy_fraction, slots, sub, ChunkOutput, CHUNK};
 use super::lanes::{M, V};
 use super::node::{translate, NodeView, Sums};
@@ -57,16 +53,16 @@ pub struct BeamForces<'a> {
 }
 
 /// What the beam kernel reads.
-struct Inputs<'a, L> {
-    bonds: &'a BondTable,
+pub(super) struct Inputs<'a, L> {
+    pub(super) bonds: &'a BondTable,
     /// Whether the AVX2 path may run (results are the same either way).
-    vector: bool,
-    nodes: NodeView<'a, L>,
-    inv_inertia: &'a [f64],
-    inertia: &'a [f64],
-    m: &'a [DMat3],
-    q: &'a [DQuat],
-    w: &'a [DVec3],
+    pub(super) vector: bool,
+    pub(super) nodes: NodeView<'a, L>,
+    pub(super) inv_inertia: &'a [f64],
+    pub(super) inertia: &'a [f64],
+    pub(super) m: &'a [DMat3],
+    pub(super) q: &'a [DQuat],
+    pub(super) w: &'a [DVec3],
 }
 
 impl BeamForces<'_> {
@@ -164,7 +160,7 @@ fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
 }
 
 /// The accumulators of a chunk's bond loop (see the spring kernel's `BondSums`).
-struct Acc<'a> {
+pub(super) struct Acc<'a> {
     first: usize,
     force: &'a mut [V3],
     damp: &'a mut [V3],
@@ -210,7 +206,9 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     #[cfg(target_arch = "x86_64")]
     if inp.vector && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected.
-        k = unsafe { four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), &mut acc, e.half) };
+        k = unsafe {
+            super::beams_avx::four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), &mut acc, e.half)
+        };
     }
     for k in k..range.end {
         beam_entry::<L, DAMP, DIAG>(inp, k, &mut acc, e.half);
@@ -333,7 +331,7 @@ fn scalar_geometry<L>(inp: &Inputs<L>, k: usize) -> (Params<f64>, Geometry<f64>)
 }
 
 #[inline(always)]
-fn lo_hi(en: &Entry) -> (usize, usize) {
+pub(super) fn lo_hi(en: &Entry) -> (usize, usize) {
     let (me, other) = (en.me as usize, en.other as usize);
     (me.min(other), me.max(other))
 }
@@ -341,7 +339,7 @@ fn lo_hi(en: &Entry) -> (usize, usize) {
 /// Entry k of the table, one at a time: its forces and torques into the accumulators, its
 /// energy, its damage growth or its breaking.
 #[inline(always)]
-fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
+pub(super) fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,
     k: usize,
     acc: &mut Acc,
@@ -388,7 +386,7 @@ fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
 /// energy share to the accumulators: the same operations whichever path computed `l`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn scatter<L, const DAMP: bool, const DIAG: bool>(
+pub(super) fn scatter<L, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,
     k: usize,
     l: &Loads<f64>,
@@ -429,131 +427,6 @@ fn scatter<L, const DAMP: bool, const DIAG: bool>(
         let share = energy_fraction(inside);
         acc.elastic += keep * share * axial2 + 2.0 * share * bending;
     }
-}
-
-/// The entries of `range` four at a time with AVX2: the formulas of [`beam_math`] on four lanes
-/// (the same operations in the same order as one at a time, so bit-identical results); a group
-/// with a damaged or breaking bond goes to [`beam_entry`] whole. Returns where the one-at-a-time
-/// loop takes over.
-///
-/// # Safety
-/// AVX2 must be available.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
-    inp: &Inputs<L>,
-    range: std::ops::Range<usize>,
-    acc: &mut Acc,
-    half: f64,
-) -> usize {
-    use super::lanes::avx::{gather3, quad};
-    let b = inp.bonds;
-    let (x, m) = (inp.nodes.x, inp.m);
-    assert!(range.end <= b.entries.len() && range.end <= b.beam.len());
-    assert!(b.n_nodes == x.len() && x.len() == m.len());
-    let mut k = range.start;
-    // No closures in here: they would not be compiled for AVX2, nor inlined.
-    while k + 4 <= range.end {
-        let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
-        let ends = [lo_hi(&en[0]), lo_hi(&en[1]), lo_hi(&en[2]), lo_hi(&en[3])];
-        let (lo, hi) = (
-            [ends[0].0, ends[1].0, ends[2].0, ends[3].0],
-            [ends[0].1, ends[1].1, ends[2].1, ends[3].1],
-        );
-        let rows = [&en[0], &en[1], &en[2], &en[3]].map(|e| e as *const Entry as *const f64);
-        let beam_rows =
-            [&bm[0], &bm[1], &bm[2], &bm[3]].map(|e| e as *const BeamEntry as *const f64);
-        let x_lo = [
-            x[lo[0]].as_ptr(),
-            x[lo[1]].as_ptr(),
-            x[lo[2]].as_ptr(),
-            x[lo[3]].as_ptr(),
-        ];
-        let x_hi = [
-            x[hi[0]].as_ptr(),
-            x[hi[1]].as_ptr(),
-            x[hi[2]].as_ptr(),
-            x[hi[3]].as_ptr(),
-        ];
-        let m_lo =
-            [&m[lo[0]], &m[lo[1]], &m[lo[2]], &m[lo[3]]].map(|r| r as *const DMat3 as *const f64);
-        let m_hi =
-            [&m[hi[0]], &m[hi[1]], &m[hi[2]], &m[hi[3]]].map(|r| r as *const DMat3 as *const f64);
-        // SAFETY: AVX2 is available (this function's contract); an Entry is 4 and a BeamEntry
-        // 16 f64s, repr(C) (checked at compile time above), so the loads stay inside them; the
-        // node indices are below n_nodes (checked when the table was built); a DMat3 is 9 f64s
-        // and each column read is 3 of them.
-        let (g, p) = unsafe {
-            let [_, k4, k_l0, _] = quad(&rows, 0);
-            let [a0, a1, a2, a3] = [
-                quad(&beam_rows, 0),
-                quad(&beam_rows, 1),
-                quad(&beam_rows, 2),
-                quad(&beam_rows, 3),
-            ];
-            let p = Params {
-                axis: V::new(a0[0], a0[1], a0[2]),
-                normal: V::new(a0[3], a1[0], a1[1]),
-                cn1: a1[2],
-                cn2: a1[3],
-                ct1: a2[0],
-                ct2: a2[1],
-                torsion: a2[2],
-                k: k4,
-                k_l0,
-                rest_length: a2[3],
-                inv_strain_threshold: a3[0],
-                inv_bending_threshold: a3[1],
-            };
-            let col = |r: &[*const f64; 4], c: usize| {
-                [r[0].add(c), r[1].add(c), r[2].add(c), r[3].add(c)]
-            };
-            let ra = M {
-                cols: [
-                    gather3(&m_lo),
-                    gather3(&col(&m_lo, 3)),
-                    gather3(&col(&m_lo, 6)),
-                ],
-            };
-            let rb = M {
-                cols: [
-                    gather3(&m_hi),
-                    gather3(&col(&m_hi, 3)),
-                    gather3(&col(&m_hi, 6)),
-                ],
-            };
-            (geometry(&p, gather3(&x_lo), gather3(&x_hi), &ra, &rb), p)
-        };
-        let (strain2, bend2) = rule_parts(&g, &p);
-        let (strain2, bend2) = (strain2.lanes(), bend2.lanes());
-        let lane_special = |l: usize| {
-            bm[l].damage > 0.0 || breaks(strain2[l], bend2[l], bm[l].inv_bending_threshold)
-        };
-        let special = lane_special(0) || lane_special(1) || lane_special(2) || lane_special(3);
-        if special {
-            for k in k..k + 4 {
-                beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
-            }
-            k += 4;
-            continue;
-        }
-        let l4 = loads(&g, &p);
-        let axial2 = axial_energy2(&g, &p).lanes();
-        let (force, ta, tb) = (l4.force_a.lanes(), l4.torque_a.lanes(), l4.torque_b.lanes());
-        let (energy, inv_len, d) = (l4.energy.lanes(), g.inv_len.lanes(), g.d.lanes());
-        for l in 0..4 {
-            let one = Loads {
-                force_a: V::from_array(force[l]),
-                torque_a: V::from_array(ta[l]),
-                torque_b: V::from_array(tb[l]),
-                energy: energy[l],
-            };
-            let e2 = [axial2[l], energy[l]];
-            scatter::<L, DAMP, DIAG>(inp, k + l, &one, d[l], inv_len[l], 1.0, e2, acc);
-        }
-        k += 4;
-    }
-    k
 }
 
 /// The energy of entry k's bond at the state half a step back (positions x - v h, the

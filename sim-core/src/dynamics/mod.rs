@@ -8,12 +8,12 @@
 
 pub mod beam_math;
 pub mod beams;
+mod beams_avx;
 pub mod bonds;
 pub mod kernel;
 pub mod lanes;
 pub mod node;
 pub mod springs;
-pub mod stability;
 pub mod state;
 
 pub use beams::BeamForces;

@@ -8,12 +8,13 @@
 
 pub mod beams;
 pub mod cross_section;
+pub mod stability;
 pub mod thresholds;
 
 use crate::config::{BondModel, RunConfig};
-use crate::dynamics::stability::{omega_max_bound, omega_max_bound_beams};
 use crate::geometry::Mesh;
 pub use beams::BeamSections;
+use stability::{omega_max_bound, omega_max_bound_beams};
 use std::sync::Arc;
 
 /// Static per-node and per-bond data of a shell.

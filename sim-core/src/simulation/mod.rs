@@ -15,9 +15,10 @@ mod setup;
 mod step;
 
 use crate::config::{NaturalUnits, RunConfig};
+use crate::cracks::BrokenBond;
 use crate::cracks::{boundary_fraction, ClusterScratch};
 use crate::dynamics::{BondTable, ChunkOutput, State};
-use crate::events::{BrokenBond, Scalars};
+use crate::events::Scalars;
 use crate::fragments::{fragment_masses, fragment_stats, label_fragments_into};
 use crate::geometry::voronoi::V3;
 use crate::geometry::{Mesh, MeshError};

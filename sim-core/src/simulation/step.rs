@@ -9,8 +9,9 @@
 //!    time has come, a series row.
 
 use super::Simulation;
+use crate::cracks::BrokenBond;
 use crate::dynamics::{BeamForces, SpringForces, State};
-use crate::events::{BrokenBond, Scalars};
+use crate::events::Scalars;
 use crate::integrator::{ForceField, Integrator};
 use crate::SeriesRow;
 use std::time::Instant;

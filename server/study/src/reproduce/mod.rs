@@ -152,6 +152,7 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
 mod tests {
     use super::*;
     use crate::sweep::run_config;
+    use sim_core::RunConfig;
 
     #[test]
     fn presets_parse() {
@@ -161,6 +162,24 @@ mod tests {
                 let spec = sweep_spec(&p, s, Path::new("/tmp"), 1).unwrap();
                 run_config(&spec.base, s.kind, false, 1.0, 1).unwrap();
             }
+        }
+    }
+
+    /// The paper preset runs the committed crack-forming config (only N and the load change).
+    #[test]
+    fn the_paper_preset_starts_from_configs_paper_impact_json() {
+        let p = preset(PresetName::Paper);
+        let file = RunConfig::from_json(include_str!("../../../../configs/paper-impact.json"));
+        for s in &p.main {
+            let cfg = s.base_config(&p);
+            assert_eq!(cfg.bond_model, sim_core::config::BondModel::Beam);
+            assert_eq!(
+                RunConfig {
+                    nodes: 10_000,
+                    ..cfg
+                },
+                file.clone().unwrap()
+            );
         }
     }
 

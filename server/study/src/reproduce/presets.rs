@@ -9,9 +9,51 @@ use sim_core::{Loading, Placement, RunConfig};
 pub enum PresetName {
     /// Small and fast (< 3 minutes on 2 cores): the qualitative facts, asserted (CI).
     Quick,
-    /// Large enough for exponents, with a finite-size check (target < 15 minutes on 2 cores).
+    /// The crack-forming model of configs/paper-impact.json at N = 10^4 and 2 x 10^4, large
+    /// enough for exponents, with a finite-size check (hours on 2 cores: beams at N = 10^4 cost
+    /// 5-10 CPU minutes per run).
     Paper,
 }
+
+/// The run configuration every sweep of a preset starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// The defaults of RunConfig (central springs).
+    Defaults,
+    /// A committed config file (path from the repository's root, and its text, built in).
+    File {
+        path: &'static str,
+        json: &'static str,
+    },
+}
+
+impl Start {
+    pub fn config(self) -> RunConfig {
+        match self {
+            Start::Defaults => RunConfig::default(),
+            Start::File { path, json } => RunConfig::from_json(json)
+                .unwrap_or_else(|e| panic!("{path} is built in and checked by the tests: {e}")),
+        }
+    }
+}
+
+impl std::fmt::Display for Start {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Start::Defaults => {
+                f.write_str("the default run configuration (README: Run configuration)")
+            }
+            Start::File { path, .. } => write!(f, "`{path}` (its load replaced by the swept one)"),
+        }
+    }
+}
+
+/// The crack-forming model: beams with cross-sections from the adjacent triangles
+/// (docs/model-variants.md).
+const PAPER_CONFIG: Start = Start::File {
+    path: "configs/paper-impact.json",
+    json: include_str!("../../../../configs/paper-impact.json"),
+};
 
 /// A change to the default run configuration, shown in the report as the `--set` override
 /// it stands for.
@@ -74,10 +116,10 @@ pub struct PresetSweep {
 }
 
 impl PresetSweep {
-    /// The base configuration of its runs: the defaults, the preset's settings, N, its own
+    /// The base configuration of its runs: the preset's start, its settings, N, its own
     /// settings.
     pub fn base_config(&self, preset: &Preset) -> RunConfig {
-        let mut cfg = RunConfig::default();
+        let mut cfg = preset.start.config();
         for s in &preset.base {
             s.apply(&mut cfg);
         }
@@ -99,6 +141,7 @@ pub struct Variant {
 #[derive(Clone, Debug)]
 pub struct Preset {
     pub name: &'static str,
+    pub start: Start,
     /// Settings common to every sweep.
     pub base: Vec<Setting>,
     pub main: Vec<PresetSweep>,
@@ -109,11 +152,10 @@ pub struct Preset {
     pub window_below: (f64, f64),
 }
 
-/// The common physics of both presets: damping so that a damaged shell relaxes, venting so
-/// that a broken pressure vessel stops being pushed apart (see docs/reproduction.md). The time
-/// step stays at dt_fraction 0.2 (the run default is 0.1): the presets' observables
-/// M_max/M_tot and Mbar do not move with dt (bench accuracy, and the dt variant below), while
-/// the paper preset's time budget would double.
+/// The quick preset's physics on the default springs: damping so that a damaged shell relaxes,
+/// venting so that a broken pressure vessel stops being pushed apart. The time step stays at
+/// dt_fraction 0.2 (the run default is 0.1): M_max/M_tot and Mbar do not move with dt (bench
+/// accuracy), while the time budget would double.
 const BASE: [Setting; 3] = [
     Setting::Damping(0.1),
     Setting::Vent(true),
@@ -149,6 +191,7 @@ pub fn preset(p: PresetName) -> Preset {
     match p {
         PresetName::Quick => Preset {
             name: "quick",
+            start: Start::Defaults,
             base: BASE.to_vec(),
             main: vec![
                 refined(
@@ -181,93 +224,51 @@ pub fn preset(p: PresetName) -> Preset {
         },
         PresetName::Paper => Preset {
             name: "paper",
-            base: BASE.to_vec(),
+            start: PAPER_CONFIG,
+            base: Vec::new(),
             main: vec![
                 refined(
-                    spec("impact_N10000", Impact, "1.0:3.4:13", 6, 10_000, &[]),
-                    4,
+                    spec("impact_N10000", Impact, "0.12:0.36:9", 4, 10_000, &[]),
+                    2,
                 ),
                 refined(
-                    spec("impact_N20000", Impact, "1.2:3.3:8", 4, 20_000, &[]),
-                    3,
+                    spec("impact_N20000", Impact, "0.14:0.32:7", 2, 20_000, &[]),
+                    2,
                 ),
                 refined(
-                    spec(
-                        "pressure_N10000",
-                        Pressure,
-                        "0.44,0.46,0.48,0.49,0.50,0.51,0.52,0.55,0.60,0.70,0.85,1.00",
-                        5,
-                        10_000,
-                        &[],
-                    ),
+                    spec("pressure_N10000", Pressure, "0.10:0.30:9", 4, 10_000, &[]),
                     2,
                 ),
             ],
             variants: vec![
                 Variant {
-                    label: "impact, reference (N = 5000, damping 0.1)",
-                    spec: spec("v_impact_ref", Impact, "0.8:3.5:10", 2, 5000, &[]),
-                },
-                Variant {
-                    label: "impact, N = 5000, damping 0",
-                    spec: spec(
-                        "v_impact_d0",
-                        Impact,
-                        "0.80:1.16:10",
-                        2,
-                        5000,
-                        &[Setting::Damping(0.0)],
-                    ),
+                    label: "impact, reference (N = 5000)",
+                    spec: spec("v_impact_ref", Impact, "0.12:0.36:7", 2, 5000, &[]),
                 },
                 Variant {
                     label: "impact, N = 5000, damping 0.3",
                     spec: spec(
                         "v_impact_d03",
                         Impact,
-                        "1.0:4.6:10",
+                        "0.12:0.36:7",
                         2,
                         5000,
                         &[Setting::Damping(0.3)],
                     ),
                 },
                 Variant {
-                    label: "impact, N = 5000, uniform (Poisson) placement",
-                    // Pure Poisson points have very short bonds, so a much smaller stable
-                    // step (up to 4.7x the steps per run): half the loads of the other
-                    // variants, at their spacing, around where the transition moves to.
-                    spec: spec(
-                        "v_impact_uniform",
-                        Impact,
-                        "1.4:2.6:5",
-                        2,
-                        5000,
-                        &[Setting::Placement(Placement::Uniform)],
-                    ),
+                    label: "pressure, reference (N = 5000, the paper's model: no venting)",
+                    spec: spec("v_pressure_ref", Pressure, "0.10:0.30:7", 2, 5000, &[]),
                 },
                 Variant {
-                    label: "impact, N = 5000, dt_fraction 0.15 (presets: 0.2)",
+                    label: "pressure, N = 5000, venting",
                     spec: spec(
-                        "v_impact_dt",
-                        Impact,
-                        "0.8:3.5:10",
-                        2,
-                        5000,
-                        &[Setting::DtFraction(0.15)],
-                    ),
-                },
-                Variant {
-                    label: "pressure, reference (N = 5000, vent)",
-                    spec: spec("v_pressure_ref", Pressure, "0.40:0.85:10", 2, 5000, &[]),
-                },
-                Variant {
-                    label: "pressure, N = 5000, no venting (the paper's model)",
-                    spec: spec(
-                        "v_pressure_novent",
+                        "v_pressure_vent",
                         Pressure,
-                        "0.40:0.85:10",
+                        "0.10:0.30:7",
                         2,
                         5000,
-                        &[Setting::Vent(false)],
+                        &[Setting::Vent(true)],
                     ),
                 },
             ],

@@ -218,7 +218,12 @@ pub fn report(
         cpu_main
     );
     let _ = writeln!(s, "## Parameters\n");
-    let _ = writeln!(s, "Every sweep starts from the default run configuration (README: Run configuration) with `{}`; realization r uses seed 1 + r (the same tessellations at every load).\n", joined(&p.base, "`, `"));
+    let settings = if p.base.is_empty() {
+        String::new()
+    } else {
+        format!(" with `{}`", joined(&p.base, "`, `"))
+    };
+    let _ = writeln!(s, "Every sweep starts from {}{settings}; realization r uses seed 1 + r (the same tessellations at every load).\n", p.start);
     let _ = writeln!(
         s,
         "| sweep | kind | N | loads | refined: loads added where M_max/M_tot drops most | realizations | extra settings |"

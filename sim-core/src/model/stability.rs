@@ -8,8 +8,8 @@
 //! regular triangular network it over-estimates omega_max by about 20 %.
 //! With bond dashpots of damping ratio zeta the limit shrinks by sqrt(1 + zeta^2) - zeta.
 
+use super::BeamSections;
 use crate::geometry::voronoi::V3;
-use crate::model::BeamSections;
 use glam::DVec3;
 
 /// Largest eigenvalue of a symmetric 3x3 matrix (trigonometric closed form).

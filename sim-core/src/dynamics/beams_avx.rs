@@ -1,0 +1,163 @@
+//! The beam kernel's AVX2 path: four bonds at a time on the formulas of [`super::beam_math`],
+//! with the same operations in the same order as the one-at-a-time path of [`super::beams`]
+//! (so bit-identical results).
+#![cfg(target_arch = "x86_64")]
+
+use super::beam_math::{
+    axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Loads, Params,
+};
+use super::beams::{beam_entry, lo_hi, scatter, Acc, Inputs};
+use super::bonds::{BeamEntry, Entry};
+use super::lanes::{F4, M, V};
+use glam::DMat3;
+
+// The AVX2 path loads these records as rows of f64s.
+const _: () = assert!(std::mem::size_of::<Entry>() == 32);
+const _: () = assert!(std::mem::size_of::<BeamEntry>() == 128);
+const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
+
+/// The entries of `range` four at a time with AVX2: the formulas of [`beam_math`] on four lanes
+/// (the same operations in the same order as one at a time, so bit-identical results); a group
+/// with a damaged or breaking bond goes to [`beam_entry`] whole. Returns where the one-at-a-time
+/// loop takes over.
+///
+/// # Safety
+/// AVX2 must be available.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
+    inp: &Inputs<L>,
+    range: std::ops::Range<usize>,
+    acc: &mut Acc,
+    half: f64,
+) -> usize {
+    let b = inp.bonds;
+    let (x, m) = (inp.nodes.x, inp.m);
+    assert!(range.end <= b.entries.len() && range.end <= b.beam.len());
+    assert!(b.n_nodes == x.len() && x.len() == m.len());
+    let mut k = range.start;
+    // No closures in here: they would not be compiled for AVX2, nor inlined.
+    while k + 4 <= range.end {
+        let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
+        let ends = [lo_hi(&en[0]), lo_hi(&en[1]), lo_hi(&en[2]), lo_hi(&en[3])];
+        let (lo, hi) = (
+            [ends[0].0, ends[1].0, ends[2].0, ends[3].0],
+            [ends[0].1, ends[1].1, ends[2].1, ends[3].1],
+        );
+        // SAFETY: AVX2 is available (this function's contract); k + 4 <= range.end, inside
+        // both tables (asserted above).
+        let (g, p) = unsafe { load_four(inp, k, lo, hi) };
+        let (strain2, bend2) = rule_parts(&g, &p);
+        let (strain2, bend2) = (strain2.lanes(), bend2.lanes());
+        let lane_special = |l: usize| {
+            bm[l].damage > 0.0 || breaks(strain2[l], bend2[l], bm[l].inv_bending_threshold)
+        };
+        let special = lane_special(0) || lane_special(1) || lane_special(2) || lane_special(3);
+        if special {
+            for k in k..k + 4 {
+                beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
+            }
+            k += 4;
+            continue;
+        }
+        let l4 = loads(&g, &p);
+        let axial2 = axial_energy2(&g, &p).lanes();
+        let (force, ta, tb) = (l4.force_a.lanes(), l4.torque_a.lanes(), l4.torque_b.lanes());
+        let (energy, inv_len, d) = (l4.energy.lanes(), g.inv_len.lanes(), g.d.lanes());
+        for l in 0..4 {
+            let one = Loads {
+                force_a: V::from_array(force[l]),
+                torque_a: V::from_array(ta[l]),
+                torque_b: V::from_array(tb[l]),
+                energy: energy[l],
+            };
+            let e2 = [axial2[l], energy[l]];
+            scatter::<L, DAMP, DIAG>(inp, k + l, &one, d[l], inv_len[l], 1.0, e2, acc);
+        }
+        k += 4;
+    }
+    k
+}
+
+/// The geometry and parameters of the four bonds at entries k .. k + 4, loaded and gathered
+/// into lanes (a function of its own, compiled for AVX2 like its caller and inlined into it).
+///
+/// # Safety
+/// AVX2 must be available; k + 4 must not exceed the entry and beam tables' lengths.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn load_four<L>(
+    inp: &Inputs<L>,
+    k: usize,
+    lo: [usize; 4],
+    hi: [usize; 4],
+) -> (Geometry<F4>, Params<F4>) {
+    use super::lanes::avx::{gather3, quad};
+    let b = inp.bonds;
+    let (x, m) = (inp.nodes.x, inp.m);
+    let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
+    let rows = [&en[0], &en[1], &en[2], &en[3]].map(|e| e as *const Entry as *const f64);
+    let beam_rows = [&bm[0], &bm[1], &bm[2], &bm[3]].map(|e| e as *const BeamEntry as *const f64);
+    let x_lo = [
+        x[lo[0]].as_ptr(),
+        x[lo[1]].as_ptr(),
+        x[lo[2]].as_ptr(),
+        x[lo[3]].as_ptr(),
+    ];
+    let x_hi = [
+        x[hi[0]].as_ptr(),
+        x[hi[1]].as_ptr(),
+        x[hi[2]].as_ptr(),
+        x[hi[3]].as_ptr(),
+    ];
+    let m_lo =
+        [&m[lo[0]], &m[lo[1]], &m[lo[2]], &m[lo[3]]].map(|r| r as *const DMat3 as *const f64);
+    let m_hi =
+        [&m[hi[0]], &m[hi[1]], &m[hi[2]], &m[hi[3]]].map(|r| r as *const DMat3 as *const f64);
+    // SAFETY: AVX2 is available (this function's contract); an Entry is 4 and a BeamEntry
+    // 16 f64s, repr(C) (checked at compile time above), so the loads stay inside them; the
+    // node indices are below n_nodes (checked when the table was built); a DMat3 is 9 f64s
+    // and each column read is 3 of them.
+    let (g, p) = unsafe {
+        let [_, k4, k_l0, _] = quad(&rows, 0);
+        let [a0, a1, a2, a3] = [
+            quad(&beam_rows, 0),
+            quad(&beam_rows, 1),
+            quad(&beam_rows, 2),
+            quad(&beam_rows, 3),
+        ];
+        let p = Params {
+            axis: V::new(a0[0], a0[1], a0[2]),
+            normal: V::new(a0[3], a1[0], a1[1]),
+            cn1: a1[2],
+            cn2: a1[3],
+            ct1: a2[0],
+            ct2: a2[1],
+            torsion: a2[2],
+            k: k4,
+            k_l0,
+            rest_length: a2[3],
+            inv_strain_threshold: a3[0],
+            inv_bending_threshold: a3[1],
+        };
+        let col =
+            |r: &[*const f64; 4], c: usize| [r[0].add(c), r[1].add(c), r[2].add(c), r[3].add(c)];
+        let ra = M {
+            cols: [
+                gather3(&m_lo),
+                gather3(&col(&m_lo, 3)),
+                gather3(&col(&m_lo, 6)),
+            ],
+        };
+        let rb = M {
+            cols: [
+                gather3(&m_hi),
+                gather3(&col(&m_hi, 3)),
+                gather3(&col(&m_hi, 6)),
+            ],
+        };
+        (geometry(&p, gather3(&x_lo), gather3(&x_hi), &ra, &rb), p)
+    };
+    (g, p)
+}
