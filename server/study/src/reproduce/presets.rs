@@ -187,94 +187,103 @@ fn refined(s: PresetSweep, refine: usize) -> PresetSweep {
 }
 
 pub fn preset(p: PresetName) -> Preset {
-    use LoadKind::{Impact, Pressure};
     match p {
-        PresetName::Quick => Preset {
-            name: "quick",
-            start: Start::Defaults,
-            base: BASE.to_vec(),
-            main: vec![
-                refined(
-                    spec(
-                        "impact_N2000",
-                        Impact,
-                        "0.9,1.0,1.1,1.2,1.3,1.4,1.5,1.6,1.8,2.0,2.2,2.4,2.6",
-                        6,
-                        2000,
-                        &[],
-                    ),
-                    3,
+        PresetName::Quick => quick(),
+        PresetName::Paper => paper(),
+    }
+}
+
+fn quick() -> Preset {
+    use LoadKind::{Impact, Pressure};
+    Preset {
+        name: "quick",
+        start: Start::Defaults,
+        base: BASE.to_vec(),
+        main: vec![
+            refined(
+                spec(
+                    "impact_N2000",
+                    Impact,
+                    "0.9,1.0,1.1,1.2,1.3,1.4,1.5,1.6,1.8,2.0,2.2,2.4,2.6",
+                    6,
+                    2000,
+                    &[],
                 ),
-                refined(
-                    spec(
-                        "pressure_N2000",
-                        Pressure,
-                        "0.40,0.44,0.46,0.48,0.50,0.52,0.55,0.60,0.65,0.70,0.80,0.90",
-                        4,
-                        2000,
-                        &[],
-                    ),
+                3,
+            ),
+            refined(
+                spec(
+                    "pressure_N2000",
+                    Pressure,
+                    "0.40,0.44,0.46,0.48,0.50,0.52,0.55,0.60,0.65,0.70,0.80,0.90",
+                    4,
+                    2000,
+                    &[],
+                ),
+                2,
+            ),
+        ],
+        variants: Vec::new(),
+        bootstrap: 100,
+        window_above: (0.02, 1.0),
+        window_below: (0.02, 0.6),
+    }
+}
+
+fn paper() -> Preset {
+    use LoadKind::{Impact, Pressure};
+    Preset {
+        name: "paper",
+        start: PAPER_CONFIG,
+        base: Vec::new(),
+        main: vec![
+            refined(
+                spec("impact_N10000", Impact, "0.12:0.36:9", 4, 10_000, &[]),
+                2,
+            ),
+            refined(
+                spec("impact_N20000", Impact, "0.14:0.32:7", 2, 20_000, &[]),
+                2,
+            ),
+            refined(
+                spec("pressure_N10000", Pressure, "0.10:0.30:9", 4, 10_000, &[]),
+                2,
+            ),
+        ],
+        variants: vec![
+            Variant {
+                label: "impact, reference (N = 5000)",
+                spec: spec("v_impact_ref", Impact, "0.12:0.36:7", 2, 5000, &[]),
+            },
+            Variant {
+                label: "impact, N = 5000, damping 0.3",
+                spec: spec(
+                    "v_impact_d03",
+                    Impact,
+                    "0.12:0.36:7",
                     2,
+                    5000,
+                    &[Setting::Damping(0.3)],
                 ),
-            ],
-            variants: Vec::new(),
-            bootstrap: 100,
-            window_above: (0.02, 1.0),
-            window_below: (0.02, 0.6),
-        },
-        PresetName::Paper => Preset {
-            name: "paper",
-            start: PAPER_CONFIG,
-            base: Vec::new(),
-            main: vec![
-                refined(
-                    spec("impact_N10000", Impact, "0.12:0.36:9", 4, 10_000, &[]),
+            },
+            Variant {
+                label: "pressure, reference (N = 5000, the paper's model: no venting)",
+                spec: spec("v_pressure_ref", Pressure, "0.10:0.30:7", 2, 5000, &[]),
+            },
+            Variant {
+                label: "pressure, N = 5000, venting",
+                spec: spec(
+                    "v_pressure_vent",
+                    Pressure,
+                    "0.10:0.30:7",
                     2,
+                    5000,
+                    &[Setting::Vent(true)],
                 ),
-                refined(
-                    spec("impact_N20000", Impact, "0.14:0.32:7", 2, 20_000, &[]),
-                    2,
-                ),
-                refined(
-                    spec("pressure_N10000", Pressure, "0.10:0.30:9", 4, 10_000, &[]),
-                    2,
-                ),
-            ],
-            variants: vec![
-                Variant {
-                    label: "impact, reference (N = 5000)",
-                    spec: spec("v_impact_ref", Impact, "0.12:0.36:7", 2, 5000, &[]),
-                },
-                Variant {
-                    label: "impact, N = 5000, damping 0.3",
-                    spec: spec(
-                        "v_impact_d03",
-                        Impact,
-                        "0.12:0.36:7",
-                        2,
-                        5000,
-                        &[Setting::Damping(0.3)],
-                    ),
-                },
-                Variant {
-                    label: "pressure, reference (N = 5000, the paper's model: no venting)",
-                    spec: spec("v_pressure_ref", Pressure, "0.10:0.30:7", 2, 5000, &[]),
-                },
-                Variant {
-                    label: "pressure, N = 5000, venting",
-                    spec: spec(
-                        "v_pressure_vent",
-                        Pressure,
-                        "0.10:0.30:7",
-                        2,
-                        5000,
-                        &[Setting::Vent(true)],
-                    ),
-                },
-            ],
-            bootstrap: 200,
-            window_above: (0.02, 1.0),
-            window_below: (0.02, 0.6),
-        },
+            },
+        ],
+        bootstrap: 200,
+        window_above: (0.02, 1.0),
+        window_below: (0.02, 0.6),
     }
 }
