@@ -7,77 +7,22 @@
 //! cores the simulation already holds, so a stream client does not preempt a time step for a
 //! millisecond of encoding (a preempted thread holds up the whole step). A layout nobody had
 //! asked for is encoded on first use by the client task that needs it.
+//!
+//! - [`q16`]: the grid and the 16-bit codes.
+//! - [`packing`]: the codes as changes (i8) or residuals (4 bits) against the frames before.
+//! - [`blocks`]: the passes over blocks of nodes, in parallel or in order.
 
-use crate::protocol::{put_f32s, PositionLayout};
+mod blocks;
+mod packing;
+mod q16;
+
+use crate::protocol::PositionLayout;
+use blocks::{by_blocks, BLOCK};
 use bytes::Bytes;
+use packing::{code_changes, packed_len, packed_section, Packing};
+use q16::{finite_bounds, merge, q16_codes, q16_len, q16_section, Bounds, Grid, NO_BOUNDS};
 use rayon::prelude::*;
 use std::sync::OnceLock;
-
-/// Nodes per block of the parallel passes (a multiple of 4, see [`q16_codes`]).
-const BLOCK: usize = 4096;
-
-/// Largest quantised coordinate.
-const Q16_MAX: f64 = 65535.0;
-
-/// The q16 grid's margin on every side, as a fraction of the box's largest extent. A quarter
-/// rather than an eighth: the grid is 11 % coarser (at the start 4.6e-5 R, 1/260 of the mesh
-/// spacing at 10^5 nodes), which halves the nodes whose residual does not fit 4 bits during a
-/// break-up (bench_stream: 1.6-1.8 instead of 4.1 MB of them per client).
-const GRID_MARGIN: f64 = 0.25;
-
-/// Largest code change sent as an i8 (-128 is not used).
-const MAX_CHANGE: i32 = 127;
-
-/// Largest residual sent in 4 bits (stored as residual + 8, so 1 ..= 15).
-const MAX_RESIDUAL: i32 = 7;
-
-/// Per-axis (lo, hi) of finite coordinates; lo > hi on an axis without any.
-type Bounds = ([f32; 3], [f32; 3]);
-
-const NO_BOUNDS: Bounds = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-
-fn merge(a: Bounds, b: Bounds) -> Bounds {
-    (
-        std::array::from_fn(|k| a.0[k].min(b.0[k])),
-        std::array::from_fn(|k| a.1[k].max(b.1[k])),
-    )
-}
-
-/// The q16 grid: origin and step per axis; code k of axis a stands for lo[a] + k q[a].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Grid {
-    lo: [f32; 3],
-    q: [f32; 3],
-}
-
-impl Grid {
-    /// A grid over `bounds` widened by [`GRID_MARGIN`] of the largest extent on every side, so
-    /// that the next frames, whose nodes have moved a little, still fit it and go as changes.
-    fn around((lo, hi): Bounds) -> Grid {
-        let (lo, hi): (Vec<f64>, Vec<f64>) = (0..3)
-            .map(|a| {
-                if lo[a] > hi[a] {
-                    (0.0, 0.0)
-                } else {
-                    (f64::from(lo[a]), f64::from(hi[a]))
-                }
-            })
-            .unzip();
-        let margin = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max) * GRID_MARGIN;
-        let lo = [0, 1, 2].map(|a| (lo[a] - margin) as f32);
-        let q = [0, 1, 2].map(|a| q16_step(lo[a], hi[a] + margin));
-        Grid { lo, q }
-    }
-
-    /// Whether every finite coordinate within `bounds` has a code on this grid.
-    fn holds(&self, (lo, hi): Bounds) -> bool {
-        (0..3).all(|a| {
-            lo[a] > hi[a]
-                || (lo[a] >= self.lo[a]
-                    && f64::from(hi[a]) <= f64::from(self.lo[a]) + Q16_MAX * f64::from(self.q[a]))
-        })
-    }
-}
 
 /// Positions of one frame (x, y, z per node as f32) and their encodings.
 #[derive(Default)]
@@ -239,49 +184,6 @@ pub fn positions_f32(xyz: &[f32], parallel: bool) -> Vec<u8> {
     out
 }
 
-/// `f` on each block of BLOCK nodes: `out` has `out_per_node` items per node, `input`
-/// `in_per_node`; in parallel on the calling thread's rayon pool, or in order on this thread.
-fn by_blocks<A: Send, B: Sync>(
-    parallel: bool,
-    out: &mut [A],
-    out_per_node: usize,
-    input: &[B],
-    in_per_node: usize,
-    f: impl Fn((&mut [A], &[B])) + Send + Sync,
-) {
-    let (o, i) = (out_per_node * BLOCK, in_per_node * BLOCK);
-    if parallel {
-        out.par_chunks_mut(o).zip(input.par_chunks(i)).for_each(f);
-    } else {
-        out.chunks_mut(o).zip(input.chunks(i)).for_each(f);
-    }
-}
-
-/// `out[k] = now[k] - before[k]` in parallel blocks; returns the number of nodes with a change
-/// that does not fit an i8.
-fn code_changes(out: &mut [i32], now: &[u16], before: &[u16]) -> usize {
-    out.par_chunks_mut(3 * BLOCK)
-        .zip(now.par_chunks(3 * BLOCK))
-        .zip(before.par_chunks(3 * BLOCK))
-        .map(|((o, n), b)| changes_block(o, n, b))
-        .sum()
-}
-
-/// `out = now - before` of one block; the nodes with a change beyond an i8.
-fn changes_block(out: &mut [i32], now: &[u16], before: &[u16]) -> usize {
-    let mut too_far = 0;
-    for ((o, n), b) in out
-        .chunks_exact_mut(3)
-        .zip(now.chunks_exact(3))
-        .zip(before.chunks_exact(3))
-    {
-        let d = [0, 1, 2].map(|a| n[a] as i32 - b[a] as i32);
-        too_far += d.iter().any(|d| d.abs() > MAX_CHANGE) as usize;
-        o.copy_from_slice(&d);
-    }
-    too_far
-}
-
 /// Positions of one block as f32 (x, y, z per node) into `out`; their finite bounds.
 fn to_f32(out: &mut [f32], positions: &[[f64; 3]]) -> Bounds {
     for (o, p) in out.chunks_exact_mut(3).zip(positions) {
@@ -290,263 +192,10 @@ fn to_f32(out: &mut [f32], positions: &[[f64; 3]]) -> Bounds {
     finite_bounds(out)
 }
 
-/// One block of a changes (I8) or residuals (I4) section: the packed values `now - minus` and
-/// the nodes (from `first`) with a value that does not fit.
-fn pack_block(
-    now: &[i32],
-    minus: Option<&[i32]>,
-    packing: Packing,
-    first: u32,
-) -> (Vec<u8>, Vec<u32>) {
-    let limit = match packing {
-        Packing::I8 => MAX_CHANGE,
-        Packing::I4 => MAX_RESIDUAL,
-    };
-    let fits = |v: &[i32]| v.iter().all(|v| v.abs() <= limit);
-    // A node's three nibbles: value + 8, or 8 (a placeholder) for a node sent whole.
-    let nibbles = |v: &[i32], fit: bool| match fit {
-        true => [0, 1, 2].map(|a| (v[a] + 8) as u8),
-        false => [8; 3],
-    };
-    let mut v = now.to_vec();
-    if let Some(m) = minus {
-        for (v, m) in v.iter_mut().zip(m) {
-            *v -= m;
-        }
-    }
-    let mut packed = vec![0u8; packing.bytes(v.len())];
-    let mut whole = Vec::new();
-    match packing {
-        Packing::I8 => {
-            let nodes = v.chunks_exact(3).zip(packed.chunks_exact_mut(3));
-            for (k, (v, o)) in nodes.enumerate() {
-                if fits(v) {
-                    o.copy_from_slice(&[v[0] as i8 as u8, v[1] as i8 as u8, v[2] as i8 as u8]);
-                } else {
-                    whole.push(first + k as u32);
-                }
-            }
-        }
-        Packing::I4 => {
-            // Two nodes (six nibbles) per three bytes; the last node may be alone.
-            for (p, (v, o)) in v.chunks(6).zip(packed.chunks_mut(3)).enumerate() {
-                let fa = fits(&v[..3]);
-                if !fa {
-                    whole.push(first + 2 * p as u32);
-                }
-                let na = nibbles(&v[..3], fa);
-                o[0] = na[0] | na[1] << 4;
-                if v.len() == 6 {
-                    let fb = fits(&v[3..]);
-                    if !fb {
-                        whole.push(first + 2 * p as u32 + 1);
-                    }
-                    let nb = nibbles(&v[3..], fb);
-                    o[1] = na[2] | nb[0] << 4;
-                    o[2] = nb[1] | nb[2] << 4;
-                } else {
-                    o[1] = na[2];
-                }
-            }
-        }
-    }
-    (packed, whole)
-}
-
-/// Smallest f32 step q with 65535 q >= hi - lo, so every coordinate of the box has a code.
-fn q16_step(lo: f32, hi: f64) -> f32 {
-    let extent = hi - lo as f64;
-    let mut q = (extent / Q16_MAX) as f32;
-    while (q as f64) * Q16_MAX < extent {
-        q = f32::from_bits(q.to_bits() + 1);
-    }
-    q
-}
-
-/// The grid (origin and step per axis, f32 x 3 each).
-fn put_grid(out: &mut Vec<u8>, g: &Grid) {
-    put_f32s(out, g.lo.iter().chain(g.q.iter()).copied());
-}
-
-/// The q16 positions section (docs/protocol.md): the grid, then the u16 LE codes per node and
-/// axis, padded to 4 bytes.
-fn q16_section(g: &Grid, codes: &[u16], parallel: bool) -> Vec<u8> {
-    let mut out = Vec::with_capacity(q16_len(codes.len()));
-    put_grid(&mut out, g);
-    out.resize(q16_len(codes.len()), 0);
-    let body = &mut out[24..24 + 2 * codes.len()];
-    let block = |(o, c): (&mut [u8], &[u16])| {
-        for (o, c) in o.chunks_exact_mut(2).zip(c) {
-            o.copy_from_slice(&c.to_le_bytes());
-        }
-    };
-    by_blocks(parallel, body, 6, codes, 3, block);
-    out
-}
-
-/// How the per-code values of a q16 changes or residuals section are packed.
-#[derive(Clone, Copy, PartialEq)]
-enum Packing {
-    /// One i8 per code, -127 ..= 127.
-    I8,
-    /// Four bits per code (value + 8, low nibble first), -7 ..= 7.
-    I4,
-}
-
-impl Packing {
-    /// Bytes for n packed values.
-    fn bytes(self, n: usize) -> usize {
-        match self {
-            Packing::I8 => n,
-            Packing::I4 => n.div_ceil(2),
-        }
-    }
-}
-
-/// Length of the q16 section of `codes` codes.
-fn q16_len(codes: usize) -> usize {
-    24 + (2 * codes).next_multiple_of(4)
-}
-
-/// Length of a changes or residuals section of `codes` codes with `whole` nodes sent whole.
-fn packed_len(packing: Packing, codes: usize, whole: usize) -> usize {
-    28 + packing.bytes(codes).next_multiple_of(4) + 12 * whole
-}
-
-/// A q16 changes (I8) or residuals (I4) section (docs/protocol.md): the grid, the number E of
-/// nodes sent whole, the packed values `now - minus` of the codes (0 for the nodes sent whole) padded to
-/// 4 bytes, then per such node (one of whose values does not fit) its index (u32) and its
-/// three `codes` (u16, then a zero u16). `None` unless it is shorter than `cap` bytes.
-fn packed_section(
-    g: &Grid,
-    codes: &[u16],
-    (now, minus): (&[i32], Option<&[i32]>),
-    packing: Packing,
-    cap: usize,
-) -> Option<Vec<u8>> {
-    // Per block (an even number of nodes, so nibbles never straddle blocks): the packed values
-    // and the nodes with a value that does not fit.
-    let blocks: Vec<(Vec<u8>, Vec<u32>)> = (0..codes.len().div_ceil(3 * BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let range = 3 * BLOCK * b..(3 * BLOCK * (b + 1)).min(codes.len());
-            let minus = minus.map(|m| &m[range.clone()]);
-            pack_block(&now[range], minus, packing, (b * BLOCK) as u32)
-        })
-        .collect();
-    let n_whole: usize = blocks.iter().map(|b| b.1.len()).sum();
-    let len = packed_len(packing, codes.len(), n_whole);
-    if len >= cap {
-        return None;
-    }
-    let padded = packing.bytes(codes.len()).next_multiple_of(4);
-    let mut out = Vec::with_capacity(len);
-    put_grid(&mut out, g);
-    out.extend_from_slice(&(n_whole as u32).to_le_bytes());
-    for (packed, _) in &blocks {
-        out.extend_from_slice(packed);
-    }
-    out.resize(28 + padded, 0);
-    for i in blocks.iter().flat_map(|b| &b.1) {
-        out.extend_from_slice(&i.to_le_bytes());
-        for a in 0..3 {
-            out.extend_from_slice(&codes[3 * *i as usize + a].to_le_bytes());
-        }
-        out.extend_from_slice(&[0, 0]);
-    }
-    Some(out)
-}
-
-/// The u16 codes of `xyz` (starting at a node) on grid `g`, with AVX2 where the CPU has it:
-/// the same operations four f64 lanes at a time, so the same codes (the q16 section 0.21
-/// instead of 0.41 ms at 10^5 nodes, `bench frames`; the other passes of this module gained
-/// nothing from it, the f32 copy lost).
-fn q16_codes(xyz: &[f32], g: &Grid, out: &mut [u16]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[target_feature(enable = "avx2")]
-        fn avx2(xyz: &[f32], g: &Grid, out: &mut [u16]) {
-            q16_codes_any(xyz, g, out)
-        }
-        // SAFETY: AVX2 was detected.
-        return unsafe { avx2(xyz, g, out) };
-    }
-    q16_codes_any(xyz, g, out)
-}
-
-/// Four nodes (12 coordinates) at a time with the per-axis constants laid out to match, so the
-/// loop has no axis index and compiles to vector instructions. The offset is >= 0 for a
-/// coordinate the grid holds, so adding 0.5 and truncating rounds it to the nearest code
-/// (without SSE4.1, `round` is a libm call); a non-finite coordinate of a diverged run lands on
-/// the grid's edge (NaN and -inf on lo).
-#[inline(always)]
-fn q16_codes_any(xyz: &[f32], g: &Grid, out: &mut [u16]) {
-    let lo12: [f64; 12] = std::array::from_fn(|k| f64::from(g.lo[k % 3]));
-    let inv12: [f64; 12] = std::array::from_fn(|k| {
-        let q = g.q[k % 3];
-        if q > 0.0 {
-            1.0 / q as f64
-        } else {
-            0.0
-        }
-    });
-    let code = |x: f32, lo: f64, inv: f64| {
-        let v = (x as f64 - lo) * inv + 0.5;
-        let v = if v > 0.0 { v } else { 0.0 };
-        let v = if v < Q16_MAX { v } else { Q16_MAX };
-        // SAFETY: 0 <= v <= 65535 (a NaN became 0 above); a plain truncation, which
-        // vectorises, where `as` would check the range again.
-        unsafe { v.to_int_unchecked::<i32>() as u16 }
-    };
-    let split = xyz.len() / 12 * 12;
-    let (body, tail) = xyz.split_at(split);
-    let (out_body, out_tail) = out.split_at_mut(split);
-    for (p, o) in body.chunks_exact(12).zip(out_body.chunks_exact_mut(12)) {
-        for k in 0..12 {
-            o[k] = code(p[k], lo12[k], inv12[k]);
-        }
-    }
-    for (k, (&x, o)) in tail.iter().zip(out_tail).enumerate() {
-        *o = code(x, lo12[k], inv12[k]);
-    }
-}
-
-/// Per-axis bounds of the finite coordinates of `xyz` (x, y, z per node).
-fn finite_bounds(xyz: &[f32]) -> Bounds {
-    // Twelve running bounds (four nodes' worth) for vector min/max, folded per axis at the
-    // end; a non-finite value is replaced by a neutral one (+inf for lo, -inf for hi).
-    let mut lo = [f32::INFINITY; 12];
-    let mut hi = [f32::NEG_INFINITY; 12];
-    let split = xyz.len() / 12 * 12;
-    let mut take = |k: usize, x: f32| {
-        let finite = x.abs() < f32::INFINITY;
-        let (l, h) = if finite {
-            (x, x)
-        } else {
-            (f32::INFINITY, f32::NEG_INFINITY)
-        };
-        lo[k] = if l < lo[k] { l } else { lo[k] };
-        hi[k] = if h > hi[k] { h } else { hi[k] };
-    };
-    for p in xyz[..split].chunks_exact(12) {
-        for (k, &x) in p.iter().enumerate() {
-            take(k, x);
-        }
-    }
-    for (k, &x) in xyz[split..].iter().enumerate() {
-        take(k, x);
-    }
-    let mut b = NO_BOUNDS;
-    for k in 0..12 {
-        b.0[k % 3] = b.0[k % 3].min(lo[k]);
-        b.1[k % 3] = b.1[k % 3].max(hi[k]);
-    }
-    b
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use q16::GRID_MARGIN;
 
     fn filled(xyz: &[f32], layouts: &[PositionLayout], before: Option<&Positions>) -> Positions {
         let p: Vec<[f64; 3]> = xyz
@@ -615,31 +264,6 @@ mod tests {
         }
         // NaN and -inf land on the low edge of the grid, +inf on the high one.
         assert_eq!([code[1500], code[1501], code[last]], [0, 65535, 0]);
-    }
-
-    #[test]
-    fn q16_codes_are_the_same_with_and_without_avx2() {
-        let g = Grid::around(([-1.0, -2.0, 0.0], [1.0, 2.0, 0.0]));
-        let mut xyz: Vec<f32> = (0..3 * 1003)
-            .map(|k| ((k as f32) * 0.618).sin() * 2.6)
-            .collect();
-        let q = g.q[0];
-        xyz[..9].copy_from_slice(&[
-            f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            g.lo[0],
-            g.lo[0] + 0.5 * q,
-            g.lo[0] + 1e-9,
-            1e30,
-            -1e30,
-            0.0,
-        ]);
-        let (mut a, mut b) = (vec![0; xyz.len()], vec![0; xyz.len()]);
-        q16_codes(&xyz, &g, &mut a);
-        q16_codes_any(&xyz, &g, &mut b);
-        assert_eq!(a, b);
-        assert_eq!(a[..3], [0, 65535, 0]);
     }
 
     #[test]
