@@ -6,12 +6,12 @@
 //! are ordinary rows of the sweep CSV.
 
 use crate::loads::round_load;
-use crate::sweep_file::Run;
+use crate::sweep_file::SweepRun;
 
 /// Mean M_max/M_tot per coarse load (in the order of `loads`) over the given seeds; an error
 /// names the first (load, seed) of the coarse grid that has no row. Diverged runs count as
 /// present but are left out of the mean (NaN if every run of a load diverged).
-pub fn coarse_means(runs: &[Run], loads: &[f64], seeds: &[u64]) -> Result<Vec<f64>, String> {
+pub fn coarse_means(runs: &[SweepRun], loads: &[f64], seeds: &[u64]) -> Result<Vec<f64>, String> {
     loads
         .iter()
         .map(|&l| {

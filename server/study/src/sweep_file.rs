@@ -243,7 +243,7 @@ pub fn resume_state(csv: &Path) -> Result<HashSet<(u64, u64)>, String> {
 
 /// One run as read back from a sweep CSV (masses relative to the total mass).
 #[derive(Clone, Debug)]
-pub struct Run {
+pub struct SweepRun {
     pub kind: String,
     pub load: f64,
     pub seed: u64,
@@ -275,9 +275,9 @@ pub struct CrackColumns {
 }
 
 /// The runs read from sweep CSVs.
-pub struct Runs {
+pub struct SweepRuns {
     /// Sorted by kind, N, load, seed.
-    pub runs: Vec<Run>,
+    pub runs: Vec<SweepRun>,
     /// The header of the first file.
     pub header: String,
     /// Runs that were in more than one file, left out.
@@ -287,8 +287,8 @@ pub struct Runs {
 /// Reads and merges sweep CSVs (and their `.masses.jsonl` companions). Duplicate runs (same
 /// kind, N, load, seed) are kept once. Columns are found by name (a CSV without `cpu_s` is
 /// read too).
-pub fn read_runs(paths: &[PathBuf]) -> Result<Runs, String> {
-    let mut out = Runs {
+pub fn read_runs(paths: &[PathBuf]) -> Result<SweepRuns, String> {
+    let mut out = SweepRuns {
         runs: Vec::new(),
         header: String::new(),
         duplicates: 0,
@@ -355,7 +355,7 @@ pub fn read_runs(paths: &[PathBuf]) -> Result<Runs, String> {
                 out.duplicates += 1;
                 continue;
             }
-            out.runs.push(Run {
+            out.runs.push(SweepRun {
                 kind: f[c_kind].to_string(),
                 load,
                 seed,

@@ -1,7 +1,11 @@
 //! The paper's figures from analysed datasets: Fig. 2 (F(m)), Fig. 4 (M_max/M_tot against the
 //! load), Fig. 5 (log-log against |x - x_c| and the two collapses), and a finite-size figure.
 
-use super::{branch_points, collapse_points, Dataset, DatasetResult, Options, Side};
+use crate::analysis::critical::{branch_points, Side};
+use crate::analysis::dataset::Dataset;
+use crate::analysis::mass_distribution::collapse_points;
+use crate::analysis::options::Options;
+use crate::analysis::result::DatasetResult;
 use crate::svg::{render, Panel, Series, Style};
 
 fn load_label(kind: &str) -> &'static str {
@@ -40,7 +44,7 @@ pub fn fig2(pairs: &[(&Dataset, &DatasetResult)], opts: &Options) -> String {
         };
         for (k, &li) in r.fm_loads.iter().enumerate() {
             let pts: Vec<(f64, f64)> = ds
-                .fm(li, &w)
+                .mass_density(li, &w)
                 .into_iter()
                 .filter(|q| q.1 > 0.0)
                 .map(|q| (q.0, q.1))

@@ -5,7 +5,7 @@
 //! falls (the sweep's `--refine`). Both checks use the same two numbers, so the impact check is
 //! judged by the yardstick that the pressure jump passes, not by a threshold of its own.
 
-use super::Curves;
+use crate::analysis::dataset::Curves;
 
 /// A fall is continuous only if no single step between neighbouring loads carries this
 /// fraction of the total fall (a jump carries all of it at any grid spacing).

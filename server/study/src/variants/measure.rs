@@ -4,7 +4,7 @@
 use crate::analysis::transition::Fall;
 use crate::analysis::{analyze_dataset, datasets, Options};
 use crate::error::StudyError;
-use crate::sweep_file::{read_runs, Run};
+use crate::sweep_file::{read_runs, SweepRun};
 use std::path::Path;
 
 /// Means over the seeds of one load.
@@ -54,8 +54,8 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-fn load_means(load: f64, runs: &[&Run]) -> LoadMeans {
-    let avg = |f: fn(&Run) -> f64| mean(runs.iter().map(|r| f(r)));
+fn load_means(load: f64, runs: &[&SweepRun]) -> LoadMeans {
+    let avg = |f: fn(&SweepRun) -> f64| mean(runs.iter().map(|r| f(r)));
     LoadMeans {
         load,
         runs: runs.len(),
@@ -86,7 +86,7 @@ pub fn measure(csv: &Path) -> Result<Measured, StudyError> {
         .loads
         .iter()
         .map(|&l| {
-            let at: Vec<&Run> = ds.runs.iter().filter(|r| r.load == l).collect();
+            let at: Vec<&SweepRun> = ds.runs.iter().filter(|r| r.load == l).collect();
             load_means(l, &at)
         })
         .collect();
