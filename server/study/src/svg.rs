@@ -58,7 +58,7 @@ const COLORS: &[&str] = &[
     "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
 ];
 
-fn esc(s: &str) -> String {
+fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -165,12 +165,17 @@ impl Axis {
     }
 }
 
+/// Width and height of one panel.
+const PANEL_SIZE: (f64, f64) = (460.0, 340.0);
+/// Space around a panel's plot area: left, right, top, bottom.
+const MARGINS: (f64, f64, f64, f64) = (62.0, 14.0, 26.0, 44.0);
+
 /// Renders panels in a grid of `cols` columns.
 pub fn render(panels: &[Panel], cols: usize) -> String {
-    let (pw, ph) = (460.0, 340.0);
+    let (panel_width, panel_height) = PANEL_SIZE;
     let cols = cols.max(1);
     let rows = panels.len().div_ceil(cols);
-    let (w, h) = (pw * cols as f64, ph * rows as f64);
+    let (w, h) = (panel_width * cols as f64, panel_height * rows as f64);
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -178,165 +183,229 @@ pub fn render(panels: &[Panel], cols: usize) -> String {
     );
     let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
     for (i, p) in panels.iter().enumerate() {
-        let ox = (i % cols) as f64 * pw;
-        let oy = (i / cols) as f64 * ph;
-        panel(&mut s, p, ox, oy, pw, ph);
+        let origin = (
+            (i % cols) as f64 * panel_width,
+            (i / cols) as f64 * panel_height,
+        );
+        let plot = PlotArea::new(p, origin);
+        plot.frame(&mut s, p);
+        plot.open_clip(&mut s);
+        for series in &p.series {
+            plot.series(&mut s, p, series);
+        }
+        s.push_str("</g>\n");
+        plot.legend(&mut s, p);
     }
     s.push_str("</svg>\n");
     s
 }
 
-fn panel(s: &mut String, p: &Panel, ox: f64, oy: f64, pw: f64, ph: f64) {
-    let (ml, mr, mt, mb) = (62.0, 14.0, 26.0, 44.0);
-    let (x0, y0, x1, y1) = (ox + ml, oy + mt, ox + pw - mr, oy + ph - mb);
-    let xs: Vec<f64> = p
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|q| q.0))
-        .collect();
-    let mut ys: Vec<f64> = p
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|q| q.1))
-        .collect();
-    for se in &p.series {
-        if let Some(e) = &se.yerr {
-            for (q, e) in se.points.iter().zip(e) {
-                if e.is_finite() {
-                    ys.push(q.1 + e);
-                    if !p.logy || q.1 - e > 0.0 {
-                        ys.push(q.1 - e);
+/// Where one panel draws: its origin, its plot area (x0, y0) .. (x1, y1) and the axes.
+struct PlotArea {
+    origin: (f64, f64),
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+    x_axis: Axis,
+    y_axis: Axis,
+}
+
+impl PlotArea {
+    /// The plot area of panel `p` at `origin`, with axes over its points and error bars.
+    fn new(p: &Panel, origin: (f64, f64)) -> PlotArea {
+        let (ox, oy) = origin;
+        let (left, right, top, bottom) = MARGINS;
+        let (panel_width, panel_height) = PANEL_SIZE;
+        let xs: Vec<f64> = p
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|q| q.0))
+            .collect();
+        let mut ys: Vec<f64> = p
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|q| q.1))
+            .collect();
+        for series in &p.series {
+            if let Some(errors) = &series.yerr {
+                for (q, e) in series.points.iter().zip(errors) {
+                    if e.is_finite() {
+                        ys.push(q.1 + e);
+                        if !p.logy || q.1 - e > 0.0 {
+                            ys.push(q.1 - e);
+                        }
                     }
                 }
             }
         }
-    }
-    let ax = Axis::new(&xs, p.logx);
-    let ay = Axis::new(&ys, p.logy);
-    let px = |x: f64| ax.map(x).map(|u| x0 + u * (x1 - x0));
-    let py = |y: f64| ay.map(y).map(|u| y1 - u * (y1 - y0));
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle" font-size="13" font-weight="bold">{}</text>"#,
-        (x0 + x1) / 2.0,
-        oy + 17.0,
-        esc(&p.title)
-    );
-    let _ = writeln!(
-        s,
-        r#"<rect x="{x0}" y="{y0}" width="{}" height="{}" fill="none" stroke="black"/>"#,
-        x1 - x0,
-        y1 - y0
-    );
-    for (v, l) in ax.ticks() {
-        if let Some(x) = px(v) {
-            let _ = writeln!(
-                s,
-                r##"<line x1="{x:.1}" y1="{y1}" x2="{x:.1}" y2="{y0}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
-                y1 + 14.0,
-                esc(&l)
-            );
+        PlotArea {
+            origin,
+            x0: ox + left,
+            y0: oy + top,
+            x1: ox + panel_width - right,
+            y1: oy + panel_height - bottom,
+            x_axis: Axis::new(&xs, p.logx),
+            y_axis: Axis::new(&ys, p.logy),
         }
     }
-    for (v, l) in ay.ticks() {
-        if let Some(y) = py(v) {
-            let _ = writeln!(
-                s,
-                r##"<line x1="{x0}" y1="{y:.1}" x2="{x1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
-                x0 - 4.0,
-                y + 4.0,
-                esc(&l)
-            );
-        }
+
+    /// Drawing x of data x (None off a log axis).
+    fn px(&self, x: f64) -> Option<f64> {
+        self.x_axis
+            .map(x)
+            .map(|u| self.x0 + u * (self.x1 - self.x0))
     }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-        (x0 + x1) / 2.0,
-        oy + ph - 10.0,
-        esc(&p.xlabel)
-    );
-    let _ = writeln!(
-        s,
-        r#"<text transform="translate({},{}) rotate(-90)" text-anchor="middle">{}</text>"#,
-        ox + 14.0,
-        (y0 + y1) / 2.0,
-        esc(&p.ylabel)
-    );
-    let _ = writeln!(
-        s,
-        r#"<clipPath id="c{}_{}"><rect x="{x0}" y="{y0}" width="{}" height="{}"/></clipPath><g clip-path="url(#c{}_{})">"#,
-        ox as i64,
-        oy as i64,
-        x1 - x0,
-        y1 - y0,
-        ox as i64,
-        oy as i64
-    );
-    for se in &p.series {
-        let col = COLORS[se.color % COLORS.len()];
-        let pts: Vec<(f64, f64)> = se
+
+    /// Drawing y of data y.
+    fn py(&self, y: f64) -> Option<f64> {
+        self.y_axis
+            .map(y)
+            .map(|u| self.y1 - u * (self.y1 - self.y0))
+    }
+
+    /// Title, box, grid lines with tick labels and the axis labels.
+    fn frame(&self, s: &mut String, p: &Panel) {
+        let (ox, oy) = self.origin;
+        let (x0, y0, x1, y1) = (self.x0, self.y0, self.x1, self.y1);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle" font-size="13" font-weight="bold">{}</text>"#,
+            (x0 + x1) / 2.0,
+            oy + 17.0,
+            xml_escape(&p.title)
+        );
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x0}" y="{y0}" width="{}" height="{}" fill="none" stroke="black"/>"#,
+            x1 - x0,
+            y1 - y0
+        );
+        for (v, label) in self.x_axis.ticks() {
+            if let Some(x) = self.px(v) {
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{y1}" x2="{x:.1}" y2="{y0}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                    y1 + 14.0,
+                    xml_escape(&label)
+                );
+            }
+        }
+        for (v, label) in self.y_axis.ticks() {
+            if let Some(y) = self.py(v) {
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{x0}" y1="{y:.1}" x2="{x1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+                    x0 - 4.0,
+                    y + 4.0,
+                    xml_escape(&label)
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            (x0 + x1) / 2.0,
+            oy + PANEL_SIZE.1 - 10.0,
+            xml_escape(&p.xlabel)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text transform="translate({},{}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            ox + 14.0,
+            (y0 + y1) / 2.0,
+            xml_escape(&p.ylabel)
+        );
+    }
+
+    /// Opens a group clipped to the plot area (closed by the caller).
+    fn open_clip(&self, s: &mut String) {
+        let (ox, oy) = (self.origin.0 as i64, self.origin.1 as i64);
+        let _ = writeln!(
+            s,
+            r#"<clipPath id="c{ox}_{oy}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath><g clip-path="url(#c{ox}_{oy})">"#,
+            self.x0,
+            self.y0,
+            self.x1 - self.x0,
+            self.y1 - self.y0,
+        );
+    }
+
+    /// One series: its line, error bars and markers.
+    fn series(&self, s: &mut String, p: &Panel, series: &Series) {
+        let colour = COLORS[series.color % COLORS.len()];
+        let points: Vec<(f64, f64)> = series
             .points
             .iter()
-            .filter_map(|q| Some((px(q.0)?, py(q.1)?)))
+            .filter_map(|q| Some((self.px(q.0)?, self.py(q.1)?)))
             .collect();
-        if matches!(se.style, Style::Line | Style::LineMarkers | Style::Dashed) && pts.len() >= 2 {
-            let d: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
-            let dash = if se.style == Style::Dashed {
+        let has_line = matches!(
+            series.style,
+            Style::Line | Style::LineMarkers | Style::Dashed
+        );
+        if has_line && points.len() >= 2 {
+            let coordinates: Vec<String> = points
+                .iter()
+                .map(|(x, y)| format!("{x:.1},{y:.1}"))
+                .collect();
+            let dash = if series.style == Style::Dashed {
                 r#" stroke-dasharray="6,4""#
             } else {
                 ""
             };
             let _ = writeln!(
                 s,
-                r#"<polyline points="{}" fill="none" stroke="{col}" stroke-width="1.5"{dash}/>"#,
-                d.join(" ")
+                r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.5"{dash}/>"#,
+                coordinates.join(" ")
             );
         }
-        if let Some(e) = &se.yerr {
-            for (q, e) in se.points.iter().zip(e) {
+        if let Some(errors) = &series.yerr {
+            for (q, e) in series.points.iter().zip(errors) {
                 if !e.is_finite() || *e <= 0.0 {
                     continue;
                 }
-                let lo = if p.logy && q.1 - e <= 0.0 {
-                    Some(y1)
+                let low = if p.logy && q.1 - e <= 0.0 {
+                    Some(self.y1)
                 } else {
-                    py(q.1 - e)
+                    self.py(q.1 - e)
                 };
-                if let (Some(x), Some(a), Some(b)) = (px(q.0), lo, py(q.1 + e)) {
+                if let (Some(x), Some(a), Some(b)) = (self.px(q.0), low, self.py(q.1 + e)) {
                     let _ = writeln!(
                         s,
-                        r#"<line x1="{x:.1}" y1="{a:.1}" x2="{x:.1}" y2="{b:.1}" stroke="{col}"/>"#
+                        r#"<line x1="{x:.1}" y1="{a:.1}" x2="{x:.1}" y2="{b:.1}" stroke="{colour}"/>"#
                     );
                 }
             }
         }
-        if matches!(se.style, Style::Markers | Style::LineMarkers) {
-            for (x, y) in &pts {
+        if matches!(series.style, Style::Markers | Style::LineMarkers) {
+            for (x, y) in &points {
                 let _ = writeln!(
                     s,
-                    r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.8" fill="{col}"/>"#
+                    r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.8" fill="{colour}"/>"#
                 );
             }
         }
     }
-    s.push_str("</g>\n");
-    // Legend.
-    let mut ly = y0 + 14.0;
-    for se in p.series.iter().filter(|s| !s.label.is_empty()) {
-        let col = COLORS[se.color % COLORS.len()];
-        let _ = writeln!(
-            s,
-            r#"<line x1="{}" y1="{:.1}" x2="{}" y2="{:.1}" stroke="{col}" stroke-width="2"/><text x="{}" y="{:.1}">{}</text>"#,
-            x1 - 150.0,
-            ly - 4.0,
-            x1 - 132.0,
-            ly - 4.0,
-            x1 - 128.0,
-            ly,
-            esc(&se.label)
-        );
-        ly += 14.0;
+
+    /// The labelled series, one line each, top right.
+    fn legend(&self, s: &mut String, p: &Panel) {
+        let x1 = self.x1;
+        let mut line_y = self.y0 + 14.0;
+        for series in p.series.iter().filter(|s| !s.label.is_empty()) {
+            let colour = COLORS[series.color % COLORS.len()];
+            let _ = writeln!(
+                s,
+                r#"<line x1="{}" y1="{:.1}" x2="{}" y2="{:.1}" stroke="{colour}" stroke-width="2"/><text x="{}" y="{:.1}">{}</text>"#,
+                x1 - 150.0,
+                line_y - 4.0,
+                x1 - 132.0,
+                line_y - 4.0,
+                x1 - 128.0,
+                line_y,
+                xml_escape(&series.label)
+            );
+            line_y += 14.0;
+        }
     }
 }
 
