@@ -272,10 +272,198 @@ async fn session(socket: WebSocket, app: Arc<App>, run: Arc<Run>, opts: StreamOp
 /// What the writer does next.
 enum Next {
     Topology(axum::body::Bytes),
-    /// Message, seq, broken-log length, ids version, last, in step (see `write_loop`).
-    Frame(axum::body::Bytes, u64, usize, Option<u64>, bool, bool),
+    Frame(Frame),
     End(String),
     Wait(Option<Instant>),
+}
+
+/// A frame message for this client and what sending it tells about the client.
+struct Frame {
+    message: axum::body::Bytes,
+    seq: u64,
+    /// Length of the broken-bond log at the frame's snapshot.
+    broken_len: usize,
+    ids_version: Option<u64>,
+    last: bool,
+    /// Taken against the frame this client got before (see [`Sent::was_in_step`]).
+    in_step: bool,
+}
+
+/// What one client has been sent so far, and when it may get the next frame.
+struct Sent {
+    topology: bool,
+    /// Seq of the last frame.
+    seq: u64,
+    /// The broken-bond log up to here is with the client.
+    cursor: usize,
+    /// Version of the fragment ids the client has.
+    ids_version: Option<u64>,
+    /// No frame yet: the next one is a key frame.
+    first: bool,
+    final_frame: bool,
+    /// Whether the last frame sent was in step (against the one before it): then the client's
+    /// last two frames tell how far each code moved, which residuals are taken against.
+    was_in_step: bool,
+    fps: u32,
+    next_allowed: Instant,
+}
+
+impl Sent {
+    fn new(fps: u32) -> Sent {
+        Sent {
+            topology: false,
+            seq: 0,
+            cursor: 0,
+            ids_version: None,
+            first: true,
+            final_frame: false,
+            was_in_step: false,
+            fps,
+            next_allowed: Instant::now(),
+        }
+    }
+
+    fn frame_sent(&mut self, f: &Frame) {
+        self.seq = f.seq;
+        self.cursor = f.broken_len;
+        self.ids_version = f.ids_version;
+        self.first = false;
+        self.final_frame = f.last;
+        self.was_in_step = f.in_step;
+        self.next_allowed = next_frame_time(self.next_allowed, Instant::now(), self.fps);
+    }
+
+    /// The fragment ids part a frame of a snapshot with ids `version` carries for this client:
+    /// none if it has them, the changes if it has the version before and they were kept
+    /// (`has_delta`), else all.
+    fn ids_part(
+        &self,
+        version: Option<u64>,
+        last: bool,
+        ids_delta: bool,
+        has_delta: bool,
+    ) -> IdsPart {
+        match version {
+            None => IdsPart::None,
+            Some(_) if self.first || last => IdsPart::Full,
+            Some(v) if self.ids_version == Some(v) => IdsPart::None,
+            Some(v) if ids_delta && self.ids_version == Some(v - 1) && has_delta => IdsPart::Delta,
+            Some(_) => IdsPart::Full,
+        }
+    }
+}
+
+/// What the writer does next for a client with `sent`, from the run's live state.
+fn next_message(live: &Live, sent: &Sent, opts: StreamOptions, join_seq: u64) -> Next {
+    let g = lock(&live.inner);
+    if !sent.topology {
+        return match (&g.topology, &g.end) {
+            (Some(t), _) => Next::Topology(t.get(opts.compact_topology).clone()),
+            (None, Some(e)) => Next::End(e.message.clone()),
+            _ => Next::Wait(None),
+        };
+    }
+    let fresh = g
+        .snapshot
+        .as_ref()
+        .filter(|s| s.seq > sent.seq && !sent.final_frame && (s.seq > join_seq || s.last));
+    let Some(s) = fresh.filter(|s| s.last || g.end.is_none()) else {
+        return match &g.end {
+            Some(e) => Next::End(e.message.clone()),
+            None => Next::Wait(None),
+        };
+    };
+    if !s.last && Instant::now() < sent.next_allowed {
+        return Next::Wait(Some(sent.next_allowed));
+    }
+    let from = if sent.first {
+        0
+    } else {
+        sent.cursor.min(s.broken_len)
+    };
+    let version = s.ids.as_ref().map(|i| i.version);
+    let has_delta = s.ids.as_ref().is_some_and(|i| i.delta.is_some());
+    let ids = sent.ids_part(version, s.last, opts.ids_delta, has_delta);
+    let in_step = !sent.first && s.changes_base == Some(sent.seq);
+    let layout = s.layout_for(opts.layout, in_step, sent.was_in_step);
+    let key = FrameKey {
+        seq: s.seq,
+        from,
+        ids,
+        key_frame: sent.first,
+        layout,
+    };
+    let bonds = g.broken[from..s.broken_len].to_vec();
+    let s = s.clone();
+    drop(g);
+    Next::Frame(Frame {
+        message: live.frame_message(&s, key, &bonds),
+        seq: s.seq,
+        broken_len: s.broken_len,
+        ids_version: version,
+        last: s.last,
+        in_step,
+    })
+}
+
+/// Acts on what the reader saw (a close, replies to bad messages, an fps change): `Some` if the
+/// session is over (true if a close frame was sent).
+async fn answer_client(
+    tx: &mut Tx,
+    ctl: &Control,
+    live: &Live,
+    client: u64,
+    sent: &mut Sent,
+) -> Option<bool> {
+    match ctl.close.load(Ordering::Acquire) {
+        CLOSE_UNSUPPORTED => {
+            close(tx, CLOSE_UNSUPPORTED, "binary messages are not supported").await;
+            return Some(true);
+        }
+        0 => {}
+        _ => return Some(false),
+    }
+    let replies: Vec<String> = lock(&ctl.replies).drain(..).collect();
+    for r in replies {
+        if !send(tx, Message::text(r)).await {
+            return Some(false);
+        }
+    }
+    if ctl.fps_changed.swap(false, Ordering::AcqRel) {
+        sent.fps = ctl.fps.load(Ordering::Acquire);
+        live.set_fps(client, sent.fps);
+        sent.next_allowed = Instant::now();
+    }
+    None
+}
+
+/// What a waiting writer wakes up for: a publication, the reader, its own frame time, the
+/// server's shutdown and the grace after it.
+struct Wakeups {
+    seq_rx: tokio::sync::watch::Receiver<u64>,
+    shutdown: tokio::sync::watch::Receiver<bool>,
+    shutdown_deadline: Option<Instant>,
+}
+
+impl Wakeups {
+    /// Waits until something may have changed; `Some(true)` once the shutdown grace is over
+    /// (the close frame sent).
+    async fn wait(&mut self, tx: &mut Tx, ctl: &Control, until: Option<Instant>) -> Option<bool> {
+        let far = Instant::now() + Duration::from_secs(3600);
+        tokio::select! {
+            _ = self.seq_rx.changed() => {}
+            _ = ctl.notify.notified() => {}
+            _ = tokio::time::sleep_until(until.unwrap_or(far)), if until.is_some() => {}
+            _ = self.shutdown.changed(), if self.shutdown_deadline.is_none() => {
+                self.shutdown_deadline = Some(Instant::now() + SHUTDOWN_GRACE);
+            }
+            _ = tokio::time::sleep_until(self.shutdown_deadline.unwrap_or(far)), if self.shutdown_deadline.is_some() => {
+                close(tx, 1000, "server shutting down").await;
+                return Some(true);
+            }
+        }
+        None
+    }
 }
 
 /// Returns true if it sent a close frame.
@@ -307,112 +495,30 @@ async fn write_loop(
         }
     }
     let _leave = Leave(&live, client);
-    let mut fps = opts.fps;
     let join_seq = live.snapshot_seq();
-    let mut seq_rx = live.subscribe();
-    let mut shutdown = app.shutdown_signal();
-    let mut shutdown_deadline: Option<Instant> = None;
-    let mut topo_sent = false;
-    let mut last_seq = 0u64;
-    let mut cursor = 0usize;
-    let mut sent_version: Option<u64> = None;
-    let mut first = true;
-    let mut final_sent = false;
-    // Whether the last frame sent was in step (against the one before it): then the client's
-    // last two frames tell how far each code moved, which residuals are taken against.
-    let mut was_in_step = false;
-    let mut next_allowed = Instant::now();
+    let mut wakeups = Wakeups {
+        seq_rx: live.subscribe(),
+        shutdown: app.shutdown_signal(),
+        shutdown_deadline: None,
+    };
+    let mut sent = Sent::new(opts.fps);
     loop {
-        match ctl.close.load(Ordering::Acquire) {
-            CLOSE_UNSUPPORTED => {
-                close(tx, CLOSE_UNSUPPORTED, "binary messages are not supported").await;
-                return true;
-            }
-            0 => {}
-            _ => return false,
+        if let Some(closed) = answer_client(tx, ctl, &live, client, &mut sent).await {
+            return closed;
         }
-        let replies: Vec<String> = lock(&ctl.replies).drain(..).collect();
-        for r in replies {
-            if !send(tx, Message::text(r)).await {
-                return false;
-            }
-        }
-        if ctl.fps_changed.swap(false, Ordering::AcqRel) {
-            fps = ctl.fps.load(Ordering::Acquire);
-            live.set_fps(client, fps);
-            next_allowed = Instant::now();
-        }
-        seq_rx.borrow_and_update();
-        let next = {
-            let g = lock(&live.inner);
-            let fresh = g
-                .snapshot
-                .as_ref()
-                .filter(|s| s.seq > last_seq && !final_sent && (s.seq > join_seq || s.last));
-            if !topo_sent {
-                match (&g.topology, &g.end) {
-                    (Some(t), _) => Next::Topology(t.get(opts.compact_topology).clone()),
-                    (None, Some(e)) => Next::End(e.message.clone()),
-                    _ => Next::Wait(None),
-                }
-            } else if let Some(s) = fresh.filter(|s| s.last || g.end.is_none()) {
-                if !s.last && Instant::now() < next_allowed {
-                    Next::Wait(Some(next_allowed))
-                } else {
-                    let from = if first { 0 } else { cursor.min(s.broken_len) };
-                    let version = s.ids.as_ref().map(|i| i.version);
-                    let ids = match version {
-                        None => IdsPart::None,
-                        Some(_) if first || s.last => IdsPart::Full,
-                        Some(v) if sent_version == Some(v) => IdsPart::None,
-                        Some(v)
-                            if opts.ids_delta
-                                && sent_version == Some(v - 1)
-                                && s.ids.as_ref().is_some_and(|i| i.delta.is_some()) =>
-                        {
-                            IdsPart::Delta
-                        }
-                        Some(_) => IdsPart::Full,
-                    };
-                    let in_step = !first && s.changes_base == Some(last_seq);
-                    let layout = s.layout_for(opts.layout, in_step, was_in_step);
-                    let key = FrameKey {
-                        seq: s.seq,
-                        from,
-                        ids,
-                        key: first,
-                        layout,
-                    };
-                    let bonds = g.broken[from..s.broken_len].to_vec();
-                    let s = s.clone();
-                    drop(g);
-                    let msg = live.frame_message(&s, key, &bonds);
-                    Next::Frame(msg, s.seq, s.broken_len, version, s.last, in_step)
-                }
-            } else if let Some(e) = &g.end {
-                Next::End(e.message.clone())
-            } else {
-                Next::Wait(None)
-            }
-        };
-        match next {
+        wakeups.seq_rx.borrow_and_update();
+        match next_message(&live, &sent, opts, join_seq) {
             Next::Topology(t) => {
                 if !send(tx, Message::Binary(t)).await {
                     return false;
                 }
-                topo_sent = true;
+                sent.topology = true;
             }
-            Next::Frame(msg, seq, broken_len, version, last, in_step) => {
-                if !send(tx, Message::Binary(msg)).await {
+            Next::Frame(mut frame) => {
+                if !send(tx, Message::Binary(std::mem::take(&mut frame.message))).await {
                     return false;
                 }
-                last_seq = seq;
-                cursor = broken_len;
-                sent_version = version;
-                first = false;
-                final_sent = last;
-                was_in_step = in_step;
-                next_allowed = next_frame_time(next_allowed, Instant::now(), fps);
+                sent.frame_sent(&frame);
             }
             Next::End(text) => {
                 if send(tx, Message::text(text)).await {
@@ -422,18 +528,8 @@ async fn write_loop(
                 return false;
             }
             Next::Wait(until) => {
-                let far = Instant::now() + Duration::from_secs(3600);
-                tokio::select! {
-                    _ = seq_rx.changed() => {}
-                    _ = ctl.notify.notified() => {}
-                    _ = tokio::time::sleep_until(until.unwrap_or(far)), if until.is_some() => {}
-                    _ = shutdown.changed(), if shutdown_deadline.is_none() => {
-                        shutdown_deadline = Some(Instant::now() + SHUTDOWN_GRACE);
-                    }
-                    _ = tokio::time::sleep_until(shutdown_deadline.unwrap_or(far)), if shutdown_deadline.is_some() => {
-                        close(tx, 1000, "server shutting down").await;
-                        return true;
-                    }
+                if let Some(closed) = wakeups.wait(tx, ctl, until).await {
+                    return closed;
                 }
             }
         }

@@ -184,7 +184,7 @@ pub fn encode_frame(
     f: &FrameData,
     bonds: &[u32],
     ids: IdsSection,
-    key: bool,
+    key_frame: bool,
     last: bool,
 ) -> Vec<u8> {
     let mut flags = FLAG_POSITIONS;
@@ -205,7 +205,7 @@ pub fn encode_frame(
         PositionLayout::Q16Changes => flags |= FLAG_Q16 | FLAG_Q16_CHANGES,
         PositionLayout::Q16Residuals => flags |= FLAG_Q16 | FLAG_Q16_RESIDUALS,
     }
-    if key {
+    if key_frame {
         flags |= FLAG_KEY;
     }
     if last {

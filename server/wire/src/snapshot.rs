@@ -72,7 +72,8 @@ pub struct FrameKey {
     /// First broken-bond log index the frame lists.
     pub from: usize,
     pub ids: IdsPart,
-    pub key: bool,
+    /// A key frame: the broken list complete (`from` is 0), not a delta.
+    pub key_frame: bool,
     pub layout: PositionLayout,
 }
 
@@ -84,7 +85,7 @@ impl FrameKey {
             seq,
             from: 0,
             ids: IdsPart::Full,
-            key: true,
+            key_frame: true,
             layout: PositionLayout::F32,
         }
     }
@@ -150,7 +151,7 @@ impl Snapshot {
             positions: self.positions.section(layout),
             layout,
         };
-        encode_frame(&data, bonds, ids, k.key, self.last)
+        encode_frame(&data, bonds, ids, k.key_frame, self.last)
     }
 }
 
