@@ -346,111 +346,9 @@ fn decode_positions(
     }
     let packed = flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS);
     let len = if packed == 0 {
-        let len = 24 + (6 * n).next_multiple_of(4);
-        let p = b.get(o..o + len).ok_or("frame: q16 positions cut short")?;
-        if p[24 + 6 * n..].iter().any(|&z| z != 0) {
-            return Err("frame: q16 padding not zero".into());
-        }
-        let codes: Vec<u16> = (0..3 * n)
-            .map(|k| u16::from_le_bytes([p[24 + 2 * k], p[25 + 2 * k]]))
-            .collect();
-        // On the grid of the frame before, the codes tell how far each moved since.
-        state.changes = (state.grid == Some(bx) && state.codes.len() == codes.len()).then(|| {
-            codes
-                .iter()
-                .zip(&state.codes)
-                .map(|(&c, &p)| c as i32 - p as i32)
-                .collect()
-        });
-        state.codes = codes;
-        len
+        take_q16_codes(b, o, n, bx, state)?
     } else {
-        if packed == FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS {
-            return Err("frame: q16 changes and residuals flags together".into());
-        }
-        if state.grid != Some(bx) || state.codes.len() != 3 * n {
-            return Err(format!(
-                "frame: q16 changes against {:?} ({} codes), the frame before had {:?} ({})",
-                bx,
-                3 * n,
-                state.grid,
-                state.codes.len()
-            ));
-        }
-        let residuals = packed == FLAG_Q16_RESIDUALS;
-        let before = match (residuals, &state.changes) {
-            (false, _) => vec![0; 3 * n],
-            (true, Some(c)) => c.clone(),
-            (true, None) => {
-                return Err("frame: q16 residuals without two frames before on this grid".into())
-            }
-        };
-        let whole = b.get(o + 24..o + 28).map(|w| u32_at(w, 0) as usize);
-        let whole = whole.ok_or("frame: q16 changes cut short")?;
-        if whole > n {
-            return Err(format!("frame: {whole} nodes sent whole of N = {n}"));
-        }
-        let packed_len = if residuals {
-            (3 * n).div_ceil(2)
-        } else {
-            3 * n
-        };
-        let values_end = 28 + packed_len.next_multiple_of(4);
-        let len = values_end + 12 * whole;
-        let p = b.get(o..o + len).ok_or("frame: q16 changes cut short")?;
-        if p[28 + packed_len..values_end].iter().any(|&z| z != 0) {
-            return Err("frame: q16 changes padding not zero".into());
-        }
-        if residuals && 3 * n % 2 == 1 && p[28 + packed_len - 1] >> 4 != 0 {
-            return Err("frame: q16 residuals: last nibble not zero".into());
-        }
-        // The value of code k: an i8 change, or a residual stored as residual + 8.
-        let value = |k: usize| -> Result<i32, String> {
-            if residuals {
-                let v = ((p[28 + k / 2] >> (4 * (k % 2))) & 15) as i32 - 8;
-                if v == -8 {
-                    return Err(format!("frame: q16 residual nibble 0 at code {k}"));
-                }
-                Ok(v)
-            } else {
-                let v = p[28 + k] as i8 as i32;
-                if v == -128 {
-                    return Err(format!("frame: q16 change -128 at code {k}"));
-                }
-                Ok(v)
-            }
-        };
-        let mut whole_nodes = vec![None; n];
-        for w in 0..whole {
-            let e = &p[values_end + 12 * w..values_end + 12 * (w + 1)];
-            let i = u32_at(e, 0) as usize;
-            if i >= n || e[10..12] != [0, 0] || whole_nodes[i].is_some() {
-                return Err(format!("frame: bad node sent whole: {e:?}"));
-            }
-            whole_nodes[i] =
-                Some([0, 1, 2].map(|a| u16::from_le_bytes([e[4 + 2 * a], e[5 + 2 * a]])));
-        }
-        let mut changes = before;
-        for (k, change) in changes.iter_mut().enumerate() {
-            let v = value(k)?;
-            let (i, a) = (k / 3, k % 3);
-            let d = match whole_nodes[i] {
-                Some(c) => {
-                    // Its packed values are placeholders: 0 (a change) or 8 (a residual).
-                    if v != 0 {
-                        return Err(format!("frame: node {i} sent whole has value {v}"));
-                    }
-                    c[a] as i32 - state.codes[k] as i32
-                }
-                None => *change + v,
-            };
-            let next = state.codes[k] as i32 + d;
-            state.codes[k] =
-                u16::try_from(next).map_err(|_| format!("frame: code {k} changed to {next}"))?;
-            *change = d;
-        }
-        state.changes = Some(changes);
-        len
+        apply_q16_packed(b, o, n, packed, bx, state)?
     };
     state.grid = Some(bx);
     let xyz = state
@@ -460,6 +358,131 @@ fn decode_positions(
         .map(|(k, &code)| bx.lo[k % 3] as f64 + code as f64 * bx.step[k % 3] as f64)
         .collect();
     Ok((xyz, Some(bx), len))
+}
+
+/// A q16 section at `o` on grid `bx`: its codes replace those in `state`; its length.
+fn take_q16_codes(
+    b: &[u8],
+    o: usize,
+    n: usize,
+    bx: Q16Box,
+    state: &mut Q16State,
+) -> Result<usize, String> {
+    let len = 24 + (6 * n).next_multiple_of(4);
+    let p = b.get(o..o + len).ok_or("frame: q16 positions cut short")?;
+    if p[24 + 6 * n..].iter().any(|&z| z != 0) {
+        return Err("frame: q16 padding not zero".into());
+    }
+    let codes: Vec<u16> = (0..3 * n)
+        .map(|k| u16::from_le_bytes([p[24 + 2 * k], p[25 + 2 * k]]))
+        .collect();
+    // On the grid of the frame before, the codes tell how far each moved since.
+    state.changes = (state.grid == Some(bx) && state.codes.len() == codes.len()).then(|| {
+        codes
+            .iter()
+            .zip(&state.codes)
+            .map(|(&c, &p)| c as i32 - p as i32)
+            .collect()
+    });
+    state.codes = codes;
+    Ok(len)
+}
+
+/// A q16 changes or residuals section (`packed`: its flag) at `o` on grid `bx`, applied to the
+/// codes in `state`; its length.
+fn apply_q16_packed(
+    b: &[u8],
+    o: usize,
+    n: usize,
+    packed: u16,
+    bx: Q16Box,
+    state: &mut Q16State,
+) -> Result<usize, String> {
+    if packed == FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS {
+        return Err("frame: q16 changes and residuals flags together".into());
+    }
+    if state.grid != Some(bx) || state.codes.len() != 3 * n {
+        return Err(format!(
+            "frame: q16 changes against {:?} ({} codes), the frame before had {:?} ({})",
+            bx,
+            3 * n,
+            state.grid,
+            state.codes.len()
+        ));
+    }
+    let residuals = packed == FLAG_Q16_RESIDUALS;
+    let before = match (residuals, &state.changes) {
+        (false, _) => vec![0; 3 * n],
+        (true, Some(c)) => c.clone(),
+        (true, None) => {
+            return Err("frame: q16 residuals without two frames before on this grid".into())
+        }
+    };
+    let whole = b.get(o + 24..o + 28).map(|w| u32_at(w, 0) as usize);
+    let whole = whole.ok_or("frame: q16 changes cut short")?;
+    if whole > n {
+        return Err(format!("frame: {whole} nodes sent whole of N = {n}"));
+    }
+    let packed_len = if residuals {
+        (3 * n).div_ceil(2)
+    } else {
+        3 * n
+    };
+    let values_end = 28 + packed_len.next_multiple_of(4);
+    let len = values_end + 12 * whole;
+    let p = b.get(o..o + len).ok_or("frame: q16 changes cut short")?;
+    if p[28 + packed_len..values_end].iter().any(|&z| z != 0) {
+        return Err("frame: q16 changes padding not zero".into());
+    }
+    if residuals && 3 * n % 2 == 1 && p[28 + packed_len - 1] >> 4 != 0 {
+        return Err("frame: q16 residuals: last nibble not zero".into());
+    }
+    // The value of code k: an i8 change, or a residual stored as residual + 8.
+    let value = |k: usize| -> Result<i32, String> {
+        if residuals {
+            let v = ((p[28 + k / 2] >> (4 * (k % 2))) & 15) as i32 - 8;
+            if v == -8 {
+                return Err(format!("frame: q16 residual nibble 0 at code {k}"));
+            }
+            Ok(v)
+        } else {
+            let v = p[28 + k] as i8 as i32;
+            if v == -128 {
+                return Err(format!("frame: q16 change -128 at code {k}"));
+            }
+            Ok(v)
+        }
+    };
+    let mut whole_nodes = vec![None; n];
+    for w in 0..whole {
+        let e = &p[values_end + 12 * w..values_end + 12 * (w + 1)];
+        let i = u32_at(e, 0) as usize;
+        if i >= n || e[10..12] != [0, 0] || whole_nodes[i].is_some() {
+            return Err(format!("frame: bad node sent whole: {e:?}"));
+        }
+        whole_nodes[i] = Some([0, 1, 2].map(|a| u16::from_le_bytes([e[4 + 2 * a], e[5 + 2 * a]])));
+    }
+    let mut changes = before;
+    for (k, change) in changes.iter_mut().enumerate() {
+        let v = value(k)?;
+        let (i, a) = (k / 3, k % 3);
+        let d = match whole_nodes[i] {
+            Some(c) => {
+                // Its packed values are placeholders: 0 (a change) or 8 (a residual).
+                if v != 0 {
+                    return Err(format!("frame: node {i} sent whole has value {v}"));
+                }
+                c[a] as i32 - state.codes[k] as i32
+            }
+            None => *change + v,
+        };
+        let next = state.codes[k] as i32 + d;
+        state.codes[k] =
+            u16::try_from(next).map_err(|_| format!("frame: code {k} changed to {next}"))?;
+        *change = d;
+    }
+    state.changes = Some(changes);
+    Ok(len)
 }
 
 /// Decodes a frame; `state` carries the q16 codes from one frame to the next.

@@ -382,24 +382,7 @@ fn series_endpoint_serves_series_csv() {
     let rows = v["rows"].as_array().unwrap();
     assert!(rows.len() > 10, "{} rows", rows.len());
     assert_eq!(rows.len(), csv.len());
-    // Integers exactly; floats to the last bit or two (the client's serde_json, without its
-    // `float_roundtrip` feature, may parse a number one ulp off).
-    for (k, (r, c)) in rows.iter().zip(&csv).enumerate() {
-        let r = r.as_array().unwrap();
-        assert_eq!(r.len(), c.len(), "row {k}");
-        for (j, (x, y)) in r.iter().zip(c).enumerate() {
-            if x.is_u64() || y.is_u64() || x.is_null() || y.is_null() {
-                assert_eq!(x, y, "row {k}, {}", columns[j]);
-            } else {
-                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-                assert!(
-                    (x - y).abs() <= 4.0 * f64::EPSILON * y.abs(),
-                    "row {k}, {}: {x} vs {y}",
-                    columns[j]
-                );
-            }
-        }
-    }
+    assert_rows_equal_csv(rows, &csv, &columns);
     // Time and step increase; the last row's counts are at most the summary's.
     for w in rows.windows(2) {
         assert!(w[1][0].as_f64().unwrap() > w[0][0].as_f64().unwrap());
@@ -416,6 +399,53 @@ fn series_endpoint_serves_series_csv() {
     assert_eq!(item["config"], done["config"]);
     assert_eq!(item["config"]["loading"]["energy_ratio"], 1.0);
 
+    series_of_unfinished_runs(&s);
+
+    // Unknown and malformed ids: 404 JSON naming the id.
+    for bad in ["1797236445116-000000", "no%20such"] {
+        let r = get(s.addr, &format!("/api/runs/{bad}/series"));
+        assert_eq!(r.status, 404, "{bad}: {}", r.text());
+        assert_eq!(r.json()["field"], "id", "{bad}");
+    }
+    // Not a method of the endpoint.
+    let r = request(
+        s.addr,
+        "POST",
+        &format!("/api/runs/{id}/series"),
+        Some(b"{}"),
+    );
+    assert_eq!(r.status, 405);
+    s.assert_healthy();
+}
+
+/// The series endpoint's rows against series.csv's: the same values.
+fn assert_rows_equal_csv(
+    rows: &[serde_json::Value],
+    csv: &[Vec<serde_json::Value>],
+    columns: &[&str],
+) {
+    // Integers exactly; floats to the last bit or two (the client's serde_json, without its
+    // `float_roundtrip` feature, may parse a number one ulp off).
+    for (k, (r, c)) in rows.iter().zip(csv).enumerate() {
+        let r = r.as_array().unwrap();
+        assert_eq!(r.len(), c.len(), "row {k}");
+        for (j, (x, y)) in r.iter().zip(c).enumerate() {
+            if x.is_u64() || y.is_u64() || x.is_null() || y.is_null() {
+                assert_eq!(x, y, "row {k}, {}", columns[j]);
+            } else {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!(
+                    (x - y).abs() <= 4.0 * f64::EPSILON * y.abs(),
+                    "row {k}, {}: {x} vs {y}",
+                    columns[j]
+                );
+            }
+        }
+    }
+}
+
+/// The series of runs that have not finished or never ran.
+fn series_of_unfinished_runs(s: &Server) {
     // Not finished yet: 409 with the state; cancelled in the queue: no series (404);
     // cancelled while running: the rows up to the cancel.
     let a = s.submit(&endless_run(3000));
@@ -442,22 +472,6 @@ fn series_endpoint_serves_series_csv() {
     let ra = get(s.addr, &format!("/api/runs/{a}/series"));
     assert_eq!(ra.status, 200, "{}", ra.text());
     assert!(!ra.json()["rows"].as_array().unwrap().is_empty());
-
-    // Unknown and malformed ids: 404 JSON naming the id.
-    for bad in ["1797236445116-000000", "no%20such"] {
-        let r = get(s.addr, &format!("/api/runs/{bad}/series"));
-        assert_eq!(r.status, 404, "{bad}: {}", r.text());
-        assert_eq!(r.json()["field"], "id", "{bad}");
-    }
-    // Not a method of the endpoint.
-    let r = request(
-        s.addr,
-        "POST",
-        &format!("/api/runs/{id}/series"),
-        Some(b"{}"),
-    );
-    assert_eq!(r.status, 405);
-    s.assert_healthy();
 }
 
 /// Waits (10 s at most) until the run's state.json says completed: it is written last, just
