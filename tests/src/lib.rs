@@ -1,10 +1,12 @@
 //! End-to-end test support: a harness that runs the real `shellfrag serve` on 127.0.0.1 with a
 //! free port and a temporary data directory ([`server`]), a small blocking HTTP/1.1 client
 //! ([`http`]) and a reference client of the stream protocol of docs/protocol.md that decodes
-//! every message byte by byte ([`protocol`], [`client`]).
+//! every message byte by byte ([`protocol`], [`client`]); the workspace's import graph from
+//! its `use` lines ([`module_graph`]).
 
 pub mod client;
 pub mod http;
+pub mod module_graph;
 pub mod protocol;
 pub mod server;
 
