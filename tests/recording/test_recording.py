@@ -27,8 +27,6 @@ RERUN = os.environ["RERUN"]
 WORK = Path(os.environ["WORK"])
 PALETTE = 1023  # server/record/src/palette.rs: PALETTE
 
-ENERGY = ["kinetic", "elastic", "work", "dissipated", "released"]
-FRAGMENTS = ["broken_bonds", "n_fragments", "m_max_over_m_tot"]
 
 results: list[tuple[str, bool, str]] = []
 
@@ -70,7 +68,11 @@ class Run:
         self.summary = json.loads((self.dir / "summary.json").read_text())
         self.final = json.loads(state.read_text())
         with open(self.dir / "series.csv") as f:
-            self.series = list(csv.DictReader(f))
+            reader = csv.DictReader(f)
+            self.series = list(reader)
+            columns = list(reader.fieldnames or [])
+        # The simulation's scalars, in the order of its table: between t and residual.
+        self.scalar_names = columns[1 : columns.index("residual")]
         self.load()
 
     def load(self) -> None:
@@ -105,6 +107,12 @@ class Run:
 
     def rows(self, entity: str, component: str) -> list:
         return self.data.get(entity, {}).get(component, [])
+
+    def plot(self, name: str) -> str:
+        """The entity of scalar `name`: /plots/{group}/{name}, for whatever group it is in."""
+        found = [e for e in self.data if e.startswith("/plots/") and e.rsplit("/", 1)[1] == name]
+        assert len(found) == 1, f"scalar {name}: entities {found}"
+        return found[0]
 
     def last(self, entity: str, component: str):
         rows = self.rows(entity, component)
@@ -150,10 +158,12 @@ def checks_for(label: str, run: Run) -> None:
                 "fragment_id",
             ],
         }
-        for e in ENERGY:
-            want[f"/plots/energy/{e}"] = ["Scalars:scalars", "SeriesLines:names"]
-        for e in FRAGMENTS:
-            want[f"/plots/fragments/{e}"] = ["Scalars:scalars", "SeriesLines:names"]
+        # One plot per scalar of series.csv (the simulation's table), and no other.
+        assert {"kinetic", "broken_bonds", "n_fragments"} <= set(run.scalar_names), run.scalar_names
+        plots = {run.plot(name) for name in run.scalar_names}
+        assert plots == {e for e in run.data if e.startswith("/plots/")}, plots
+        for e in plots:
+            want[e] = ["Scalars:scalars", "SeriesLines:names"]
         for entity, comps in want.items():
             for c in comps:
                 assert run.rows(entity, c), f"{entity}:{c} missing"
@@ -303,7 +313,7 @@ def checks_for(label: str, run: Run) -> None:
         )
         # Growth: at each recorded frame the cracks so far = the broken-bond count then.
         recorded = run.rows("/shell", "Points3D:positions")
-        bb = {r[0]: r[2].as_py() for r in run.rows("/plots/fragments/broken_bonds", "Scalars:scalars")}
+        bb = {r[0]: r[2].as_py() for r in run.rows(run.plot("broken_bonds"), "Scalars:scalars")}
         cum = 0
         for step, _, _ in recorded:
             cum += by_step.get(step, 0)
@@ -318,22 +328,17 @@ def checks_for(label: str, run: Run) -> None:
     def scalars():
         series = {int(r["step"]): r for r in run.series}
         matched = 0
-        for e in ENERGY:
-            rows = run.rows(f"/plots/energy/{e}", "Scalars:scalars")
-            assert len(rows) >= final["frames"]
+        for e in run.scalar_names:
+            rows = run.rows(run.plot(e), "Scalars:scalars")
+            assert len(rows) >= final["frames"], (e, len(rows))
             for step, _, v in rows:
                 if step in series and step != final["step"]:
                     assert v.as_py() == [float(series[step][e])], (e, step, v.as_py(), series[step][e])
                     matched += 1
-        for e in FRAGMENTS:
-            rows = run.rows(f"/plots/fragments/{e}", "Scalars:scalars")
-            for step, _, v in rows:
-                if step in series and step != final["step"]:
-                    assert v.as_py() == [float(series[step][e])], (e, step)
-        assert matched >= 5 * len(ENERGY), f"only {matched} samples matched series.csv"
-        last = run.last("/plots/fragments/n_fragments", "Scalars:scalars")
+        assert matched >= 5 * len(run.scalar_names), f"only {matched} samples matched series.csv"
+        last = run.last(run.plot("n_fragments"), "Scalars:scalars")
         assert last[0] == final["step"] and last[2].as_py() == [float(run.summary["n_fragments"])]
-        m = run.last("/plots/fragments/m_max_over_m_tot", "Scalars:scalars")[2].as_py()[0]
+        m = run.last(run.plot("m_max_over_m_tot"), "Scalars:scalars")[2].as_py()[0]
         assert abs(m - run.summary["m_max_over_m_tot"]) < 1e-12
 
     check(f"{label}: scalars equal series.csv and the summary", scalars)
