@@ -79,20 +79,12 @@ fn run_writes_summary_and_series() {
     let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(
-        &header[..9],
-        [
-            "t",
-            "kinetic",
-            "elastic",
-            "work",
-            "dissipated",
-            "broken_bonds",
-            "n_fragments",
-            "m_max_over_m_tot",
-            "mean_radius"
-        ]
-    );
+    // t, the simulation's scalars in the order of its table, residual, step (docs/cli.md).
+    let mut columns = vec!["t"];
+    columns.extend(sim_core::Scalars::FIELDS.iter().map(|f| f.name));
+    columns.extend(["residual", "step"]);
+    assert_eq!(header, columns);
+    assert!(header.contains(&"broken_bonds") && header.contains(&"n_fragments"));
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
