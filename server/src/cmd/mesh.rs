@@ -38,7 +38,7 @@ pub enum PlacementArg {
     Uniform,
 }
 
-/// The JSON layout of a mesh file (documented in the README).
+/// The JSON layout of a mesh file (documented in docs/cli.md).
 #[derive(Serialize)]
 struct MeshFile<'a> {
     nodes: usize,

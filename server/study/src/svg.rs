@@ -68,14 +68,14 @@ fn fmt_tick(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
-    let a = v.abs();
-    if !(1e-3..1e4).contains(&a) {
-        let e = a.log10().floor();
-        let m = v / 10f64.powf(e);
-        if (m.abs() - 1.0).abs() < 1e-9 {
-            format!("{}1e{}", if v < 0.0 { "-" } else { "" }, e as i64)
+    let magnitude = v.abs();
+    if !(1e-3..1e4).contains(&magnitude) {
+        let exponent = magnitude.log10().floor();
+        let mantissa = v / 10f64.powf(exponent);
+        if (mantissa.abs() - 1.0).abs() < 1e-9 {
+            format!("{}1e{}", if v < 0.0 { "-" } else { "" }, exponent as i64)
         } else {
-            format!("{m:.1}e{}", e as i64)
+            format!("{mantissa:.1}e{}", exponent as i64)
         }
     } else {
         let s = format!("{v:.4}");
@@ -91,23 +91,25 @@ struct Axis {
 }
 
 impl Axis {
-    fn new(vals: &[f64], log: bool) -> Axis {
-        let v: Vec<f64> = vals
+    fn new(values: &[f64], log: bool) -> Axis {
+        let shown: Vec<f64> = values
             .iter()
             .copied()
             .filter(|x| x.is_finite() && (!log || *x > 0.0))
             .collect();
-        if v.is_empty() {
+        if shown.is_empty() {
             return Axis {
                 log,
                 lo: 0.0,
                 hi: 1.0,
             };
         }
-        let (mut lo, mut hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| {
-            let x = if log { x.log10() } else { x };
-            (a.0.min(x), a.1.max(x))
-        });
+        let (mut lo, mut hi) = shown
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| {
+                let x = if log { x.log10() } else { x };
+                (a.0.min(x), a.1.max(x))
+            });
         if hi - lo < 1e-12 {
             lo -= 0.5;
             hi += 0.5;
