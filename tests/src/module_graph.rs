@@ -121,6 +121,19 @@ fn use_items(file: &SourceFile) -> Vec<UseItem> {
             continue;
         }
         let Some(rest) = use_body(trimmed) else {
+            // Paths written out in the code (`report::markdown(..)`, `super::Row`) are imports
+            // too; comments are not code.
+            let paths = code_paths(trimmed);
+            if !paths.is_empty() && !trimmed.starts_with("//") {
+                let mut module = file.module.clone();
+                module.extend(inline.iter().map(|(_, m)| m.clone()));
+                items.push(UseItem {
+                    module,
+                    paths,
+                    line: k,
+                    public: false,
+                });
+            }
             continue;
         };
         let public = trimmed.starts_with("pub");
@@ -143,6 +156,37 @@ fn use_items(file: &SourceFile) -> Vec<UseItem> {
         });
     }
     items
+}
+
+/// The paths of two or more segments in a line of code (`a::b`, `super::c::D`), outside string
+/// literals and a trailing comment; which of them are this crate's modules is decided later.
+fn code_paths(line: &str) -> Vec<Vec<String>> {
+    let mut code = String::new();
+    let mut in_string = false;
+    let mut previous = ' ';
+    for c in line.chars() {
+        if !in_string && c == '/' && previous == '/' {
+            code.pop();
+            break;
+        }
+        if c == '"' && previous != '\\' {
+            in_string = !in_string;
+        } else if !in_string {
+            code.push(c);
+        }
+        previous = c;
+    }
+    code.split(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
+        .filter(|token| token.contains("::"))
+        .map(|token| {
+            token
+                .split("::")
+                .filter(|s| !s.is_empty())
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        })
+        .filter(|path| path.len() >= 2)
+        .collect()
 }
 
 /// The name of an inline module opened on this line (`mod x {`), if it is one.
@@ -457,6 +501,27 @@ mod tests {
         let all = imports(&files);
         assert!(cycles(&all).is_empty(), "{all:?}");
         assert_eq!(all.len(), 1, "{all:?}");
+    }
+
+    #[test]
+    fn paths_in_code_are_imports_too() {
+        // As variants/mod.rs and report.rs: the parent calls `report::markdown`, the child
+        // imports the parent's types.
+        let files = crate_of(&[
+            ("lib.rs", "pub mod variants;\n"),
+            (
+                "variants/mod.rs",
+                "mod report;\npub struct Variant;\nfn f() {\n    let text = report::markdown(\"a::b\"); // x::y\n}\n",
+            ),
+            ("variants/report.rs", "use super::Variant;\n"),
+        ]);
+        let found = cycles(&imports(&files));
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(
+            code_paths("x = \"std::a\"; // b::c"),
+            Vec::<Vec<String>>::new()
+        );
+        assert_eq!(code_paths("let v = Vec::<u8>::new(); d::E"), [["d", "E"]]);
     }
 
     #[test]

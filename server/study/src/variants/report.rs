@@ -1,8 +1,8 @@
 //! The variant study's report: a summary table (each variant and loading at its critical
 //! point), the per-load tables, and the Figure 3 pictures side by side.
 
+use super::file::{Variant, VariantFile};
 use super::measure::{LoadMeans, Measured};
-use super::{Variant, VariantFile};
 use crate::error::StudyError;
 use crate::loads::LoadKind;
 use shellfrag_files::output::write_atomic;
