@@ -3,10 +3,10 @@
 //! (so bit-identical results).
 #![cfg(target_arch = "x86_64")]
 
+use super::beam_bond::{beam_entry, lo_hi, scatter, Acc, Inputs};
 use super::beam_math::{
     axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
-use super::beams::{beam_entry, lo_hi, scatter, Acc, Inputs};
 use super::bonds::{BeamEntry, Entry};
 use super::lanes::{F4, M, V};
 use glam::DMat3;

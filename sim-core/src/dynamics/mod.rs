@@ -6,6 +6,7 @@
 //! both of its nodes. No chunk writes to another, there are no atomics and every sum has a fixed
 //! order: results are bit-identical for any thread count.
 
+mod beam_bond;
 pub mod beam_math;
 pub mod beams;
 mod beams_avx;

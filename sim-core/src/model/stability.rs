@@ -8,7 +8,7 @@
 //! regular triangular network it over-estimates omega_max by about 20 %.
 //! With bond dashpots of damping ratio zeta the limit shrinks by sqrt(1 + zeta^2) - zeta.
 
-use super::BeamSections;
+use super::beams::BeamSections;
 use crate::geometry::voronoi::V3;
 use glam::DVec3;
 

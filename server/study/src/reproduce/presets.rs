@@ -10,8 +10,8 @@ pub enum PresetName {
     /// Small and fast (< 3 minutes on 2 cores): the qualitative facts, asserted (CI).
     Quick,
     /// The crack-forming model of configs/paper-impact.json at N = 10^4 and 2 x 10^4, large
-    /// enough for exponents, with a finite-size check (hours on 2 cores: beams at N = 10^4 cost
-    /// 5-10 CPU minutes per run).
+    /// enough for exponents, with a finite-size check (hours on 2 cores: a beam run at
+    /// N = 10^4 and 30 R/c costs about 2.5 CPU minutes, at 2 x 10^4 about 7).
     Paper,
 }
 
