@@ -178,3 +178,15 @@ pub trait Sink: Send {
     /// The last frame (always with fragment ids) and the summary.
     fn finish(&mut self, last: &Frame, summary: &RunSummary);
 }
+
+/// The first time of a schedule `next, next + interval, ...` that lies after `t`, summed as
+/// the sinks always did (so the times stay the same to the bit). Where `interval` is below
+/// the float spacing at `next` the sum stalls; the schedule then jumps just past `t`, so the
+/// loop ends for any interval, zero included.
+pub fn schedule_after(mut next: f64, interval: f64, t: f64) -> f64 {
+    while next <= t {
+        let after = next + interval;
+        next = if after > next { after } else { t.next_up() };
+    }
+    next
+}

@@ -26,7 +26,9 @@ pub use config::{
     BondModel, CrossSection, Integrator, Loading, PressureSplit, RunConfig, ThresholdDistribution,
 };
 pub use cracks::BrokenBond;
-pub use events::{Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology};
+pub use events::{
+    schedule_after, Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology,
+};
 pub use geometry::{Mesh, Placement};
 pub use simulation::{RunControl, SeriesRow, Simulation, Skips};
 pub use summary::{RunSummary, StopReason};

@@ -10,7 +10,9 @@ use rerun::{
     RecordingStream, Rgba32, Scalars, SeriesLines,
 };
 use serde::Serialize;
-use sim_core::{Frame, FrameNeed, RunConfig, RunSummary, Scalars as RunScalars, Sink, Topology};
+use sim_core::{
+    schedule_after, Frame, FrameNeed, RunConfig, RunSummary, Scalars as RunScalars, Sink, Topology,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -333,15 +335,11 @@ impl Recorder {
         // (so every recorded frame has its scalars).
         self.log_scalars(f);
         if self.sample_due {
-            while self.next_sample <= f.time {
-                self.next_sample += self.sample_interval;
-            }
+            self.next_sample = schedule_after(self.next_sample, self.sample_interval, f.time);
         }
         if self.frame_due {
             self.log_frame(f);
-            while self.next_frame <= f.time {
-                self.next_frame += self.interval;
-            }
+            self.next_frame = schedule_after(self.next_frame, self.interval, f.time);
         }
     }
 }

@@ -164,6 +164,17 @@ pub(crate) fn err(field: &str, message: String) -> ConfigError {
     }
 }
 
+/// A number for a message: plain for moderate magnitudes, in exponent form otherwise, so that
+/// 1e300 or 1e-320 never print as hundreds of digits.
+pub fn format_number(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Checks lo < x <= hi (open below) or lo <= x <= hi (closed), and that x is finite.
 fn check(field: &str, x: f64, lo: f64, hi: f64, open_low: bool) -> Result<(), ConfigError> {
     let ok = x.is_finite() && x <= hi && if open_low { x > lo } else { x >= lo };
@@ -171,9 +182,15 @@ fn check(field: &str, x: f64, lo: f64, hi: f64, open_low: bool) -> Result<(), Co
         Ok(())
     } else {
         let lb = if open_low { "(" } else { "[" };
+        let (lo, hi, x) = (format_number(lo), format_number(hi), format_number(x));
         Err(err(field, format!("must be in {lb}{lo}, {hi}], got {x}")))
     }
 }
+
+/// Bounds of young / density: beyond them the wave speed, the natural time unit R/c and the
+/// time step overflow or underflow (a zero step would never reach `max_time`).
+const MIN_STIFFNESS_RATIO: f64 = 1e-100;
+const MAX_STIFFNESS_RATIO: f64 = 1e100;
 
 /// A serde error with the path of the field it happened at ("config" for the top level).
 fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> ConfigError {
@@ -215,6 +232,18 @@ impl RunConfig {
         check("thickness", self.thickness, 0.0, 1e9, true)?;
         check("young", self.young, 0.0, 1e15, true)?;
         check("density", self.density, 0.0, 1e9, true)?;
+        let ratio = self.young / self.density;
+        if !(MIN_STIFFNESS_RATIO..=MAX_STIFFNESS_RATIO).contains(&ratio) {
+            return Err(err(
+                "density",
+                format!(
+                    "young / density must be in [{}, {}] (the wave speed and the time step follow from it), got {}",
+                    format_number(MIN_STIFFNESS_RATIO),
+                    format_number(MAX_STIFFNESS_RATIO),
+                    format_number(ratio)
+                ),
+            ));
+        }
         check("breaking_strain", self.breaking_strain, 0.0, 1.0, true)?;
         check(
             "breaking_strain_spread",

@@ -56,7 +56,13 @@ impl Simulation {
         for s in sinks.iter_mut() {
             s.finish(&frame, &summary);
         }
-        progress(1.0);
+        // Done means the whole run for a stop rule that ends it; a cancelled or diverged run
+        // got as far as its time.
+        let done = match reason {
+            StopReason::Cancelled | StopReason::Diverged => (t_n / t_max).min(1.0),
+            _ => 1.0,
+        };
+        progress(done);
         summary
     }
 

@@ -58,6 +58,16 @@ impl Simulation {
         let x = mesh.positions.clone();
         let v = load.initial_velocities(&x, &model.mass);
         let dt = cfg.dt_fraction * model.dt_stable;
+        if !dt.is_normal() {
+            // A zero or subnormal step never reaches max_time, and the schedules stall.
+            return Err(SetupError::Config(crate::config::err(
+                "dt_fraction",
+                format!(
+                    "the time step dt_fraction * dt_stable = {} s is too small to advance time",
+                    crate::config::format_number(dt)
+                ),
+            )));
+        }
         let sample_interval = cfg
             .sample_interval
             .map(|s| s * units.transit_time)

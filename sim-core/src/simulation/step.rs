@@ -228,9 +228,8 @@ impl Simulation {
                 residual: self.ledger.residual,
                 step: self.step,
             });
-            while self.next_sample <= plan.t_n {
-                self.next_sample += self.sample_interval;
-            }
+            self.next_sample =
+                crate::events::schedule_after(self.next_sample, self.sample_interval, plan.t_n);
         }
     }
 }
