@@ -172,6 +172,10 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.step as f64 * self.dt
     }
+    /// The time step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
     /// Positions x_n of the next step to run (the current state).
     pub fn positions(&self) -> &[V3] {
         &self.state.x
