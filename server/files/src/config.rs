@@ -1,11 +1,12 @@
 //! The one way a run configuration is read: JSON text (a file, `{}` without one, or a request
 //! body), then the `--set key=value` overrides, then the shape (types and field names, by
 //! serde), then the ranges ([`RunConfig::validate`]), then the limits (this machine's memory and
-//! a server's `--max-nodes` / `--max-time`). Each step fails with its own
+//! a server's `--max-nodes` / `--max-time` and its cost limits, [`crate::cost`]). Each step fails with its own
 //! [`ConfigLoadError`] variant, naming the field: the CLI exits with code 2 on any of them, the
 //! REST API answers 400 for the text and the shape, 422 for the ranges and the limits.
 
-use sim_core::config::{apply_override, ConfigError, RunConfig};
+use crate::cost::{CostLimits, RunCost};
+use sim_core::config::{apply_override, format_number, ConfigError, RunConfig};
 use std::path::{Path, PathBuf};
 
 /// Why a configuration was refused, by the step that refused it.
@@ -82,6 +83,8 @@ pub struct Limits {
     pub max_nodes: Option<usize>,
     /// Largest `max_time` in R/c (`--max-time`).
     pub max_time: Option<f64>,
+    /// Largest cost: steps, series rows, recording bytes (`--max-steps`, ...).
+    pub cost: Option<CostLimits>,
 }
 
 fn error(field: &str, message: String) -> ConfigError {
@@ -153,12 +156,19 @@ pub fn check_config(cfg: &RunConfig, limits: &Limits) -> Result<(), ConfigLoadEr
         return limit(
             "max_time",
             format!(
-                "this server accepts max_time <= {max} R/c (--max-time), got {}",
-                cfg.max_time
+                "this server accepts max_time <= {} R/c (--max-time), got {}",
+                format_number(max),
+                format_number(cfg.max_time)
             ),
         );
     }
-    check_memory(cfg).map_err(ConfigLoadError::Limit)
+    check_memory(cfg).map_err(ConfigLoadError::Limit)?;
+    match &limits.cost {
+        Some(c) => RunCost::estimate(cfg)
+            .check(cfg, c)
+            .map_err(ConfigLoadError::Limit),
+        None => Ok(()),
+    }
 }
 
 /// The whole path: text, overrides, shape, ranges, limits.
@@ -210,6 +220,7 @@ mod tests {
         let limits = Limits {
             max_nodes: Some(50_000),
             max_time: Some(100.0),
+            cost: Some(CostLimits::default()),
         };
         load_config(text, &o, &limits)
     }

@@ -3,10 +3,13 @@
 //! - [`config`]: the one path by which a run configuration is read, for `shellfrag run`, the
 //!   base of `shellfrag sweep` and the body of `POST /api/runs`: JSON text, `--set` overrides,
 //!   the shape, the ranges and the limits, each failure a typed [`config::ConfigLoadError`].
+//! - [`cost`]: what a run will cost (steps, series rows, recording frames and bytes), known
+//!   from its config before it starts, and the limits on it.
 //! - [`series`]: series.csv, its columns (from [`sim_core::Scalars::FIELDS`]), its writer and
 //!   its reader.
 //! - [`output`]: writing files atomically, and a run's summary.json with its series.csv.
 
 pub mod config;
+pub mod cost;
 pub mod output;
 pub mod series;

@@ -64,6 +64,9 @@ async fn health(State(app): State<Arc<App>>) -> Json<Value> {
             "max_time": s.max_time,
             "max_body_bytes": s.max_body_bytes,
             "max_clients": s.max_clients,
+            "max_steps": s.cost.max_steps,
+            "max_series_rows": s.cost.max_series_rows,
+            "max_recording_bytes": s.cost.max_recording_bytes,
         },
     }))
 }
@@ -317,6 +320,7 @@ pub fn parse_config(bytes: &[u8], app: &App) -> Result<RunConfig, ApiError> {
     let limits = Limits {
         max_nodes: Some(app.settings.max_nodes),
         max_time: Some(app.settings.max_time),
+        cost: Some(app.settings.cost),
     };
     body_text(bytes)
         .and_then(|text| load_config(text, &[], &limits))

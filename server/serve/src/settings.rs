@@ -1,6 +1,7 @@
 //! The server's settings: every limit, with its default and its allowed range.
 
 use crate::error::ServeError;
+use shellfrag_files::cost::CostLimits;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
@@ -28,8 +29,10 @@ pub struct Settings {
     pub max_time: f64,
     /// Largest request body in bytes, >= 64.
     pub max_body_bytes: usize,
-    /// Largest number of WebSocket stream clients at once.
+    /// Largest number of WebSocket stream clients at once, >= 1.
     pub max_clients: usize,
+    /// Largest cost of a run: time steps, series rows, recording bytes (each >= 1).
+    pub cost: CostLimits,
     /// Directory of the viewer page.
     pub web_dir: PathBuf,
 }
@@ -54,6 +57,7 @@ impl Settings {
             max_time: DEFAULT_MAX_TIME,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_clients: DEFAULT_MAX_CLIENTS,
+            cost: CostLimits::default(),
             web_dir,
         }
     }
@@ -81,6 +85,19 @@ impl Settings {
         if self.max_body_bytes < 64 {
             return bad("--max-body-bytes", "must be at least 64");
         }
+        if self.max_clients == 0 {
+            return bad("--max-clients", "must be at least 1");
+        }
+        let c = &self.cost;
+        for (flag, v) in [
+            ("--max-steps", c.max_steps),
+            ("--max-series-rows", c.max_series_rows),
+            ("--max-recording-bytes", c.max_recording_bytes),
+        ] {
+            if v == 0 {
+                return bad(flag, "must be at least 1");
+            }
+        }
         Ok(())
     }
 }
@@ -103,9 +120,16 @@ mod tests {
         assert!(e.is_bad_input());
         assert!(Settings {
             max_time: f64::NAN,
-            ..d
+            ..d.clone()
         }
         .check()
         .is_err());
+        let e = Settings {
+            max_clients: 0,
+            ..d
+        }
+        .check()
+        .unwrap_err();
+        assert_eq!(e.to_string(), "--max-clients: must be at least 1");
     }
 }

@@ -6,6 +6,7 @@ use crate::live::{Live, LiveSink};
 use crate::registry::{App, Artifacts, Run};
 use crate::status::{end_message, Brief, RunState};
 use crate::sync::lock;
+use shellfrag_files::cost::RunCost;
 use shellfrag_files::output::{write_atomic, write_run};
 use shellfrag_files::series::series_csv;
 use sim_core::{RunControl, RunSummary, Simulation, Sink, StopReason};
@@ -71,6 +72,10 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     };
     let live = run.live().unwrap_or_default();
     let mut sim = Simulation::new(&cfg).map_err(|e| format!("setup: {e}"))?;
+    // The POST checked an estimate; the mesh gives the real step, so check it exactly.
+    RunCost::with_step(&cfg, sim.dt(), sim.mesh().n_nodes())
+        .check(&cfg, &app.settings.cost)
+        .map_err(|e| format!("{e}"))?;
     if run.cancel.load(Ordering::Acquire) {
         app.finish_without_result(run, RunState::Cancelled, run.cancel_reason());
         return Ok(());

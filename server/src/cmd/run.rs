@@ -3,6 +3,7 @@
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use shellfrag_files::config::{load_config, read_config_file, Limits};
+use shellfrag_files::cost::{CostLimits, RunCost};
 use shellfrag_files::output::write_run;
 use sim_core::{RunControl, Simulation, Sink, StopReason};
 use std::io::IsTerminal;
@@ -32,11 +33,18 @@ pub struct RunArgs {
     /// No progress bar and no summary line.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Run even when the run's cost (time steps, series rows, recording bytes) exceeds the
+    /// server's default limits (`serve --max-steps` ...).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn main(args: RunArgs) -> Result<(), CliError> {
     let text = read_config_file(args.config.as_deref())?;
     let cfg = load_config(&text, &args.set, &Limits::default())?;
+    // Before any work: an --out that cannot be a directory is bad input, not a late failure.
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::bad_input(format!("--out {}: {e}", args.out.display())))?;
     if let Some(t) = args.threads {
         if t == 0 || t > 1024 {
             return Err(CliError::bad_input(format!(
@@ -51,6 +59,15 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
     let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
     for w in sim.warnings() {
         eprintln!("warning: {w}");
+    }
+    let cost = RunCost::with_step(&cfg, sim.dt(), sim.mesh().n_nodes());
+    if let Err(e) = cost.check(&cfg, &CostLimits::default()) {
+        if !args.force {
+            return Err(CliError::bad_input(format!(
+                "{e}; pass --force to run it anyway"
+            )));
+        }
+        eprintln!("warning: {e}; running it as --force asks");
     }
     let mut sinks: Vec<Box<dyn Sink>> = Vec::new();
     if let Some(path) = &args.rrd {

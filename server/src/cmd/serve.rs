@@ -2,6 +2,7 @@
 //! server's [`Settings`].
 
 use crate::error::CliError;
+use shellfrag_files::cost::CostLimits;
 use shellfrag_serve::Settings;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -34,6 +35,15 @@ pub struct ServeArgs {
     /// Largest number of WebSocket stream clients at once (default 256).
     #[arg(long)]
     pub max_clients: Option<usize>,
+    /// Largest number of time steps a run may need, known from its config (default 10000000).
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Largest number of series rows a run may produce (default 200000).
+    #[arg(long)]
+    pub max_series_rows: Option<u64>,
+    /// Largest recording a run may write, in bytes (default 4294967296).
+    #[arg(long)]
+    pub max_recording_bytes: Option<u64>,
     /// Directory of the viewer page (default: the web/ directory of the source tree).
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
@@ -56,6 +66,13 @@ impl ServeArgs {
             max_time: self.max_time.unwrap_or(d.max_time),
             max_body_bytes: self.max_body_bytes.unwrap_or(d.max_body_bytes),
             max_clients: self.max_clients.unwrap_or(d.max_clients),
+            cost: CostLimits {
+                max_steps: self.max_steps.unwrap_or(d.cost.max_steps),
+                max_series_rows: self.max_series_rows.unwrap_or(d.cost.max_series_rows),
+                max_recording_bytes: self
+                    .max_recording_bytes
+                    .unwrap_or(d.cost.max_recording_bytes),
+            },
             web_dir: d.web_dir,
         }
     }
