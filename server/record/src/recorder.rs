@@ -267,11 +267,23 @@ impl Sink for Recorder {
         self.log_scalars(last);
         self.log_frame(last);
         if let Some(rec) = self.rec.take() {
-            let r = rec.flush_blocking();
-            if let Err(e) = r {
-                eprintln!("warning: recording: {e}");
+            if let Err(e) = rec.flush_blocking() {
+                self.error.get_or_insert(e.to_string());
             }
             drop(rec);
+        }
+        if let Some(e) = &self.error {
+            // A recording cut short (a full disk) must not pass for a whole one.
+            let removed = std::fs::remove_file(&self.path).is_ok();
+            eprintln!(
+                "warning: recording {}: {e}{}",
+                self.path.display(),
+                if removed {
+                    "; the incomplete file was removed"
+                } else {
+                    ""
+                }
+            );
         }
         self.busy += t0.elapsed();
         if let (Some(path), Some(ids)) = (self.final_state.clone(), last.fragment_ids) {

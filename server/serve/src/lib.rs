@@ -1,7 +1,8 @@
 //! `shellfrag serve`: the REST API, the WebSocket stream and the static viewer page.
 //!
 //! - [`registry`]: every run, the queue of runs waiting for a worker, persistence under
-//!   `<data-dir>/runs/<id>/`; [`status`]: a run's state.json;
+//!   `<data-dir>/runs/<id>/`; [`status`]: a run's state.json; `data_dir`: the directory's
+//!   lock and the removal of half-written files;
 //! - [`worker`]: the simulation threads (K of them, never the async workers);
 //! - [`live`]: the "latest snapshot" a running simulation publishes for its stream clients,
 //!   and the [`sim_core::Sink`] that publishes it;
@@ -14,6 +15,7 @@
 
 pub mod api;
 pub mod api_error;
+mod data_dir;
 mod error;
 pub mod live;
 pub mod registry;

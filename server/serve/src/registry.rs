@@ -6,8 +6,9 @@
 //! transition is written to
 //! `<data-dir>/runs/<id>/state.json` atomically, so that after a crash (even `kill -9`) the
 //! next start finds every run, and marks the ones that were queued or running as failed with
-//! the reason "server stopped".
+//! the reason "server stopped". A lock file keeps a second server off the data directory.
 
+use crate::data_dir;
 use crate::live::Live;
 use crate::settings::Settings;
 use crate::status::{end_message, RunState, Status};
@@ -76,16 +77,16 @@ impl Run {
             .clone()
             .unwrap_or_else(|| "cancelled by request".into())
     }
+    /// Writes the current state to state.json (a failure is logged).
     pub(crate) fn write_state(&self) {
-        let s = self.snapshot();
-        match serde_json::to_vec_pretty(&s) {
-            Ok(b) => {
-                if let Err(e) = write_atomic(&self.dir.join("state.json"), &b) {
-                    eprintln!("shellfrag serve: run {}: writing state.json: {e}", self.id);
-                }
-            }
-            Err(e) => eprintln!("shellfrag serve: run {}: state: {e}", self.id),
+        if let Err(e) = self.write_status(&self.snapshot()) {
+            eprintln!("shellfrag serve: run {}: writing state.json: {e}", self.id);
         }
+    }
+    /// Writes `status` to state.json atomically.
+    pub(crate) fn write_status(&self, status: &Status) -> std::io::Result<()> {
+        let b = serde_json::to_vec_pretty(status).map_err(std::io::Error::other)?;
+        write_atomic(&self.dir.join("state.json"), &b)
     }
 }
 
@@ -129,6 +130,8 @@ pub enum SubmitError {
 
 pub struct App {
     pub settings: Settings,
+    /// The data directory's lock, held while the server runs.
+    _lock: std::fs::File,
     runs: Mutex<BTreeMap<String, Arc<Run>>>,
     queue: Mutex<Queue>,
     queue_cv: Condvar,
@@ -148,15 +151,21 @@ struct Queue {
 
 impl App {
     /// Opens the data directory and loads the persisted runs.
+    /// Refuses a directory another server holds, and removes what interrupted writes left.
     pub fn open(settings: Settings) -> std::io::Result<Arc<App>> {
         let runs_dir = settings.data_dir.join("runs");
         std::fs::create_dir_all(&runs_dir)?;
+        let dir_lock = data_dir::lock(&settings.data_dir)?;
         let mut runs = BTreeMap::new();
         for entry in std::fs::read_dir(&runs_dir)? {
             let entry = entry?;
             let name = entry.file_name().to_string_lossy().to_string();
             if !valid_id(&name) || !entry.path().is_dir() {
                 continue;
+            }
+            let removed = data_dir::remove_leftovers(&entry.path());
+            if removed > 0 {
+                eprintln!("shellfrag serve: run {name}: removed {removed} half-written file(s)");
             }
             match load_run(&entry.path(), &name) {
                 Ok(r) => {
@@ -170,6 +179,7 @@ impl App {
         }
         Ok(Arc::new(App {
             settings,
+            _lock: dir_lock,
             runs: Mutex::new(runs),
             queue: Mutex::new(Queue::default()),
             queue_cv: Condvar::new(),
@@ -427,7 +437,11 @@ fn load_run(dir: &Path, id: &str) -> Result<Run, String> {
     let rewrite = !status.state.is_terminal();
     if rewrite {
         status.state = RunState::Failed;
-        status.error = Some("server stopped".into());
+        status.error = Some(if dir.join("summary.json").is_file() {
+            "server stopped before the run's end state was saved (its results are on disk)".into()
+        } else {
+            "server stopped".into()
+        });
         status.finished_at.get_or_insert_with(now_s);
     }
     status.has_recording = dir.join("recording.rrd").is_file();

@@ -9,6 +9,9 @@ use crate::worker::start_workers;
 use std::path::Path;
 use std::time::Duration;
 
+/// How long a shutdown waits for the cancelled simulations to write their files.
+const WORKERS_STOP_TIMEOUT: Duration = Duration::from_secs(20);
+
 /// Serves until Ctrl-C or SIGTERM. With `npm_install`, first runs `npm install` in the web
 /// directory if it has a package.json but no node_modules.
 pub fn run(settings: Settings, npm_install: bool) -> Result<(), ServeError> {
@@ -21,7 +24,10 @@ pub fn run(settings: Settings, npm_install: bool) -> Result<(), ServeError> {
         .enable_all()
         .build()
         .map_err(|e| ServeError::Failure(format!("tokio runtime: {e}")))?;
-    rt.block_on(serve(settings))
+    let served = rt.block_on(serve(settings));
+    // A simulation thread that did not stop in time must not keep the process alive.
+    rt.shutdown_timeout(Duration::from_secs(1));
+    served
 }
 
 /// Runs `npm install` in `web` once if it has a package.json but no node_modules.
@@ -76,14 +82,14 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
     let shutdown_app = app.clone();
     let server = axum::serve(listener, router).with_graceful_shutdown(async move {
         wait_for_signal().await;
-        eprintln!("shellfrag serve: shutting down: cancelling runs");
-        shutdown_app.begin_shutdown();
-        // A second signal exits at once.
+        // A second signal exits at once, whatever the first one is still waiting for.
         tokio::spawn(async {
             wait_for_signal().await;
             eprintln!("shellfrag serve: second signal: exiting now");
             std::process::exit(130);
         });
+        eprintln!("shellfrag serve: shutting down: cancelling runs");
+        shutdown_app.begin_shutdown();
     });
     if let Err(e) = server.await {
         eprintln!("shellfrag serve: server error: {e}");
@@ -97,11 +103,15 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         }
         app2.flush_state_files();
     });
-    if tokio::time::timeout(Duration::from_secs(20), joined)
+    if tokio::time::timeout(WORKERS_STOP_TIMEOUT, joined)
         .await
         .is_err()
     {
-        eprintln!("shellfrag serve: warning: simulation threads did not stop within 20 s");
+        eprintln!(
+            "shellfrag serve: warning: simulation threads did not stop within {} s; exiting without them",
+            WORKERS_STOP_TIMEOUT.as_secs()
+        );
+        app.flush_state_files();
     }
     if tokio::time::timeout(Duration::from_secs(5), app.ws_sessions_done())
         .await

@@ -1,6 +1,6 @@
 //! The simulation threads: each takes the next queued run from the registry and runs it with
 //! the live sink (and the recorder), never on the async workers. A run's results are in memory
-//! (the run is terminal) before its files are written, state.json last.
+//! before its files are written, state.json last; only then is the run terminal.
 
 use crate::live::{Live, LiveSink};
 use crate::registry::{App, Artifacts, Run};
@@ -13,6 +13,10 @@ use sim_core::{RunControl, RunSummary, Simulation, Sink, StopReason};
 use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How often a running run's progress is written to its state.json.
+const PROGRESS_SAVE_INTERVAL: Duration = Duration::from_secs(2);
 
 /// Starts `max_concurrent` worker threads; they return once the server shuts down.
 pub fn start_workers(app: &Arc<App>) -> Vec<std::thread::JoinHandle<()>> {
@@ -96,7 +100,15 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         if let Some(r) = recorder.as_mut() {
             sinks.push(r.as_mut());
         }
-        sim.run_with_progress(&mut sinks, &control, &mut |f| run.set_progress(f))
+        let mut saved_at = Instant::now();
+        sim.run_with_progress(&mut sinks, &control, &mut |f| {
+            run.set_progress(f);
+            // Now and then on disk too, so that a run killed mid-way shows how far it got.
+            if saved_at.elapsed() >= PROGRESS_SAVE_INTERVAL {
+                saved_at = Instant::now();
+                run.write_state();
+            }
+        })
     };
     drop(recorder);
     let has_recording =
@@ -110,20 +122,34 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         series: series_csv(sim.series()).into_bytes(),
         figure3: figure3.clone().into_bytes(),
     }));
-    let (state, error) = end_state(run, &summary);
-    {
-        let mut s = lock(&run.status);
-        s.state = state;
-        s.error = error.clone();
-        s.progress = if state == RunState::Completed {
-            1.0
-        } else {
-            run.progress()
-        };
-        s.finished_at = Some(crate::registry::now_s());
-        s.has_recording = has_recording;
-        s.result = Some(Brief::of(&summary));
+    // Files first, then state.json, and only then is the run finished for the API: a state
+    // reported is a state saved, and a failed write fails the run with its reason.
+    let saved = save_files(run, &live, &summary, &sim, &fragments, &figure3);
+    let (state, error) = match &saved {
+        Ok(()) => end_state(run, &summary),
+        Err(e) => (
+            RunState::Failed,
+            Some(format!("the results could not be saved: {e}")),
+        ),
+    };
+    let mut status = lock(&run.status).clone();
+    status.state = state;
+    status.error = error;
+    status.progress = if state == RunState::Completed {
+        1.0
+    } else {
+        run.progress()
+    };
+    status.finished_at = Some(crate::registry::now_s());
+    status.has_recording = has_recording;
+    status.result = Some(Brief::of(&summary));
+    let state_saved = run.write_status(&status);
+    if let Err(e) = &state_saved {
+        status.state = RunState::Failed;
+        status.error = Some(format!("state.json could not be written: {e}"));
     }
+    let (state, error) = (status.state, status.error.clone());
+    *lock(&run.status) = status;
     let summary_value: serde_json::Value =
         serde_json::from_slice(&summary_json).unwrap_or(serde_json::Value::Null);
     live.set_end(end_message(
@@ -132,14 +158,19 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         Some(summary_value),
     ));
     eprintln!(
-        "shellfrag serve: run {}: {} ({:?}, {} steps, {:.2} s)",
+        "shellfrag serve: run {}: {} ({:?}, {} steps, {:.2} s){}",
         run.id,
         state.as_str(),
         summary.stop_reason,
         summary.steps,
-        summary.wall_s
+        summary.wall_s,
+        error.map(|e| format!(": {e}")).unwrap_or_default()
     );
-    save_files(run, &live, &summary, &sim, &fragments, &figure3);
+    if saved.is_ok() && state_saved.is_ok() {
+        // On disk now: served from there (stream clients keep their `Arc` of the live state).
+        *lock(&run.artifacts) = None;
+        *lock(&run.live) = None;
+    }
     Ok(())
 }
 
@@ -155,8 +186,8 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
     }
 }
 
-/// Writes the run's files (state.json last); once all are on disk, the run is served from
-/// disk (stream clients still connected keep their `Arc` of the live state).
+/// Writes the run's result files (summary.json, series.csv, figure3.svg, fragments.json, the
+/// stream's topology and last frame); the first failure is returned, naming the file.
 fn save_files(
     run: &Run,
     live: &Live,
@@ -164,37 +195,27 @@ fn save_files(
     sim: &Simulation,
     fragments: &[u8],
     figure3: &str,
-) {
-    let mut ok = true;
-    let mut save = |what: &str, r: std::io::Result<()>| {
-        if let Err(e) = r {
-            ok = false;
-            eprintln!("shellfrag serve: run {}: writing {what}: {e}", run.id);
-        }
-    };
-    save(
+) -> Result<(), String> {
+    let named = |what: &str, r: std::io::Result<()>| r.map_err(|e| format!("{what}: {e}"));
+    named(
         "summary.json/series.csv/figure3.svg",
         write_run(&run.dir, summary, sim.series(), figure3),
-    );
-    save(
+    )?;
+    named(
         "fragments.json",
         write_atomic(&run.dir.join("fragments.json"), fragments),
-    );
+    )?;
     if let Some((topology, last)) = live.final_messages() {
-        save(
+        named(
             "topology.bin",
             write_atomic(&run.dir.join("topology.bin"), &topology),
-        );
-        save(
+        )?;
+        named(
             "final_frame.bin",
             write_atomic(&run.dir.join("final_frame.bin"), &last),
-        );
+        )?;
     }
-    run.write_state();
-    if ok {
-        *lock(&run.artifacts) = None;
-        *lock(&run.live) = None;
-    }
+    Ok(())
 }
 
 /// fragments.json: fragment id of every node, the broken bonds in breaking order, and the
