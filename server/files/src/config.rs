@@ -118,7 +118,7 @@ pub fn config_value(
 ) -> Result<serde_json::Value, ConfigLoadError> {
     let syntax = |m: String| ConfigLoadError::Syntax(error("config", m));
     let mut value: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| syntax(format!("not valid JSON: {e}")))?;
+        crate::strict_json::parse(text).map_err(|e| syntax(format!("not valid JSON: {e}")))?;
     if !value.is_object() {
         return Err(syntax("must be a JSON object".into()));
     }
@@ -249,6 +249,10 @@ mod tests {
         let s = |k: &'static str, f: &str, malformed| (k, f.to_string(), malformed);
         assert_eq!(kind(load("{", &[])), s("syntax", "config", true));
         assert_eq!(kind(load("[]", &[])), s("syntax", "config", true));
+        assert_eq!(
+            kind(load(r#"{"seed": 1, "seed": 2}"#, &[])),
+            s("syntax", "config", true)
+        );
         assert_eq!(kind(load("{}", &["nodes"])), s("override", "--set", true));
         assert_eq!(
             kind(load(r#"{"nodez": 1}"#, &[])),

@@ -7,9 +7,11 @@
 //!   from its config before it starts, and the limits on it.
 //! - [`series`]: series.csv, its columns (from [`sim_core::Scalars::FIELDS`]), its writer and
 //!   its reader.
+//! - [`strict_json`]: JSON text with duplicate keys refused.
 //! - [`output`]: writing files atomically, and a run's summary.json with its series.csv.
 
 pub mod config;
 pub mod cost;
 pub mod output;
 pub mod series;
+pub mod strict_json;

@@ -5,10 +5,11 @@ use crate::registry::{valid_id, App, Run, SubmitError};
 use crate::status::RunState;
 use crate::stream;
 use axum::body::Body;
-use axum::extract::{Path, State};
+use axum::extract::{FromRequestParts, Path, State};
+use axum::http::request::Parts;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
+use axum::routing::{any, get};
 use axum::{Json, Router};
 use serde_json::{json, Value};
 use shellfrag_files::config::{body_text, load_config, Limits};
@@ -33,7 +34,11 @@ pub fn router(app: Arc<App>) -> Router {
         .method_not_allowed_fallback(method_not_allowed)
         .with_state(app.clone());
     let web = ServeDir::new(&app.settings.web_dir).append_index_html_on_directories(true);
-    Router::new().nest("/api", api).fallback_service(web)
+    // `/api/` is no page of the viewer: its 404 is JSON like every other API answer.
+    Router::new()
+        .route("/api/", any(api_not_found))
+        .nest("/api", api)
+        .fallback_service(web)
 }
 
 async fn api_not_found() -> ApiError {
@@ -128,6 +133,24 @@ fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
     std::fs::read(run.dir.join(name)).ok()
 }
 
+/// The `{id}` of a run's path. One that does not decode (`/api/runs/%ff`) is a JSON 404 like
+/// any unknown id, rather than axum's plain-text 400.
+pub struct RunId(pub String);
+
+impl<S: Send + Sync> FromRequestParts<S> for RunId {
+    type Rejection = ApiError;
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<RunId, ApiError> {
+        match Path::<String>::from_request_parts(parts, state).await {
+            Ok(Path(id)) => Ok(RunId(id)),
+            Err(_) => Err(ApiError::new(
+                StatusCode::NOT_FOUND,
+                "no such run: the id in the path does not decode to text",
+            )
+            .field("id")),
+        }
+    }
+}
+
 fn find(app: &App, id: &str) -> Result<Arc<Run>, ApiError> {
     if !valid_id(id) {
         return Err(ApiError::not_found_run(id));
@@ -148,10 +171,7 @@ async fn list_runs(State(app): State<Arc<App>>) -> Json<Value> {
     Json(json!({"runs": runs}))
 }
 
-async fn get_run(
-    State(app): State<Arc<App>>,
-    Path(id): Path<String>,
-) -> Result<Json<Value>, ApiError> {
+async fn get_run(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Json<Value>, ApiError> {
     let run = find(&app, &id)?;
     let app2 = app.clone();
     // Reading summary.json may touch the disk.
@@ -163,7 +183,7 @@ async fn get_run(
 
 async fn get_fragments(
     State(app): State<Arc<App>>,
-    Path(id): Path<String>,
+    RunId(id): RunId,
 ) -> Result<Response, ApiError> {
     let bytes =
         finished_artifact(&app, &id, "fragments.json", "fragments are", "no fragments").await?;
@@ -221,7 +241,7 @@ fn not_finished(state: RunState, what: &str) -> ApiError {
 
 async fn get_series(
     State(app): State<Arc<App>>,
-    Path(id): Path<String>,
+    RunId(id): RunId,
 ) -> Result<Json<Value>, ApiError> {
     // The rows live in the simulation thread until it stops.
     let bytes = finished_artifact(&app, &id, "series.csv", "its series is", "no series").await?;
@@ -244,7 +264,7 @@ fn series_json(csv: &[u8]) -> Result<Value, String> {
 
 async fn get_recording(
     State(app): State<Arc<App>>,
-    Path(id): Path<String>,
+    RunId(id): RunId,
 ) -> Result<Response, ApiError> {
     let run = find(&app, &id)?;
     let path = run.dir.join("recording.rrd");
@@ -275,10 +295,7 @@ async fn get_recording(
     Ok(resp)
 }
 
-async fn delete_run(
-    State(app): State<Arc<App>>,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+async fn delete_run(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Response, ApiError> {
     let run = find(&app, &id)?;
     let before = app.cancel(&run, "cancelled by request");
     if before.is_terminal() {

@@ -12,7 +12,7 @@ use crate::registry::{valid_id, App, Run};
 use crate::status::end_message;
 use crate::sync::lock;
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
-use axum::extract::{Path, RawQuery, State};
+use axum::extract::{RawQuery, State};
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use futures_util::stream::{SplitSink, SplitStream};
@@ -112,7 +112,7 @@ fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
 
 pub async fn handler(
     State(app): State<Arc<App>>,
-    Path(id): Path<String>,
+    crate::api::RunId(id): crate::api::RunId,
     RawQuery(query): RawQuery,
     ws: Result<WebSocketUpgrade, axum::extract::ws::rejection::WebSocketUpgradeRejection>,
 ) -> Response {
