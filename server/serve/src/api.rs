@@ -69,6 +69,8 @@ async fn health(State(app): State<Arc<App>>) -> Json<Value> {
             "max_time": s.max_time,
             "max_body_bytes": s.max_body_bytes,
             "max_clients": s.max_clients,
+            "max_connections": s.max_connections,
+            "header_timeout_s": s.header_timeout_s,
             "max_steps": s.cost.max_steps,
             "max_series_rows": s.cost.max_series_rows,
             "max_recording_bytes": s.cost.max_recording_bytes,

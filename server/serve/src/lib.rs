@@ -8,13 +8,15 @@
 //!   and the [`sim_core::Sink`] that publishes it;
 //! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log);
 //! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer;
-//! - [`settings`], [`server`]: the limits, and serving until a signal.
+//! - [`settings`], [`server`]: the limits, and serving until a signal; `connections`: the
+//!   accept loop with its header timeout and connection limit.
 //!
 //! The bytes on the wire are shellfrag-wire's (docs/protocol.md); endpoints, status codes,
 //! limits and defaults: docs/api.md.
 
 pub mod api;
 pub mod api_error;
+mod connections;
 mod data_dir;
 mod error;
 pub mod live;

@@ -2,6 +2,7 @@
 //! the simulation threads write their files, let the stream sessions close).
 
 use crate::api::router;
+use crate::connections::{self, ConnectionLimits};
 use crate::error::ServeError;
 use crate::registry::App;
 use crate::settings::Settings;
@@ -80,7 +81,11 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
     eprintln!("shellfrag serve: listening on http://{local}");
     let router = router(app.clone());
     let shutdown_app = app.clone();
-    let server = axum::serve(listener, router).with_graceful_shutdown(async move {
+    let limits = ConnectionLimits {
+        max_connections: settings.max_connections,
+        header_timeout: Duration::from_secs_f64(settings.header_timeout_s),
+    };
+    let server = connections::serve(listener, router, limits, async move {
         wait_for_signal().await;
         // A second signal exits at once, whatever the first one is still waiting for.
         tokio::spawn(async {
@@ -91,9 +96,7 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         eprintln!("shellfrag serve: shutting down: cancelling runs");
         shutdown_app.begin_shutdown();
     });
-    if let Err(e) = server.await {
-        eprintln!("shellfrag serve: server error: {e}");
-    }
+    server.await;
     // HTTP connections are done; wait for the simulation threads (they have been cancelled
     // and write their files) and for the WebSocket sessions to send their close frames.
     let app2 = app.clone();

@@ -11,6 +11,8 @@ pub const DEFAULT_MAX_NODES: usize = 200_000;
 pub const DEFAULT_MAX_TIME: f64 = 1000.0;
 pub const DEFAULT_MAX_BODY_BYTES: usize = 1 << 20;
 pub const DEFAULT_MAX_CLIENTS: usize = 256;
+pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
+pub const DEFAULT_HEADER_TIMEOUT_S: f64 = 10.0;
 
 /// The settings of a server (docs/api.md lists them with their flags).
 #[derive(Clone, Debug, serde::Serialize)]
@@ -31,6 +33,10 @@ pub struct Settings {
     pub max_body_bytes: usize,
     /// Largest number of WebSocket stream clients at once, >= 1.
     pub max_clients: usize,
+    /// Open HTTP connections at most (WebSocket streams count once upgraded as clients), >= 1.
+    pub max_connections: usize,
+    /// Seconds a client has to send a request's headers, idle keep-alive included, (0, 3600].
+    pub header_timeout_s: f64,
     /// Largest cost of a run: time steps, series rows, recording bytes (each >= 1).
     pub cost: CostLimits,
     /// Directory of the viewer page.
@@ -57,6 +63,8 @@ impl Settings {
             max_time: DEFAULT_MAX_TIME,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_clients: DEFAULT_MAX_CLIENTS,
+            max_connections: DEFAULT_MAX_CONNECTIONS,
+            header_timeout_s: DEFAULT_HEADER_TIMEOUT_S,
             cost: CostLimits::default(),
             web_dir,
         }
@@ -87,6 +95,12 @@ impl Settings {
         }
         if self.max_clients == 0 {
             return bad("--max-clients", "must be at least 1");
+        }
+        if self.max_connections == 0 {
+            return bad("--max-connections", "must be at least 1");
+        }
+        if !(self.header_timeout_s > 0.0 && self.header_timeout_s <= 3600.0) {
+            return bad("--header-timeout", "must be in (0, 3600] seconds");
         }
         let c = &self.cost;
         for (flag, v) in [

@@ -35,6 +35,13 @@ pub struct ServeArgs {
     /// Largest number of WebSocket stream clients at once (default 256).
     #[arg(long)]
     pub max_clients: Option<usize>,
+    /// Largest number of open HTTP connections; further ones are closed at once (default 1024).
+    #[arg(long)]
+    pub max_connections: Option<usize>,
+    /// Seconds a client has to send a request's headers, idle keep-alive time included
+    /// (default 10).
+    #[arg(long)]
+    pub header_timeout: Option<f64>,
     /// Largest number of time steps a run may need, known from its config (default 10000000).
     #[arg(long)]
     pub max_steps: Option<u64>,
@@ -66,6 +73,8 @@ impl ServeArgs {
             max_time: self.max_time.unwrap_or(d.max_time),
             max_body_bytes: self.max_body_bytes.unwrap_or(d.max_body_bytes),
             max_clients: self.max_clients.unwrap_or(d.max_clients),
+            max_connections: self.max_connections.unwrap_or(d.max_connections),
+            header_timeout_s: self.header_timeout.unwrap_or(d.header_timeout_s),
             cost: CostLimits {
                 max_steps: self.max_steps.unwrap_or(d.cost.max_steps),
                 max_series_rows: self.max_series_rows.unwrap_or(d.cost.max_series_rows),
