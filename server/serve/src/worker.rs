@@ -145,8 +145,12 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     status.result = Some(Brief::of(&summary));
     let state_saved = run.write_status(&status);
     if let Err(e) = &state_saved {
+        let unsaved = format!("state.json could not be written: {e}");
+        status.error = Some(match (status.state, status.error.take()) {
+            (RunState::Failed, Some(first)) => format!("{first}; {unsaved}"),
+            _ => unsaved,
+        });
         status.state = RunState::Failed;
-        status.error = Some(format!("state.json could not be written: {e}"));
     }
     let (state, error) = (status.state, status.error.clone());
     *lock(&run.status) = status;
