@@ -290,3 +290,14 @@ pub fn endless_run(nodes: usize) -> serde_json::Value {
         "loading": {"kind": "impact", "energy_ratio": 0.1},
     })
 }
+
+/// Files of a run directory that only an interrupted write leaves: temporary files of atomic
+/// writes and unfinished recordings.
+pub fn half_written_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .expect("read the run directory")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.contains(".tmp") || n.ends_with(".partial"))
+        .collect()
+}

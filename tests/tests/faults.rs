@@ -5,23 +5,13 @@
 use serde_json::json;
 use shellfrag_e2e::client::connect;
 use shellfrag_e2e::http::get;
-use shellfrag_e2e::server::{binary, endless_run, small_run};
+use shellfrag_e2e::server::{binary, endless_run, half_written_files, small_run};
 use shellfrag_e2e::{Server, TempDir};
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::process::Command;
 use std::time::{Duration, Instant};
 use tungstenite::Message;
-
-/// Files of a run directory that a finished write never leaves.
-fn half_written(dir: &std::path::Path) -> Vec<String> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().to_string())
-        .filter(|n| n.contains(".tmp") || n.ends_with(".partial"))
-        .collect()
-}
 
 #[test]
 fn kill_9_mid_run_and_mid_recording_loses_nothing_finished_and_serves_nothing_half_written() {
@@ -70,7 +60,11 @@ fn kill_9_mid_run_and_mid_recording_loses_nothing_finished_and_serves_nothing_ha
         assert_eq!(r.status, 404, "a half-written recording was served");
     }
     for id in [&done, &recording, &plain] {
-        assert_eq!(half_written(&run_dir(id)), Vec::<String>::new(), "{id}");
+        assert_eq!(
+            half_written_files(&run_dir(id)),
+            Vec::<String>::new(),
+            "{id}"
+        );
     }
 }
 

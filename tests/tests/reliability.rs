@@ -49,10 +49,12 @@ fn a_wave_speed_that_overflows_is_refused_at_once_not_run_for_ever() {
     // It used to spin at 100 % CPU with progress 0 for ever: `timeout 15` exited 124.
     let out = TempDir::new("hang");
     let dir = out.path().join("o");
+    // With --force: the cost bound (an unbounded number of steps) is not what stops it.
     let (o, took) = cli(
         &[
             "run",
             "-q",
+            "--force",
             "--set",
             "nodes=100",
             "--set",
