@@ -193,10 +193,7 @@ async fn get_fragments(
 }
 
 /// The paper's Figure 3 picture of a finished run (SVG).
-async fn get_figure3(
-    State(app): State<Arc<App>>,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+async fn get_figure3(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Response, ApiError> {
     let bytes = finished_artifact(&app, &id, "figure3.svg", "its picture is", "no picture").await?;
     Ok(([(header::CONTENT_TYPE, "image/svg+xml")], bytes).into_response())
 }
