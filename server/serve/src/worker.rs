@@ -125,35 +125,7 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     // Files first, then state.json, and only then is the run finished for the API: a state
     // reported is a state saved, and a failed write fails the run with its reason.
     let saved = save_files(run, &live, &summary, &sim, &fragments, &figure3);
-    let (state, error) = match &saved {
-        Ok(()) => end_state(run, &summary),
-        Err(e) => (
-            RunState::Failed,
-            Some(format!("the results could not be saved: {e}")),
-        ),
-    };
-    let mut status = lock(&run.status).clone();
-    status.state = state;
-    status.error = error;
-    status.progress = if state == RunState::Completed {
-        1.0
-    } else {
-        run.progress()
-    };
-    status.finished_at = Some(crate::registry::now_s());
-    status.has_recording = has_recording;
-    status.result = Some(Brief::of(&summary));
-    let state_saved = run.write_status(&status);
-    if let Err(e) = &state_saved {
-        let unsaved = format!("state.json could not be written: {e}");
-        status.error = Some(match (status.state, status.error.take()) {
-            (RunState::Failed, Some(first)) => format!("{first}; {unsaved}"),
-            _ => unsaved,
-        });
-        status.state = RunState::Failed;
-    }
-    let (state, error) = (status.state, status.error.clone());
-    *lock(&run.status) = status;
+    let (state, error, state_saved) = save_end_state(run, &summary, &saved, has_recording);
     let summary_value: serde_json::Value =
         serde_json::from_slice(&summary_json).unwrap_or(serde_json::Value::Null);
     live.set_end(end_message(
@@ -170,12 +142,53 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         summary.wall_s,
         error.map(|e| format!(": {e}")).unwrap_or_default()
     );
-    if saved.is_ok() && state_saved.is_ok() {
+    if saved.is_ok() && state_saved {
         // On disk now: served from there (stream clients keep their `Arc` of the live state).
         *lock(&run.artifacts) = None;
         *lock(&run.live) = None;
     }
     Ok(())
+}
+
+/// Writes the run's end state to state.json and only then makes it the run's state in
+/// memory; a failed write of the results or of state.json fails the run with the reason.
+/// Returns the state, its error and whether state.json was written.
+fn save_end_state(
+    run: &Run,
+    summary: &RunSummary,
+    saved: &Result<(), String>,
+    has_recording: bool,
+) -> (RunState, Option<String>, bool) {
+    let (state, error) = match saved {
+        Ok(()) => end_state(run, summary),
+        Err(e) => (
+            RunState::Failed,
+            Some(format!("the results could not be saved: {e}")),
+        ),
+    };
+    let mut status = lock(&run.status).clone();
+    status.state = state;
+    status.error = error;
+    status.progress = if state == RunState::Completed {
+        1.0
+    } else {
+        run.progress()
+    };
+    status.finished_at = Some(crate::registry::now_s());
+    status.has_recording = has_recording;
+    status.result = Some(Brief::of(summary));
+    let state_saved = run.write_status(&status);
+    if let Err(e) = &state_saved {
+        let unsaved = format!("state.json could not be written: {e}");
+        status.error = Some(match (status.state, status.error.take()) {
+            (RunState::Failed, Some(first)) => format!("{first}; {unsaved}"),
+            _ => unsaved,
+        });
+        status.state = RunState::Failed;
+    }
+    let end = (status.state, status.error.clone(), state_saved.is_ok());
+    *lock(&run.status) = status;
+    end
 }
 
 /// The terminal state of a run that stopped with `summary`, and its error.
