@@ -2,11 +2,11 @@
 
 use crate::api_error::ApiError;
 use crate::registry::{valid_id, App, Run, SubmitError};
+use crate::run_id::RunId;
 use crate::status::RunState;
 use crate::stream;
 use axum::body::Body;
-use axum::extract::{FromRequestParts, Path, State};
-use axum::http::request::Parts;
+use axum::extract::State;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{any, get};
@@ -133,24 +133,6 @@ fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
         });
     }
     std::fs::read(run.dir.join(name)).ok()
-}
-
-/// The `{id}` of a run's path. One that does not decode (`/api/runs/%ff`) is a JSON 404 like
-/// any unknown id, rather than axum's plain-text 400.
-pub struct RunId(pub String);
-
-impl<S: Send + Sync> FromRequestParts<S> for RunId {
-    type Rejection = ApiError;
-    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<RunId, ApiError> {
-        match Path::<String>::from_request_parts(parts, state).await {
-            Ok(Path(id)) => Ok(RunId(id)),
-            Err(_) => Err(ApiError::new(
-                StatusCode::NOT_FOUND,
-                "no such run: the id in the path does not decode to text",
-            )
-            .field("id")),
-        }
-    }
 }
 
 fn find(app: &App, id: &str) -> Result<Arc<Run>, ApiError> {

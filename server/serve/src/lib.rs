@@ -7,7 +7,8 @@
 //! - [`live`]: the "latest snapshot" a running simulation publishes for its stream clients,
 //!   and the [`sim_core::Sink`] that publishes it;
 //! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log);
-//! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer;
+//! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer; [`run_id`]: the
+//!   run id of a path;
 //! - [`settings`], [`server`]: the limits, and serving until a signal; `connections`: the
 //!   accept loop with its header timeout and connection limit.
 //!
@@ -21,6 +22,7 @@ mod data_dir;
 mod error;
 pub mod live;
 pub mod registry;
+pub mod run_id;
 pub mod server;
 pub mod settings;
 pub mod status;

@@ -112,7 +112,7 @@ fn parse_query(q: Option<&str>) -> Result<StreamOptions, ApiError> {
 
 pub async fn handler(
     State(app): State<Arc<App>>,
-    crate::api::RunId(id): crate::api::RunId,
+    crate::run_id::RunId(id): crate::run_id::RunId,
     RawQuery(query): RawQuery,
     ws: Result<WebSocketUpgrade, axum::extract::ws::rejection::WebSocketUpgradeRejection>,
 ) -> Response {
