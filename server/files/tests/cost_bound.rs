@@ -3,7 +3,8 @@
 //! panic; any config it refuses names a field with a short message. Random configs mix every
 //! field with values from the edges of f64 (1e-320, 1e300, negatives) and from its range.
 
-use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
 use serde_json::{json, Map, Value};
 use shellfrag_files::config::{load_config, Limits};
 use shellfrag_files::cost::{CostLimits, RunCost};
@@ -31,55 +32,48 @@ const NUMBER_FIELDS: [(&str, f64, f64); 18] = [
     ("record_interval", 1e-6, 10.0),
 ];
 
-/// Mostly an ordinary value of the field, sometimes one from the edges of f64.
-fn value(field: usize) -> impl Strategy<Value = f64> {
-    let (_, lo, hi) = NUMBER_FIELDS[field];
-    prop_oneof![4 => lo..hi, 1 => edge()]
-}
-
-fn edge() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        Just(0.0),
-        Just(1e-320),
-        Just(1e300),
-        Just(-1.0),
-        any::<f64>().prop_filter("JSON numbers are finite", |x| x.is_finite()),
-    ]
-}
-
-fn config() -> impl Strategy<Value = Value> {
-    let field = (0..NUMBER_FIELDS.len()).prop_flat_map(|k| (Just(k), value(k)));
-    let fields = proptest::collection::vec(field, 0..8);
-    let placement = prop_oneof![Just("poisson_disk"), Just("uniform")];
-    let bond_model = prop_oneof![Just("spring"), Just("beam")];
-    let loading = prop_oneof![
-        prop_oneof![4 => 0.0..4.0f64, 1 => edge()]
-            .prop_map(|e| json!({"kind": "impact", "energy_ratio": e})),
-        prop_oneof![4 => 0.0..10.0f64, 1 => edge()]
-            .prop_map(|v| json!({"kind": "impact", "velocity": v})),
-        prop_oneof![4 => 0.0..4.0f64, 1 => edge()]
-            .prop_map(|r| json!({"kind": "pressure", "pressure_ratio": r})),
-    ];
-    (
-        0usize..80,
-        fields,
-        placement,
-        bond_model,
-        loading,
-        any::<u8>(),
-    )
-        .prop_map(|(nodes, fields, placement, bond_model, loading, seed)| {
-            let mut m = Map::new();
-            m.insert("nodes".into(), json!(nodes));
-            m.insert("seed".into(), json!(seed));
-            m.insert("placement".into(), json!(placement));
-            m.insert("bond_model".into(), json!(bond_model));
-            m.insert("loading".into(), loading);
-            for (k, x) in fields {
-                m.insert(NUMBER_FIELDS[k].0.into(), json!(x));
+/// Mostly (4 in 5) an ordinary value in [lo, hi), otherwise one from the edges of f64.
+fn value(rng: &mut Pcg64, lo: f64, hi: f64) -> f64 {
+    if rng.random_range(0..5) < 4 {
+        return rng.random_range(lo..hi);
+    }
+    match rng.random_range(0..5) {
+        0 => 0.0,
+        1 => 1e-320,
+        2 => 1e300,
+        3 => -1.0,
+        // Any finite f64 (JSON numbers are finite).
+        _ => loop {
+            let x = f64::from_bits(rng.random::<u64>());
+            if x.is_finite() {
+                break x;
             }
-            Value::Object(m)
-        })
+        },
+    }
+}
+
+/// A random config: up to 7 number fields, placement, bond model and one of three loadings.
+fn config(rng: &mut Pcg64) -> Value {
+    let mut m = Map::new();
+    m.insert("nodes".into(), json!(rng.random_range(0usize..80)));
+    m.insert("seed".into(), json!(rng.random::<u8>()));
+    let placement = ["poisson_disk", "uniform"][rng.random_range(0..2)];
+    m.insert("placement".into(), json!(placement));
+    m.insert(
+        "bond_model".into(),
+        json!(["spring", "beam"][rng.random_range(0..2)]),
+    );
+    let loading = match rng.random_range(0..3) {
+        0 => json!({"kind": "impact", "energy_ratio": value(rng, 0.0, 4.0)}),
+        1 => json!({"kind": "impact", "velocity": value(rng, 0.0, 10.0)}),
+        _ => json!({"kind": "pressure", "pressure_ratio": value(rng, 0.0, 4.0)}),
+    };
+    m.insert("loading".into(), loading);
+    for _ in 0..rng.random_range(0..8) {
+        let (name, lo, hi) = NUMBER_FIELDS[rng.random_range(0..NUMBER_FIELDS.len())];
+        m.insert(name.into(), json!(value(rng, lo, hi)));
+    }
+    Value::Object(m)
 }
 
 const LIMITS: CostLimits = CostLimits {
@@ -88,32 +82,41 @@ const LIMITS: CostLimits = CostLimits {
     max_recording_bytes: 1 << 20,
 };
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
-
-    #[test]
-    fn an_accepted_config_ends_within_its_bound_and_a_refused_one_names_its_field(cfg in config()) {
-        let limits = Limits {
-            max_nodes: Some(80),
-            max_time: Some(1000.0),
-            cost: Some(LIMITS),
-        };
+/// 256 random configs from a fixed seed (a failure names its case and config, so it can be
+/// replayed).
+#[test]
+fn an_accepted_config_ends_within_its_bound_and_a_refused_one_names_its_field() {
+    let limits = Limits {
+        max_nodes: Some(80),
+        max_time: Some(1000.0),
+        cost: Some(LIMITS),
+    };
+    let mut rng = Pcg64::seed_from_u64(16);
+    for case in 0..256 {
+        let cfg = config(&mut rng);
         match load_config(&cfg.to_string(), &[], &limits) {
             Err(e) => {
-                prop_assert!(!e.field().is_empty());
-                prop_assert!(e.message().len() < 200, "{}", e);
+                assert!(!e.field().is_empty(), "case {case}: {cfg}");
+                assert!(e.message().len() < 200, "case {case}: {e}");
             }
-            Ok(cfg) => {
-                let Ok(mut sim) = Simulation::new(&cfg) else {
-                    return Ok(());
+            Ok(run) => {
+                let Ok(mut sim) = Simulation::new(&run) else {
+                    continue;
                 };
-                let exact = RunCost::with_step(&cfg, sim.dt(), sim.mesh().n_nodes());
-                if exact.check(&cfg, &LIMITS).is_err() {
-                    return Ok(()); // the server fails such a run before its first step
+                let exact = RunCost::with_step(&run, sim.dt(), sim.mesh().n_nodes());
+                if exact.check(&run, &LIMITS).is_err() {
+                    continue; // the server fails such a run before its first step
                 }
                 let summary = sim.run(&mut [], &RunControl::default());
-                prop_assert!(summary.steps <= exact.steps, "{} > {:?}", summary.steps, exact);
-                prop_assert!(sim.series().len() as u64 <= exact.series_rows);
+                assert!(
+                    summary.steps <= exact.steps,
+                    "case {case} {cfg}: {} > {exact:?}",
+                    summary.steps
+                );
+                assert!(
+                    sim.series().len() as u64 <= exact.series_rows,
+                    "case {case}: {cfg}"
+                );
             }
         }
     }
