@@ -85,8 +85,9 @@ pub fn measure(csv: &Path) -> Result<Measured, StudyError> {
     let loads: Vec<LoadMeans> = ds
         .loads
         .iter()
-        .map(|&l| {
-            let at: Vec<&SweepRun> = ds.runs.iter().filter(|r| r.load == l).collect();
+        .zip(&ds.cell)
+        .map(|(&l, row)| {
+            let at: Vec<&SweepRun> = row.iter().flatten().map(|&i| &ds.runs[i]).collect();
             load_means(l, &at)
         })
         .collect();
