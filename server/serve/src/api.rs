@@ -1,6 +1,7 @@
 //! REST handlers and the JSON error type. Every endpoint is documented in docs/api.md.
 
 use crate::api_error::ApiError;
+use crate::frames_api;
 use crate::registry::{valid_id, App, Run, SubmitError};
 use crate::run_id::RunId;
 use crate::status::RunState;
@@ -29,6 +30,9 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs/{id}/series", get(get_series))
         .route("/runs/{id}/figure3.svg", get(get_figure3))
         .route("/runs/{id}/recording.rrd", get(get_recording))
+        .route("/runs/{id}/summary.json", get(get_summary))
+        .route("/runs/{id}/frames", get(frames_api::get_index))
+        .route("/runs/{id}/frames/{index}", get(frames_api::get_frame))
         .route("/runs/{id}/stream", get(stream::handler))
         .fallback(api_not_found)
         .method_not_allowed_fallback(method_not_allowed)
@@ -86,6 +90,8 @@ fn links(id: &str) -> Value {
         "series": format!("/api/runs/{id}/series"),
         "recording": format!("/api/runs/{id}/recording.rrd"),
         "figure3": format!("/api/runs/{id}/figure3.svg"),
+        "summary": format!("/api/runs/{id}/summary.json"),
+        "frames": format!("/api/runs/{id}/frames"),
     })
 }
 
@@ -135,7 +141,7 @@ fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
     std::fs::read(run.dir.join(name)).ok()
 }
 
-fn find(app: &App, id: &str) -> Result<Arc<Run>, ApiError> {
+pub(crate) fn find(app: &App, id: &str) -> Result<Arc<Run>, ApiError> {
     if !valid_id(id) {
         return Err(ApiError::not_found_run(id));
     }
@@ -174,6 +180,13 @@ async fn get_fragments(
     Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
 }
 
+/// summary.json of a finished run (the `summary` of `GET /api/runs/{id}`), as a file.
+async fn get_summary(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Response, ApiError> {
+    let bytes =
+        finished_artifact(&app, &id, "summary.json", "its summary is", "no summary").await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+}
+
 /// The paper's Figure 3 picture of a finished run (SVG).
 async fn get_figure3(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Response, ApiError> {
     let bytes = finished_artifact(&app, &id, "figure3.svg", "its picture is", "no picture").await?;
@@ -208,7 +221,7 @@ async fn finished_artifact(
 }
 
 /// 409 `{"error", "field": "state", "state"}` for a run that has not finished yet.
-fn not_finished(state: RunState, what: &str) -> ApiError {
+pub(crate) fn not_finished(state: RunState, what: &str) -> ApiError {
     ApiError {
         status: StatusCode::CONFLICT,
         error: format!(

@@ -6,6 +6,7 @@
 //! - [`worker`]: the simulation threads (K of them, never the async workers);
 //! - [`live`]: the "latest snapshot" a running simulation publishes for its stream clients,
 //!   and the [`sim_core::Sink`] that publishes it;
+//! - [`replay`]: the frames a run stores for its replay on the page;
 //! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log);
 //! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer; [`run_id`]: the
 //!   run id of a path;
@@ -20,8 +21,10 @@ pub mod api_error;
 mod connections;
 mod data_dir;
 mod error;
+mod frames_api;
 pub mod live;
 pub mod registry;
+pub mod replay;
 pub mod run_id;
 pub mod server;
 pub mod settings;

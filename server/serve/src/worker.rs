@@ -4,6 +4,7 @@
 
 use crate::live::{Live, LiveSink};
 use crate::registry::{App, Artifacts, Run};
+use crate::replay::{ReplayFrames, ReplaySink};
 use crate::status::{end_message, Brief, RunState};
 use crate::sync::lock;
 use shellfrag_files::cost::RunCost;
@@ -92,11 +93,12 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         None
     };
     let mut live_sink = LiveSink::new(live.clone());
+    let mut replay = ReplaySink::new(cfg.max_time, cfg.natural_units().transit_time);
     let control = RunControl {
         cancel: run.cancel.clone(),
     };
     let summary = {
-        let mut sinks: Vec<&mut dyn Sink> = vec![&mut live_sink];
+        let mut sinks: Vec<&mut dyn Sink> = vec![&mut live_sink, &mut replay];
         if let Some(r) = recorder.as_mut() {
             sinks.push(r.as_mut());
         }
@@ -124,7 +126,9 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     }));
     // Files first, then state.json, and only then is the run finished for the API: a state
     // reported is a state saved, and a failed write fails the run with its reason.
-    let saved = save_files(run, &live, &summary, &sim, &fragments, &figure3);
+    let frames = replay.files();
+    drop(replay);
+    let saved = save_files(run, &live, &summary, &sim, &fragments, &figure3, frames);
     let (state, error, state_saved) = save_end_state(run, &summary, &saved, has_recording);
     let summary_value: serde_json::Value =
         serde_json::from_slice(&summary_json).unwrap_or(serde_json::Value::Null);
@@ -204,7 +208,8 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
 }
 
 /// Writes the run's result files (summary.json, series.csv, figure3.svg, fragments.json, the
-/// stream's topology and last frame); the first failure is returned, naming the file.
+/// stream's topology and last frame, the replay frames); the first failure is returned, naming
+/// the file.
 fn save_files(
     run: &Run,
     live: &Live,
@@ -212,6 +217,7 @@ fn save_files(
     sim: &Simulation,
     fragments: &[u8],
     figure3: &str,
+    frames: Option<ReplayFrames>,
 ) -> Result<(), String> {
     let named = |what: &str, r: std::io::Result<()>| r.map_err(|e| format!("{what}: {e}"));
     named(
@@ -230,6 +236,17 @@ fn save_files(
         named(
             "final_frame.bin",
             write_atomic(&run.dir.join("final_frame.bin"), &last),
+        )?;
+    }
+    if let Some(f) = frames {
+        // The data before its index: an index on disk always describes a whole file.
+        named(
+            "frames.bin",
+            write_atomic(&run.dir.join("frames.bin"), &f.data),
+        )?;
+        named(
+            "frames.json",
+            write_atomic(&run.dir.join("frames.json"), &f.index),
         )?;
     }
     Ok(())
