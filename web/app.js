@@ -3,6 +3,10 @@
 import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS } from './protocol.js';
 import { ShellView } from './view3d.js';
 import { SeriesPlots, MassPlot } from './plots.js';
+import { buildConfig, clearErrors, showError, updateStrengthLabel } from './form.js';
+import { Replay, showDownloads } from './replay.js';
+import { energyUnit } from './units.js';
+import { measureFrameCost } from './frame_cost.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -25,13 +29,22 @@ const hook = {
   endMessage: null,
   forceRender: params.has('bench'),
   // The time plots: where their data came from and how many points the energy plot draws.
-  get series() { return { source: series.source, points: series.points }; },
+  get series() { return { source: series.source, points: series.points, firstKinetic: series.cols.kinetic?.[0] ?? null }; },
   // Whether the shell's back faces are culled (a closed surface) or drawn (insides of fragments).
   get backFacesCulled() { return view.backFacesCulled; },
+  energyUnit: 'J',        // the unit of the energy plot: E* for a dimensionless run, else J
+  downloads: [],          // the keys of the run's `links` shown as download links
+  // The replay of a finished run: stored frames, the one on screen, a sample of its positions.
+  get replay() {
+    return { frames: replay.frames.length, index: replay.index, shown: replay.shown, playing: replay.playing,
+      t: replay.frames[replay.index]?.t ?? null, positionsSample };
+  },
 };
 window.__shellfrag = hook;
 // For the browser test: the dynamic-resolution step the frame loop takes under load.
 hook.setResolutionScale = (s) => view.setResolutionScale(s);
+// For tests/browser/frame_cost.mjs: decode and upload cost of a frame message of this run.
+hook.measureFrameCost = (buf, reps) => measureFrameCost(view, buf, topo?.scalarNames || [], reps);
 Object.defineProperty(hook, 'resolutionScale', { get: () => view.resolutionScale });
 const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, renderMs: 0, frameParseMs: 0 };
 window.__stats = stats;
@@ -39,6 +52,8 @@ window.__stats = stats;
 const view = new ShellView($('viewport'));
 const series = new SeriesPlots($('plot-energy'), $('plot-frags'));
 const massPlot = new MassPlot($('plot-fm'));
+const replay = new Replay(showReplayFrame);
+let positionsSample = null; // the first nodes' coordinates of the frame shown last (test hook)
 
 // ---------------------------------------------------------------- run state
 let ws = null;
@@ -54,6 +69,9 @@ function resetRun() {
   if (ws) { ws.onclose = null; ws.onmessage = null; ws.close(); ws = null; }
   topo = null; brokenSet = null; brokenCount = 0; fragIds = null; fragMass = null; largestId = 0;
   fragPending = false;
+  replay.clear();
+  showDownloads(null);
+  hook.downloads = [];
   view.clear();
   series.reset(); series.flush();
   massPlot.clear();
@@ -102,14 +120,40 @@ function showCounters(c) {
 }
 
 // ---------------------------------------------------------------- stream
-function openRun(id) {
+/** Keeps `?run=ID` in the address (other parameters stay), so the address opens this run. */
+function keepRunInUrl(id) {
+  const u = new URL(location.href);
+  u.searchParams.set('run', id);
+  history.replaceState(null, '', u);
+}
+
+/**
+ * The run's status object (GET /api/runs/{id}): its config sets the energy unit, and once it
+ * has finished its `links` give the download links and its frames the replay.
+ */
+async function fetchRun(id) {
+  try {
+    const r = await fetch(`/api/runs/${encodeURIComponent(id)}`);
+    return r.ok ? await r.json() : null;
+  } catch (e) {
+    return null;
+  }
+}
+
+async function openRun(id) {
   resetRun();
   runId = id;
   hook.runId = id;
+  keepRunInUrl(id);
   setState('connecting');
   highlightRun();
   $('view-hint').textContent = 'waiting for the mesh…';
   $('view-hint').style.display = '';
+  const run = await fetchRun(id);
+  if (runId !== id) return;
+  const unit = energyUnit(run?.config);
+  series.setEnergyUnit(unit.scale, unit.unit);
+  hook.energyUnit = unit.unit;
   const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
   const sock = new WebSocket(`${proto}//${location.host}/api/runs/${encodeURIComponent(id)}/stream?fps=${STREAM_FPS}&${COMPACT_QUERY}`);
   sock.binaryType = 'arraybuffer';
@@ -162,6 +206,7 @@ function onText(msg) {
     case 'end':
       hook.endMessage = msg;
       if (msg.summary) loadSeries(runId, msg.summary);
+      loadFinished(runId);
       view.setResolutionScale(1);
       setState(msg.state || 'failed');
       setProgress(1, `${msg.state}${msg.error ? ': ' + msg.error : ''}`, 'failed');
@@ -289,7 +334,48 @@ function onSummary(s) {
   hook.fm = { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y };
   series.flush();
   loadSeries(runId, s);
+  loadFinished(runId);
   loadRuns();
+}
+
+/** A finished run's download links (from its `links`) and the index of its replay frames. */
+async function loadFinished(id) {
+  const run = await fetchRun(id);
+  if (!run || id !== runId) return;
+  hook.downloads = showDownloads(run);
+  if (run.links?.frames) await replay.load(id, run.links.frames);
+}
+
+/**
+ * One stored frame of the replay (a key frame: every bond broken by then, all fragment ids):
+ * stepping back in time forgets the cracks and draws the earlier ones again.
+ */
+function showReplayFrame(buf) {
+  if (!topo) return;
+  const f = parseFrame(buf, topo.scalarNames);
+  if (f.broken.length < brokenCount) {
+    brokenSet.fill(0);
+    brokenCount = 0;
+    view.resetBroken();
+  }
+  const fresh = [];
+  for (let q = 0; q < f.broken.length; q++) {
+    const b = f.broken[q];
+    if (b < topo.b && !brokenSet[b]) { brokenSet[b] = 1; brokenCount++; fresh.push(b); }
+  }
+  if (fresh.length) view.addBroken(fresh);
+  if (applyFragmentIds(f, fragIds) || fresh.length) { fragPending = true; applyFragments(); }
+  if (f.positions) {
+    view.setPositions(f.positions);
+    positionsSample = Array.from(f.positions.subarray(0, 6));
+  }
+  const s = f.scalars;
+  const c = {
+    brokenBonds: s.broken_bonds, nFragments: s.n_fragments, mMaxOverMTot: s.m_max_over_m_tot,
+    boundaryFraction: s.boundary_fraction, crackClusters: s.crack_clusters, time: f.t / topo.transitTime,
+  };
+  hook.counters = c;
+  showCounters(c);
 }
 
 /**
@@ -312,74 +398,7 @@ async function loadSeries(id, summary) {
 }
 
 // ---------------------------------------------------------------- form
-const FIELD_NAMES = {
-  kind: 'f-kind', strength: 'f-strength', nodes: 'f-nodes', seed: 'f-seed',
-  breaking_strain: 'f-strain', damping: 'f-damping', record: 'f-record',
-};
-
-function numberOrRaw(text) {
-  const s = text.trim();
-  if (s === '') return undefined;
-  const x = Number(s);
-  return Number.isFinite(x) ? x : s;
-}
-
-function buildConfig() {
-  const kind = $('f-kind').value;
-  const strength = numberOrRaw($('f-strength').value);
-  const loading = kind === 'pressure'
-    ? { kind: 'pressure', pressure_ratio: strength }
-    : { kind: 'impact', energy_ratio: strength };
-  const cfg = {
-    nodes: numberOrRaw($('f-nodes').value),
-    seed: numberOrRaw($('f-seed').value),
-    breaking_strain: numberOrRaw($('f-strain').value),
-    damping: numberOrRaw($('f-damping').value),
-    record: $('f-record').checked,
-    loading,
-  };
-  for (const k of Object.keys(cfg)) if (cfg[k] === undefined) delete cfg[k];
-  if (loading.energy_ratio === undefined && loading.pressure_ratio === undefined) {
-    // Let the server name the missing strength.
-  }
-  return cfg;
-}
-
 window.__shellfragBuildConfig = buildConfig;
-
-function clearErrors() {
-  for (const el of document.querySelectorAll('.field-error')) el.textContent = '';
-  for (const el of document.querySelectorAll('.field.invalid')) el.classList.remove('invalid');
-}
-
-/** Shows the server's message next to the field it names (dotted path), else above Start. */
-function showError(field, message) {
-  let target = null;
-  if (field) {
-    const f = String(field).replace(/^\./, '');
-    for (const el of document.querySelectorAll('.field[data-field]')) {
-      const names = el.dataset.field.split(' ');
-      if (names.includes(f)) { target = el; break; }
-    }
-    if (!target) {
-      for (const el of document.querySelectorAll('.field[data-field]')) {
-        if (el.dataset.field.split(' ').some((n) => f.startsWith(n + '.') || f.startsWith(n + '['))) { target = el; break; }
-      }
-    }
-  }
-  if (target) {
-    target.classList.add('invalid');
-    target.querySelector('.field-error').textContent = message;
-  } else {
-    $('form-error').textContent = field ? `${field}: ${message}` : message;
-  }
-}
-
-function updateStrengthLabel() {
-  const pressure = $('f-kind').value === 'pressure';
-  $('f-strength-label').textContent = pressure ? 'Pressure P0 / P*' : 'Energy E0 / E*';
-  $('f-strength-hint').textContent = pressure ? 'P* = 2 E h εc / R (ideal burst pressure)' : 'E* = M v*² / 2, v* = εc √(2E/ρ)';
-}
 
 $('f-kind').addEventListener('change', updateStrengthLabel);
 

@@ -45,6 +45,8 @@ export class SeriesPlots {
     this.energyEl = energyEl;
     this.fragEl = fragEl;
     this.energies = DEFAULT_ENERGIES;
+    this.energyScale = 1; // energies are divided by this (E* for a dimensionless run)
+    this.energyUnit = 'J';
     this.reset();
     this.energy = this.energyPlot();
     this.frag = new uPlot({
@@ -65,7 +67,7 @@ export class SeriesPlots {
   energyPlot() {
     return new uPlot({
       ...sizeOf(this.energyEl),
-      title: 'Energy ledger (J)',
+      title: `Energy ledger (${this.energyUnit})`,
       legend: { live: false },
       cursor: { drag: { x: true, y: false } },
       scales: { x: { time: false } },
@@ -86,6 +88,20 @@ export class SeriesPlots {
     const same = energies.length === this.energies.length && energies.every((e, k) => e.name === this.energies[k].name);
     if (same || energies.length === 0) return;
     this.energies = energies;
+    this.reset();
+    this.energy.destroy();
+    this.energy = this.energyPlot();
+    this.resize();
+  }
+
+  /**
+   * Energies in units of `scale`, labelled `unit` (E* for a dimensionless run, else J); the
+   * plot is rebuilt (and its data dropped) only when the unit changes.
+   */
+  setEnergyUnit(scale, unit) {
+    if (unit === this.energyUnit && scale === this.energyScale) return;
+    this.energyScale = scale;
+    this.energyUnit = unit;
     this.reset();
     this.energy.destroy();
     this.energy = this.energyPlot();
@@ -137,7 +153,8 @@ export class SeriesPlots {
     this.lastT = tNat;
     const c = this.cols;
     c.t.push(tNat);
-    for (const e of this.energies) c[e.name].push(scalars[e.name]);
+    const k = this.energyScale;
+    for (const e of this.energies) c[e.name].push(scalars[e.name] == null ? null : scalars[e.name] / k);
     c.frags.push(scalars.n_fragments);
     c.ratio.push(scalars.m_max_over_m_tot);
     this.dirty = true;

@@ -250,6 +250,17 @@ export class ShellView {
     }
   }
 
+  /** Forgets every crack (a replay stepping back in time draws the earlier ones again). */
+  resetBroken() {
+    if (!this.topo) return;
+    this.nCracks = 0;
+    this.crackCount = 0;
+    this.crackFlushedFrom = 0;
+    this.crackIndexFlushed = 0;
+    this.brokenDegree.fill(0);
+    this.dirty = true;
+  }
+
   /** Node colour: its fragment's colour, darkened by its damage (broken bonds inside its fragment). */
   shadeNode(i) {
     const f = 1 - 0.4 * this.brokenDegree[i] / Math.max(1, this.degree[i]);

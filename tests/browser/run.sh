@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The browser test of the viewer: installs Chromium (Debian) and the npm packages if missing,
 # builds and starts the real server on a free loopback port with a temporary data directory,
-# runs tests/browser/viewer.test.mjs with node's test runner, and stops the server.
-# Screenshots go to tests/artifacts/.
+# runs tests/browser/viewer.test.mjs and replay.test.mjs with node's test runner, and stops the
+# server. Screenshots go to tests/artifacts/.
+#
+# `run.sh perf [nodes] [seconds]` instead measures the page's cost per frame and its frame rate
+# during the break-up (tests/browser/frame_cost.mjs, default 10^5 nodes; on demand, not in CI).
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
@@ -50,7 +53,11 @@ for _ in $(seq 1 100); do
 done
 
 cd "$HERE"
+if [ "${1:-}" = perf ]; then
+  node frame_cost.mjs "$URL" "${2:-100000}" "${3:-10}"
+  exit
+fi
 status=0
-SHELLFRAG_URL="$URL" node --test --test-reporter=spec viewer.test.mjs || status=$?
+SHELLFRAG_URL="$URL" node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs || status=$?
 if [ "$status" -ne 0 ]; then echo "== server log"; tail -n 50 "$LOG"; fi
 exit "$status"

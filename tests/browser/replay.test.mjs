@@ -1,0 +1,211 @@
+// A finished run on the page: download links, the replay of its stored frames, ?run=ID, the
+// advanced fields' disclosure and the units. Real headless Chromium against the real server
+// (SHELLFRAG_URL, started by run.sh).
+//
+//   SHELLFRAG_URL=http://127.0.0.1:3000 node --test tests/browser/replay.test.mjs
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { launch } from './lib.mjs';
+
+const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
+const here = path.dirname(fileURLToPath(import.meta.url));
+const ARTIFACTS = process.env.SHELLFRAG_ARTIFACTS || path.resolve(here, '../artifacts');
+// The paper's impact config, small and above its critical point so that it breaks quickly.
+const BROKEN_RUN = {
+  nodes: 2000, seed: 3, bond_model: 'beam', cross_section: 'triangles', thickness: 0.02, damping: 0.1,
+  rotational_damping: 0.3, max_time: 12, quiet_time: 3, record: true, loading: { kind: 'impact', energy_ratio: 0.6 },
+};
+
+let browser;
+let page;
+let runId;
+const pageErrors = [];
+
+async function api(p, init) {
+  const r = await fetch(`${BASE}${p}`, init);
+  return { status: r.status, body: await r.json() };
+}
+
+/** Posts `config` and waits until the run has finished; returns its id. */
+async function finishedRun(config) {
+  const { status, body } = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(config) });
+  assert.equal(status, 201, JSON.stringify(body));
+  for (let k = 0; k < 900; k++) {
+    const run = await api(`/api/runs/${body.id}`);
+    if (run.body.state === 'completed') return body.id;
+    assert.ok(['queued', 'running'].includes(run.body.state), `run ${body.id}: ${run.body.state} ${run.body.error}`);
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`run ${body.id} did not finish`);
+}
+
+before(async () => {
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  runId = await finishedRun(BROKEN_RUN);
+  browser = await launch({ width: 1400, height: 860 });
+  page = browser.context.pages()[0] || (await browser.context.newPage());
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') console.log(`[page] ${m.text()}`); });
+});
+
+after(async () => {
+  if (browser) await browser.close();
+});
+
+test('?run=ID opens that finished run, and opening a run puts its id in the address', { timeout: 60_000 }, async () => {
+  await page.goto(`${BASE}/?run=${runId}`);
+  await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.lastSummary, null, { timeout: 30_000 });
+  assert.equal(await page.evaluate(() => window.__shellfrag.runId), runId);
+  assert.equal(new URL(page.url()).searchParams.get('run'), runId);
+  // Another run opened from the list takes the address over.
+  const other = await finishedRun({ nodes: 500, max_time: 0.5, loading: { kind: 'impact', energy_ratio: 0.5 } });
+  await page.click('#refresh-runs');
+  await page.click(`#runs li[data-id="${other}"]`);
+  await page.waitForFunction((id) => window.__shellfrag.runId === id && window.__shellfrag.state === 'completed', other, { timeout: 30_000 });
+  assert.equal(new URL(page.url()).searchParams.get('run'), other);
+});
+
+test('a finished run shows its download links, each fetchable', { timeout: 60_000 }, async () => {
+  await page.goto(`${BASE}/?run=${runId}`);
+  await page.waitForFunction(() => window.__shellfrag.downloads.length > 0, null, { timeout: 30_000 });
+  const run = await api(`/api/runs/${runId}`);
+  assert.ok(run.body.has_recording, 'the run was recorded');
+  const links = await page.$$eval('#download-links a', (as) => as.map((a) => ({ key: a.dataset.key, href: a.getAttribute('href'), text: a.textContent })));
+  const keys = links.map((l) => l.key);
+  // Every link of the run's `links` but the API's own is offered.
+  const expected = Object.keys(run.body.links).filter((k) => !['self', 'stream', 'frames'].includes(k));
+  assert.deepEqual(keys.sort(), expected.sort());
+  for (const want of ['recording', 'summary', 'figure3', 'fragments', 'series']) assert.ok(keys.includes(want), `${want} in ${keys}`);
+  assert.ok(await page.isVisible('#downloads'));
+  for (const l of links) {
+    const r = await fetch(`${BASE}${l.href}`);
+    assert.equal(r.status, 200, `${l.key} ${l.href}`);
+    const body = Buffer.from(await r.arrayBuffer());
+    assert.ok(body.length > 0, `${l.key}: empty`);
+    if (l.key === 'summary') assert.equal(JSON.parse(body.toString()).n_nodes, BROKEN_RUN.nodes);
+    if (l.key === 'figure3') assert.match(body.toString(), /<svg/);
+  }
+  assert.ok(links.find((l) => l.key === 'recording').text.endsWith('.rrd'));
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-downloads.png') });
+});
+
+/** Moves the replay slider to frame `k` as a user would (an input event) and waits for it. */
+async function slideTo(k) {
+  await page.evaluate((v) => {
+    const s = document.getElementById('replay-slider');
+    s.value = String(v);
+    s.dispatchEvent(new Event('input', { bubbles: true }));
+  }, k);
+  await page.waitForFunction((v) => window.__shellfrag.replay.index === v, k, { timeout: 15_000 });
+  return page.evaluate(() => ({ ...window.__shellfrag.replay, counters: window.__shellfrag.counters }));
+}
+
+test('the replay slider shows the stored frames, play advances them', { timeout: 90_000 }, async () => {
+  await page.goto(`${BASE}/?run=${runId}`);
+  await page.waitForFunction(() => window.__shellfrag.replay.frames > 1, null, { timeout: 30_000 });
+  assert.ok(await page.isVisible('#replay-slider'));
+  const index = await api(`/api/runs/${runId}/frames`);
+  assert.equal(index.status, 200);
+  const n = index.body.frames.length;
+  assert.equal(await page.evaluate(() => window.__shellfrag.replay.frames), n);
+  assert.ok(n >= 32 && n <= 128, `${n} stored frames`);
+  // Bad indices are named, with the range.
+  const word = await api(`/api/runs/${runId}/frames/abc`);
+  assert.deepEqual([word.status, word.body.field], [400, 'index']);
+  const far = await api(`/api/runs/${runId}/frames/${n}`);
+  assert.deepEqual([far.status, far.body.field], [404, 'index']);
+  assert.match(far.body.error, new RegExp(`0 \\.\\.= ${n - 1}`));
+  const first = await slideTo(0);
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-replay-first.png') });
+  const late = await slideTo(n - 1);
+  const mid = await slideTo(Math.floor(n / 2));
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-replay-middle.png') });
+  assert.equal(first.t, index.body.frames[0].t);
+  assert.equal(mid.t, index.body.frames[Math.floor(n / 2)].t);
+  // The positions differ between frames (the shell expands), and the cracks with them.
+  assert.notDeepEqual(first.positionsSample, mid.positionsSample, 'frame 0 and the middle frame show other positions');
+  const r = (p) => Math.hypot(p[0], p[1], p[2]);
+  assert.ok(Math.abs(r(mid.positionsSample) - r(first.positionsSample)) > 1e-3, 'the node moved');
+  assert.equal(first.counters.brokenBonds, 0, 'nothing broken at t = 0');
+  assert.ok(late.counters.brokenBonds > 0, 'broken at the end');
+  // Back to the first frame: the cracks drawn later are gone again.
+  const again = await slideTo(0);
+  assert.equal(again.counters.brokenBonds, 0);
+  // Play runs the clock forward.
+  await page.selectOption('#replay-speed', '4');
+  await page.click('#replay-play');
+  await page.waitForFunction(() => window.__shellfrag.replay.index > 2, null, { timeout: 30_000 });
+  await page.click('#replay-play');
+  assert.equal(await page.evaluate(() => window.__shellfrag.replay.playing), false, 'paused');
+  assert.deepEqual(await page.evaluate(() => window.__shellfrag.errors), []);
+  assert.deepEqual(pageErrors, []);
+});
+
+test('the page measures its own decode and upload cost of a frame', { timeout: 60_000 }, async () => {
+  // The quick version of frame_cost.mjs: that it works, not how fast.
+  await page.goto(`${BASE}/?run=${runId}`);
+  await page.waitForFunction(() => window.__shellfrag.replay.frames > 1, null, { timeout: 30_000 });
+  const cost = await page.evaluate(async (id) => {
+    const buf = await (await fetch(`/api/runs/${id}/frames/1`)).arrayBuffer();
+    return window.__shellfrag.measureFrameCost(buf, 5);
+  }, runId);
+  assert.equal(cost.nodes, BROKEN_RUN.nodes);
+  for (const k of ['decodeMs', 'uploadMs', 'rasterMs', 'renderMainThreadMs']) assert.ok(Number.isFinite(cost[k]) && cost[k] >= 0, `${k}: ${cost[k]}`);
+});
+
+test('the advanced fields sit behind a closed disclosure and reach the config', { timeout: 30_000 }, async () => {
+  await page.goto(`${BASE}/`);
+  await page.waitForFunction(() => window.__shellfrag && window.__stats.rafCount > 2);
+  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rot-damping', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-vent'];
+  assert.equal(await page.evaluate(() => document.getElementById('advanced').open), false, 'closed by default');
+  for (const sel of advanced) {
+    assert.ok(await page.evaluate((s) => !!document.querySelector(`details#advanced ${s}`), sel), `${sel} inside the disclosure`);
+    assert.equal(await page.isVisible(sel), false, `${sel} hidden while closed`);
+  }
+  // The default scene: the paper's impact config near its critical point.
+  const paper = JSON.parse(fs.readFileSync(path.resolve(here, '../../configs/paper-impact.json'), 'utf8'));
+  const cfg = await page.evaluate(() => window.__shellfragBuildConfig());
+  for (const k of ['bond_model', 'cross_section', 'thickness', 'damping', 'rotational_damping', 'max_time', 'quiet_time', 'breaking_strain']) {
+    assert.equal(cfg[k], paper[k], k);
+  }
+  assert.deepEqual(cfg.loading, paper.loading);
+  await page.click('#advanced summary');
+  for (const sel of advanced.slice(0, 7)) assert.ok(await page.isVisible(sel), `${sel} shown when open`);
+  await page.fill('#f-max-time', '7');
+  await page.selectOption('#f-integrator', 'gear');
+  await page.selectOption('#f-bond-model', 'spring');
+  await page.selectOption('#f-kind', 'pressure');
+  await page.check('#f-vent');
+  const changed = await page.evaluate(() => window.__shellfragBuildConfig());
+  assert.equal(changed.max_time, 7);
+  assert.equal(changed.integrator, 'gear');
+  assert.equal(changed.bond_model, 'spring');
+  assert.equal(changed.loading.vent, true);
+  // The server takes it (the form's config is valid as sent).
+  const posted = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ ...changed, nodes: 200, max_time: 0.1 }) });
+  assert.equal(posted.status, 201, JSON.stringify(posted.body));
+  await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-advanced.png') });
+  await page.selectOption('#f-kind', 'impact');
+  await page.reload();
+});
+
+test('energies in E* for a dimensionless run, in J for one in SI units', { timeout: 60_000 }, async () => {
+  await page.goto(`${BASE}/?run=${runId}`);
+  await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.series.source === 'api', null, { timeout: 30_000 });
+  assert.equal(await page.evaluate(() => window.__shellfrag.energyUnit), 'E*');
+  const title = await page.textContent('#plot-energy .u-title');
+  assert.match(title, /\(E\*\)/);
+  assert.doesNotMatch(title, /\(J\)/);
+  // The kinetic energy at t = 0 is the energy put in: E0/E* in these units.
+  const k0 = await page.evaluate(() => window.__shellfrag.series.firstKinetic);
+  assert.ok(Math.abs(k0 - BROKEN_RUN.loading.energy_ratio) < 0.02 * BROKEN_RUN.loading.energy_ratio, `kinetic at t=0: ${k0} E*`);
+  const si = await finishedRun({ nodes: 300, radius: 0.05, young: 7e10, density: 2500, thickness: 0.001, max_time: 0.5, loading: { kind: 'impact', energy_ratio: 0.5 } });
+  await page.goto(`${BASE}/?run=${si}`);
+  await page.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.series.source === 'api', null, { timeout: 30_000 });
+  assert.equal(await page.evaluate(() => window.__shellfrag.energyUnit), 'J');
+  assert.match(await page.textContent('#plot-energy .u-title'), /\(J\)/);
+});
