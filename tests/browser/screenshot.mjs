@@ -3,8 +3,9 @@
 //
 //   node tests/browser/screenshot.mjs http://127.0.0.1:3000 docs/img/viewer.png [nodes] [E0/E*]
 //
-// docs/img/viewer.png is `... 10000 0.9`, reduced to 256 colours with
-// `pngquant --quality 70-95 --speed 1` (Debian package pngquant): 152 instead of 395 kB.
+// The form's other fields keep their defaults (the paper's impact config). docs/img/viewer.png
+// is `... 10000 0.22`, reduced to 256 colours with `pngquant --quality 70-95 --speed 1` (Debian
+// package pngquant): 91 kB.
 
 import { launch } from './lib.mjs';
 
