@@ -8,6 +8,7 @@
 mod bench;
 mod cmd;
 mod error;
+mod logging;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -50,6 +51,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    logging::init();
     let result = match cli.command.unwrap_or(Command::Serve(cli.serve)) {
         Command::Serve(a) => cmd::serve::main(a),
         Command::Run(a) => cmd::run::main(a),

@@ -107,11 +107,6 @@ fn rest_life_cycle() {
     assert_eq!(rec.status, 404);
     assert!(rec.json()["error"].is_string());
 
-    // Cancelling a finished run: 409.
-    let d = request(s.addr, "DELETE", &format!("/api/runs/{id}"), None);
-    assert_eq!(d.status, 409, "{}", d.text());
-    assert_eq!(d.json()["state"], "completed");
-
     // A stream client joining after the end: hello, topology, one key+final frame, summary.
     let log = watch(s.addr, &id, 30);
     log.assert_clean();
@@ -195,8 +190,9 @@ fn queueing_past_k_and_cancel_within_100ms() {
     // Both slots are free again.
     let e = s.submit(&small_run(2000, 1.0, 1.0));
     assert_eq!(s.wait_done(&e, T)["state"], "completed");
+    // A DELETE of the cancelled (finished) run removes it (tests/tests/retention.rs).
     let d = request(s.addr, "DELETE", &format!("/api/runs/{a}"), None);
-    assert_eq!(d.status, 409);
+    assert_eq!(d.status, 204, "{}", d.text());
 }
 
 #[test]

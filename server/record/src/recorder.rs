@@ -132,7 +132,7 @@ impl Recorder {
     fn check(&mut self, r: Result<(), rerun::RecordingStreamError>) {
         if let Err(e) = r {
             if self.error.is_none() {
-                eprintln!("warning: recording: {e}");
+                tracing::warn!("recording: {e}");
                 self.error = Some(e.to_string());
             }
         }
@@ -275,8 +275,8 @@ impl Sink for Recorder {
         if let Some(e) = &self.error {
             // A recording cut short (a full disk) must not pass for a whole one.
             let removed = std::fs::remove_file(&self.path).is_ok();
-            eprintln!(
-                "warning: recording {}: {e}{}",
+            tracing::warn!(
+                "recording {}: {e}{}",
                 self.path.display(),
                 if removed {
                     "; the incomplete file was removed"
@@ -303,7 +303,7 @@ impl Sink for Recorder {
             };
             let text = serde_json::to_string(&state).expect("serialisable");
             if let Err(e) = std::fs::write(&path, text) {
-                eprintln!("warning: {FINAL_STATE_ENV}={}: {e}", path.display());
+                tracing::warn!("{FINAL_STATE_ENV}={}: {e}", path.display());
             }
         }
     }

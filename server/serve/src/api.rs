@@ -3,6 +3,7 @@
 use crate::api_error::ApiError;
 use crate::frames_api;
 use crate::registry::{valid_id, App, Run, SubmitError};
+use crate::retention::remove_finished;
 use crate::run_id::RunId;
 use crate::status::RunState;
 use crate::stream;
@@ -19,7 +20,8 @@ use shellfrag_wire::protocol::PROTOCOL_VERSION;
 use sim_core::RunConfig;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tower_http::services::ServeDir;
+use tower_http::services::{ServeDir, ServeFile};
+use tower_http::trace::TraceLayer;
 
 pub fn router(app: Arc<App>) -> Router {
     let api = Router::new()
@@ -43,6 +45,7 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/api/", any(api_not_found))
         .nest("/api", api)
         .fallback_service(web)
+        .layer(TraceLayer::new_for_http())
 }
 
 async fn api_not_found() -> ApiError {
@@ -78,6 +81,7 @@ async fn health(State(app): State<Arc<App>>) -> Json<Value> {
             "max_steps": s.cost.max_steps,
             "max_series_rows": s.cost.max_series_rows,
             "max_recording_bytes": s.cost.max_recording_bytes,
+            "max_data_bytes": s.max_data_bytes,
         },
     }))
 }
@@ -256,49 +260,64 @@ fn series_json(csv: &[u8]) -> Result<Value, String> {
     Ok(json!({"columns": series_column_names(), "rows": rows}))
 }
 
+/// The recording through tower-http's ServeFile: Range requests (206), If-Modified-Since
+/// (304) and If-Unmodified-Since (412) against its Last-Modified.
 async fn get_recording(
     State(app): State<Arc<App>>,
     RunId(id): RunId,
+    req: axum::extract::Request,
 ) -> Result<Response, ApiError> {
     let run = find(&app, &id)?;
-    let path = run.dir.join("recording.rrd");
-    let file = tokio::fs::File::open(&path).await.map_err(|_| {
+    let no_recording = || {
         ApiError::new(
             StatusCode::NOT_FOUND,
             format!("run {id} has no recording (POST a config with \"record\": true)"),
         )
         .field("id")
-    })?;
-    let len = file.metadata().await.map(|m| m.len()).ok();
-    let body = Body::from_stream(tokio_util::io::ReaderStream::new(file));
-    let mut resp = (
-        [
-            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
-            (
-                header::CONTENT_DISPOSITION,
-                format!("attachment; filename=\"shellfrag-{id}.rrd\""),
-            ),
-        ],
-        body,
-    )
-        .into_response();
-    if let Some(l) = len {
-        resp.headers_mut()
-            .insert(header::CONTENT_LENGTH, HeaderValue::from(l));
+    };
+    let path = run.dir.join("recording.rrd");
+    if !tokio::fs::try_exists(&path).await.unwrap_or(false) {
+        return Err(no_recording());
+    }
+    let mut resp = ServeFile::new(&path)
+        .try_call(req)
+        .await
+        .map_err(|e| {
+            ApiError::new(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                format!("recording.rrd of run {id}: {e}"),
+            )
+        })?
+        .map(Body::new);
+    if resp.status() == StatusCode::NOT_FOUND {
+        return Err(no_recording()); // removed since the check
+    }
+    let h = resp.headers_mut();
+    h.insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/octet-stream"),
+    );
+    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"shellfrag-{id}.rrd\"")) {
+        h.insert(header::CONTENT_DISPOSITION, v);
     }
     Ok(resp)
 }
 
+/// Cancels a queued or running run (its files stay); removes a finished one and its files.
 async fn delete_run(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Response, ApiError> {
     let run = find(&app, &id)?;
     let before = app.cancel(&run, "cancelled by request");
     if before.is_terminal() {
-        return Err(ApiError {
-            status: StatusCode::CONFLICT,
-            error: format!("run has already {}", finished_verb(before)),
-            field: Some("state".into()),
-            extra: Some(json!({"state": before})),
-        });
+        let run2 = run.clone();
+        let app2 = app.clone();
+        let removed = tokio::task::spawn_blocking(move || remove_finished(&app2, &run2)).await;
+        return match removed
+            .map_err(|e| e.to_string())
+            .map(|r| r.map_err(|e| e.to_string()))
+        {
+            Ok(Ok(())) => Ok(StatusCode::NO_CONTENT.into_response()),
+            Ok(Err(e)) | Err(e) => Err(ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e)),
+        };
     }
     // The simulation checks the flag every step; wait (up to 2 s) for it to stop.
     let t0 = Instant::now();
@@ -314,14 +333,6 @@ async fn delete_run(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Res
         StatusCode::ACCEPTED
     };
     Ok((code, Json(v)).into_response())
-}
-
-fn finished_verb(s: RunState) -> &'static str {
-    match s {
-        RunState::Completed => "completed",
-        RunState::Failed => "failed",
-        _ => "been cancelled",
-    }
 }
 
 /// Parses and checks a POSTed run config ([`shellfrag_files::config`]): 400 for a body that is

@@ -53,7 +53,7 @@ pub async fn serve(
             Err(e) => {
                 // Out of file descriptors and the like: wait rather than spin, log once a second.
                 if last_accept_error.is_none_or(|t| t.elapsed() > Duration::from_secs(1)) {
-                    eprintln!("shellfrag serve: accept: {e}");
+                    tracing::error!("accept: {e}");
                     last_accept_error = Some(Instant::now());
                 }
                 tokio::time::sleep(Duration::from_millis(50)).await;
@@ -86,9 +86,6 @@ pub async fn serve(
     let all = limits.max_connections as u32;
     let drained = tokio::time::timeout(DRAIN_TIMEOUT, open.acquire_many(all)).await;
     if drained.is_err() {
-        eprintln!(
-            "shellfrag serve: warning: connections still open after {} s",
-            DRAIN_TIMEOUT.as_secs()
-        );
+        tracing::warn!("connections still open after {} s", DRAIN_TIMEOUT.as_secs());
     }
 }

@@ -9,7 +9,8 @@
 //! - [`replay`]: the frames a run stores for its replay on the page;
 //! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log);
 //! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer; [`run_id`]: the
-//!   run id of a path;
+//!   run id of a path; [`retention`]: removing finished runs (on request, and the oldest
+//!   over `--max-data-bytes`);
 //! - [`settings`], [`server`]: the limits, and serving until a signal; `connections`: the
 //!   accept loop with its header timeout and connection limit.
 //!
@@ -25,6 +26,7 @@ mod frames_api;
 pub mod live;
 pub mod registry;
 pub mod replay;
+pub mod retention;
 pub mod run_id;
 pub mod server;
 pub mod settings;

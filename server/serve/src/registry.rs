@@ -80,7 +80,7 @@ impl Run {
     /// Writes the current state to state.json (a failure is logged).
     pub(crate) fn write_state(&self) {
         if let Err(e) = self.write_status(&self.snapshot()) {
-            eprintln!("shellfrag serve: run {}: writing state.json: {e}", self.id);
+            tracing::error!(run = %self.id, "writing state.json: {e}");
         }
     }
     /// Writes `status` to state.json atomically.
@@ -165,17 +165,17 @@ impl App {
             }
             let removed = data_dir::remove_leftovers(&entry.path());
             if removed > 0 {
-                eprintln!("shellfrag serve: run {name}: removed {removed} half-written file(s)");
+                tracing::info!(run = %name, "removed {removed} half-written file(s)");
             }
             match load_run(&entry.path(), &name) {
                 Ok(r) => {
                     runs.insert(name, Arc::new(r));
                 }
-                Err(e) => eprintln!("shellfrag serve: skipping {}: {e}", entry.path().display()),
+                Err(e) => tracing::warn!("skipping {}: {e}", entry.path().display()),
             }
         }
         if !runs.is_empty() {
-            eprintln!("shellfrag serve: {} persisted run(s) loaded", runs.len());
+            tracing::info!("{} persisted run(s) loaded", runs.len());
         }
         Ok(Arc::new(App {
             settings,
@@ -192,6 +192,11 @@ impl App {
 
     pub fn get(&self, id: &str) -> Option<Arc<Run>> {
         lock(&self.runs).get(id).cloned()
+    }
+
+    /// Drops a run from the list (its files are the caller's: [`crate::retention`]).
+    pub(crate) fn forget(&self, id: &str) {
+        lock(&self.runs).remove(id);
     }
 
     /// All runs, newest first.
@@ -404,11 +409,7 @@ impl App {
             live.set_end(end_message(state, &error, None));
         }
         *lock(&run.live) = None;
-        eprintln!(
-            "shellfrag serve: run {}: {} ({error})",
-            run.id,
-            state.as_str()
-        );
+        tracing::info!(run = %run.id, "{} ({error})", state.as_str());
     }
 }
 

@@ -36,8 +36,8 @@ fn npm_install_once(web: &Path) {
     if !web.join("package.json").is_file() || web.join("node_modules").exists() {
         return;
     }
-    eprintln!(
-        "shellfrag serve: {} has no node_modules: running `npm install` once",
+    tracing::info!(
+        "{} has no node_modules: running `npm install` once",
         web.display()
     );
     match std::process::Command::new("npm")
@@ -45,10 +45,10 @@ fn npm_install_once(web: &Path) {
         .current_dir(web)
         .status()
     {
-        Ok(s) if s.success() => eprintln!("shellfrag serve: npm install done"),
-        Ok(s) => eprintln!("shellfrag serve: warning: npm install failed ({s}); continuing"),
-        Err(e) => eprintln!(
-            "shellfrag serve: warning: could not run npm ({e}); the viewer page may miss its \
+        Ok(s) if s.success() => tracing::info!("npm install done"),
+        Ok(s) => tracing::warn!("npm install failed ({s}); continuing"),
+        Err(e) => tracing::warn!(
+            "could not run npm ({e}); the viewer page may miss its \
              modules; continuing"
         ),
     }
@@ -58,6 +58,7 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
     let app = App::open(settings.clone()).map_err(|e| {
         ServeError::Failure(format!("--data-dir {}: {e}", settings.data_dir.display()))
     })?;
+    crate::retention::enforce_limit(&app);
     let workers = start_workers(&app);
     let listener = tokio::net::TcpListener::bind(settings.addr)
         .await
@@ -66,19 +67,19 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         .local_addr()
         .map_err(|e| ServeError::Failure(format!("local address: {e}")))?;
     if !settings.web_dir.is_dir() {
-        eprintln!(
-            "shellfrag serve: warning: web directory {} does not exist; / will answer 404",
+        tracing::warn!(
+            "web directory {} does not exist; / will answer 404",
             settings.web_dir.display()
         );
     }
-    eprintln!(
-        "shellfrag serve: data in {}, {} run(s) at once, queue {}, web page from {}",
+    tracing::info!(
+        "data in {}, {} run(s) at once, queue {}, web page from {}",
         settings.data_dir.display(),
         settings.max_concurrent,
         settings.queue_len,
         settings.web_dir.display()
     );
-    eprintln!("shellfrag serve: listening on http://{local}");
+    tracing::info!("listening on http://{local}");
     let router = router(app.clone());
     let shutdown_app = app.clone();
     let limits = ConnectionLimits {
@@ -90,10 +91,10 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         // A second signal exits at once, whatever the first one is still waiting for.
         tokio::spawn(async {
             wait_for_signal().await;
-            eprintln!("shellfrag serve: second signal: exiting now");
+            tracing::warn!("second signal: exiting now");
             std::process::exit(130);
         });
-        eprintln!("shellfrag serve: shutting down: cancelling runs");
+        tracing::info!("shutting down: cancelling runs");
         shutdown_app.begin_shutdown();
     });
     server.await;
@@ -110,8 +111,8 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         .await
         .is_err()
     {
-        eprintln!(
-            "shellfrag serve: warning: simulation threads did not stop within {} s; exiting without them",
+        tracing::warn!(
+            "simulation threads did not stop within {} s; exiting without them",
             WORKERS_STOP_TIMEOUT.as_secs()
         );
         app.flush_state_files();
@@ -120,9 +121,9 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         .await
         .is_err()
     {
-        eprintln!("shellfrag serve: warning: some stream clients did not close within 5 s");
+        tracing::warn!("some stream clients did not close within 5 s");
     }
-    eprintln!("shellfrag serve: stopped");
+    tracing::info!("stopped");
     Ok(())
 }
 

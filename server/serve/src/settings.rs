@@ -39,6 +39,9 @@ pub struct Settings {
     pub header_timeout_s: f64,
     /// Largest cost of a run: time steps, series rows, recording bytes (each >= 1).
     pub cost: CostLimits,
+    /// Bytes the finished runs' files may take; over it the runs that finished first are
+    /// removed. `None`: unlimited (the default). >= 1.
+    pub max_data_bytes: Option<u64>,
     /// Directory of the viewer page.
     pub web_dir: PathBuf,
 }
@@ -66,6 +69,7 @@ impl Settings {
             max_connections: DEFAULT_MAX_CONNECTIONS,
             header_timeout_s: DEFAULT_HEADER_TIMEOUT_S,
             cost: CostLimits::default(),
+            max_data_bytes: None,
             web_dir,
         }
     }
@@ -101,6 +105,12 @@ impl Settings {
         }
         if !(self.header_timeout_s > 0.0 && self.header_timeout_s <= 3600.0) {
             return bad("--header-timeout", "must be in (0, 3600] seconds");
+        }
+        if self.max_data_bytes == Some(0) {
+            return bad(
+                "--max-data-bytes",
+                "must be at least 1 (leave it out for no limit)",
+            );
         }
         let c = &self.cost;
         for (flag, v) in [

@@ -30,6 +30,7 @@ pub fn start_workers(app: &Arc<App>) -> Vec<std::thread::JoinHandle<()>> {
                     while let Some(run) = app.next_run() {
                         execute(&app, &run);
                         app.run_done();
+                        crate::retention::enforce_limit(&app);
                     }
                 })
                 .expect("spawn a worker thread")
@@ -48,7 +49,7 @@ fn execute(app: &App, run: &Arc<Run>) {
         s.started_at = Some(crate::registry::now_s());
     }
     run.write_state();
-    eprintln!("shellfrag serve: run {}: running", run.id);
+    tracing::info!(run = %run.id, "running");
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| simulate(app, run)));
     match outcome {
         Ok(Ok(())) => {}
@@ -137,9 +138,9 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         error.as_deref().unwrap_or(""),
         Some(summary_value),
     ));
-    eprintln!(
-        "shellfrag serve: run {}: {} ({:?}, {} steps, {:.2} s){}",
-        run.id,
+    tracing::info!(
+        run = %run.id,
+        "{} ({:?}, {} steps, {:.2} s){}",
         state.as_str(),
         summary.stop_reason,
         summary.steps,

@@ -58,7 +58,7 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
     }
     let mut sim = Simulation::new(&cfg).map_err(|e| CliError::bad_input(e.to_string()))?;
     for w in sim.warnings() {
-        eprintln!("warning: {w}");
+        tracing::warn!("{w}");
     }
     let cost = RunCost::with_step(&cfg, sim.dt(), sim.mesh().n_nodes());
     if let Err(e) = cost.check(&cfg, &CostLimits::default()) {
@@ -67,7 +67,7 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
                 "{e}; pass --force to run it anyway"
             )));
         }
-        eprintln!("warning: {e}; running it as --force asks");
+        tracing::warn!("{e}; running it as --force asks");
     }
     let mut sinks: Vec<Box<dyn Sink>> = Vec::new();
     if let Some(path) = &args.rrd {

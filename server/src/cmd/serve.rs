@@ -51,6 +51,10 @@ pub struct ServeArgs {
     /// Largest recording a run may write, in bytes (default 4294967296).
     #[arg(long)]
     pub max_recording_bytes: Option<u64>,
+    /// Bytes the finished runs may take on disk; beyond it the runs that finished first are
+    /// removed, never a queued or running one (default: no limit).
+    #[arg(long)]
+    pub max_data_bytes: Option<u64>,
     /// Directory of the viewer page (default: the web/ directory of the source tree).
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
@@ -82,6 +86,7 @@ impl ServeArgs {
                     .max_recording_bytes
                     .unwrap_or(d.cost.max_recording_bytes),
             },
+            max_data_bytes: self.max_data_bytes.or(d.max_data_bytes),
             web_dir: d.web_dir,
         }
     }
