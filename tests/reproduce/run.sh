@@ -8,26 +8,10 @@
 set -uo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
-if [ -n "${SHELLFRAG_BIN:-}" ]; then
-  BIN="$SHELLFRAG_BIN"
-else
-  (cd "$ROOT" && cargo build --release --bin shellfrag) || { echo "0 passed, 1 failed"; exit 1; }
-  BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/shellfrag"
-fi
+# shellcheck source=../suite.sh
+. "$HERE/../suite.sh"
+find_binary
 OUT="$(mktemp -d /tmp/shellfrag-reproduce.XXXXXX)"
-pass=0
-fail=0
-check() { # name, command...
-  local name="$1"
-  shift
-  if "$@"; then
-    echo "ok   $name"
-    pass=$((pass + 1))
-  else
-    echo "FAIL $name"
-    fail=$((fail + 1))
-  fi
-}
 start=$(date +%s)
 check "reproduce --preset quick exits 0 (qualitative checks hold)" \
   "$BIN" reproduce --preset quick --out "$OUT"
