@@ -115,18 +115,23 @@ fn fifty_clients_one_stalled() {
 fn no_client_no_frames_and_fps_is_respected() {
     let dir = TempDir::new("fps");
     let s = Server::start(dir.path(), &[]);
-    // Without a client no frame is built (the sink asks for none): sinks_s stays 0.
+    // Without a client the stream builds no frame: the only frames are the replay's stored key
+    // frames (at most 128 whatever the run's length), so the sinks cost a small share of the
+    // kernel's time.
     let id = s.submit(
         &serde_json::json!({"nodes": 3000, "max_time": 20, "quiet_time": 20,
         "loading": {"kind": "impact", "energy_ratio": 1.5}}),
     );
     let st = s.wait_done(&id, Duration::from_secs(60));
     assert_eq!(st["state"], "completed");
-    assert_eq!(
-        st["summary"]["counters"]["sinks_s"], 0.0,
-        "{}",
-        st["summary"]["counters"]
-    );
+    let counters = &st["summary"]["counters"];
+    let (sinks, kernel) = (counters["sinks_s"].as_f64(), counters["kernel_s"].as_f64());
+    assert!(sinks.unwrap() < 0.2 * kernel.unwrap(), "{counters}");
+    let index =
+        shellfrag_e2e::http::request(s.addr, "GET", &format!("/api/runs/{id}/frames"), None);
+    assert_eq!(index.status, 200);
+    let stored = index.json()["frames"].as_array().unwrap().len();
+    assert!((1..=128).contains(&stored), "{stored} stored frames");
 
     // A client at 5 fps on a run of known wall time receives about 5 frames per second.
     let id = s.submit(&shellfrag_e2e::server::endless_run(3000));

@@ -2,6 +2,7 @@
 
 use crate::api_error::ApiError;
 use crate::frames_api;
+use crate::lookup::{find, not_finished};
 use crate::registry::{valid_id, App, Run, SubmitError};
 use crate::retention::remove_finished;
 use crate::run_id::RunId;
@@ -145,13 +146,6 @@ fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
     std::fs::read(run.dir.join(name)).ok()
 }
 
-pub(crate) fn find(app: &App, id: &str) -> Result<Arc<Run>, ApiError> {
-    if !valid_id(id) {
-        return Err(ApiError::not_found_run(id));
-    }
-    app.get(id).ok_or_else(|| ApiError::not_found_run(id))
-}
-
 async fn list_runs(State(app): State<Arc<App>>) -> Json<Value> {
     let runs: Vec<Value> = app
         .list()
@@ -222,19 +216,6 @@ async fn finished_artifact(
             )
             .field("id")
         })
-}
-
-/// 409 `{"error", "field": "state", "state"}` for a run that has not finished yet.
-pub(crate) fn not_finished(state: RunState, what: &str) -> ApiError {
-    ApiError {
-        status: StatusCode::CONFLICT,
-        error: format!(
-            "run is {}; {what} available once it has finished",
-            state.as_str()
-        ),
-        field: Some("state".into()),
-        extra: Some(json!({"state": state})),
-    }
 }
 
 async fn get_series(

@@ -1,8 +1,8 @@
 //! `GET /api/runs/{id}/frames` and `GET /api/runs/{id}/frames/{index}`: the replay frames a
 //! finished run stored ([`crate::replay`]), served from its `frames.json` and `frames.bin`.
 
-use crate::api::{find, not_finished};
 use crate::api_error::ApiError;
+use crate::lookup::{find, not_finished};
 use crate::registry::App;
 use crate::run_id::RunId;
 use axum::extract::{Path, State};

@@ -24,6 +24,7 @@ mod data_dir;
 mod error;
 mod frames_api;
 pub mod live;
+mod lookup;
 pub mod registry;
 pub mod replay;
 pub mod retention;
