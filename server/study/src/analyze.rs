@@ -25,6 +25,8 @@ pub struct AnalysisOutput {
     pub inputs: Vec<String>,
     pub n_runs: usize,
     pub duplicates_dropped: usize,
+    /// Inputs whose settings could not be checked (sweep files without a record).
+    pub warnings: Vec<String>,
     pub options: Options,
     pub datasets: Vec<DatasetResult>,
     /// Figure files written (relative to the output directory).
@@ -94,6 +96,7 @@ pub fn run_analysis(
             .collect(),
         n_runs: read.runs.len(),
         duplicates_dropped: read.duplicates,
+        warnings: read.warnings.clone(),
         options: opts,
         datasets: results.iter().map(|(_, r)| r.clone()).collect(),
         figures: figs,
@@ -135,6 +138,9 @@ fn paper_figures(results: &[(Dataset, DatasetResult)], opts: &Options) -> Vec<(S
 /// A one-screen summary of the results.
 pub fn summary_text(out: &AnalysisOutput) -> String {
     let mut s = String::new();
+    for w in &out.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
     for d in &out.datasets {
         s.push_str(&format!(
             "{} N={} ({} runs, {} seeds, {} diverged, {} time-limited)\n",

@@ -1,5 +1,6 @@
 //! The load axis of a sweep: which load is swept, and the grid of its values.
 
+use sim_core::Loading;
 use std::str::FromStr;
 
 /// Which load is swept.
@@ -15,6 +16,47 @@ impl LoadKind {
         match self {
             LoadKind::Impact => "impact",
             LoadKind::Pressure => "pressure",
+        }
+    }
+
+    /// The loading of a run of this kind at `load` (natural units unless `raw`); a pressure
+    /// loading keeps the `pressure_split` and `vent` of a pressure `base`.
+    pub fn loading(self, base: &Loading, raw: bool, load: f64) -> Loading {
+        match (self, raw) {
+            (LoadKind::Impact, false) => Loading::impact(load),
+            (LoadKind::Impact, true) => Loading::Impact {
+                velocity: Some(load),
+                energy_ratio: None,
+            },
+            (LoadKind::Pressure, _) => {
+                let (pressure_split, vent) = match base {
+                    Loading::Pressure {
+                        pressure_split,
+                        vent,
+                        ..
+                    } => (*pressure_split, *vent),
+                    Loading::Impact { .. } => Default::default(),
+                };
+                let (pressure, pressure_ratio) = match raw {
+                    true => (Some(load), None),
+                    false => (None, Some(load)),
+                };
+                Loading::Pressure {
+                    pressure,
+                    pressure_ratio,
+                    pressure_split,
+                    vent,
+                }
+            }
+        }
+    }
+
+    /// The fields of the run config's `loading` that a sweep of this kind sets per run (the
+    /// sweep record leaves them out: they are the swept value, not a setting).
+    pub fn swept_fields(self) -> &'static [&'static str] {
+        match self {
+            LoadKind::Impact => &["velocity", "energy_ratio"],
+            LoadKind::Pressure => &["pressure", "pressure_ratio"],
         }
     }
 }

@@ -14,12 +14,13 @@
 use crate::error::StudyError;
 use crate::loads::LoadKind;
 use crate::refine;
+use crate::sweep_file::record::{describe, record_path, SweepRecord};
 use crate::sweep_file::{
     csv_row, masses_line, masses_path, read_runs, resume_state, run_key, COLUMNS,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use shellfrag_files::config::{check_config, Limits};
-use sim_core::{Loading, RunConfig, RunControl, RunSummary, Simulation, StopReason};
+use sim_core::{RunConfig, RunControl, RunSummary, Simulation, StopReason};
 use std::fs::File;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -129,41 +130,60 @@ pub fn run_config(
     load: f64,
     seed: u64,
 ) -> Result<RunConfig, StudyError> {
-    let loading = match (kind, raw) {
-        (LoadKind::Impact, false) => Loading::impact(load),
-        (LoadKind::Impact, true) => Loading::Impact {
-            velocity: Some(load),
-            energy_ratio: None,
-        },
-        (LoadKind::Pressure, _) => {
-            let (pressure_split, vent) = match &base.loading {
-                Loading::Pressure {
-                    pressure_split,
-                    vent,
-                    ..
-                } => (*pressure_split, *vent),
-                Loading::Impact { .. } => Default::default(),
-            };
-            let (pressure, pressure_ratio) = match raw {
-                true => (Some(load), None),
-                false => (None, Some(load)),
-            };
-            Loading::Pressure {
-                pressure,
-                pressure_ratio,
-                pressure_split,
-                vent,
-            }
-        }
-    };
     let cfg = RunConfig {
-        loading,
+        loading: kind.loading(&base.loading, raw, load),
         seed,
         record: false,
         ..base.clone()
     };
     check_config(&cfg, &Limits::default())?;
     Ok(cfg)
+}
+
+/// Checks the sweep file's record against this sweep's settings (refusing a resume with other
+/// settings, naming them), or writes it for a new sweep file. A sweep file written before
+/// records is resumed with a warning and gets this sweep's record.
+fn check_record(spec: &SweepSpec) -> Result<(), StudyError> {
+    let cfg = RunConfig {
+        loading: spec.kind.loading(&spec.base.loading, spec.raw, 0.0),
+        record: false,
+        ..spec.base.clone()
+    };
+    let ours = SweepRecord::new(spec.kind, spec.raw, &cfg);
+    let has_rows = std::fs::read_to_string(&spec.out).is_ok_and(|t| t.lines().nth(1).is_some());
+    let failure = StudyError::Failure;
+    match SweepRecord::read(&spec.out).map_err(failure)? {
+        Some(theirs) if has_rows => {
+            let diffs = theirs.differences(&ours, &[]);
+            if !diffs.is_empty() {
+                return Err(StudyError::Input(format!(
+                    "{}: its runs were made with other settings ({}): {}; move it away or choose another --out",
+                    spec.out.display(),
+                    record_path(&spec.out).display(),
+                    describe(&diffs, "in the file", "now")
+                )));
+            }
+            if theirs.program != ours.program && !spec.quiet {
+                eprintln!(
+                    "sweep: warning: {} was written by {}, this is {}",
+                    spec.out.display(),
+                    theirs.program,
+                    ours.program
+                );
+            }
+            Ok(())
+        }
+        None if has_rows => {
+            if !spec.quiet {
+                eprintln!(
+                    "sweep: warning: {} has no record of its settings (written before records); resuming without a check, and recording this sweep's settings",
+                    spec.out.display()
+                );
+            }
+            ours.write(&spec.out).map_err(failure)
+        }
+        _ => ours.write(&spec.out).map_err(failure),
+    }
 }
 
 /// What a sweep did.
@@ -190,6 +210,7 @@ pub fn run_sweep(spec: &SweepSpec) -> Result<SweepOutcome, StudyError> {
             std::fs::create_dir_all(dir).map_err(|e| StudyError::io(dir, e))?;
         }
     }
+    check_record(spec)?;
     let coarse = grid(&spec.loads, spec.realizations, spec.seed0, spec.shard);
     let mut outcome = execute(spec, &coarse)?;
     if spec.refine > 0 {
@@ -294,6 +315,31 @@ fn progress_bar(spec: &SweepSpec, runs: usize) -> Option<ProgressBar> {
     Some(b)
 }
 
+/// The line for a batch log (stderr not a terminal) when a run has finished:
+/// `[12/40] impact N=10000 load=0.22 seed=3 M_max=0.21 cpu=148s`.
+pub fn progress_line(
+    finished: usize,
+    total: usize,
+    kind: LoadKind,
+    r: &GridRun,
+    s: &RunSummary,
+    cpu_s: f64,
+) -> String {
+    format!(
+        "[{finished}/{total}] {} N={} load={} seed={} M_max={:.3} cpu={:.0}s{}",
+        kind.name(),
+        s.n_nodes,
+        r.load,
+        r.seed,
+        s.m_max_over_m_tot,
+        cpu_s,
+        match s.stop_reason {
+            StopReason::Diverged => " DIVERGED",
+            _ => "",
+        }
+    )
+}
+
 /// Runs those of `runs` that the sweep file does not hold yet, appending their rows as they
 /// finish.
 fn execute(spec: &SweepSpec, runs: &[GridRun]) -> Result<SweepOutcome, StudyError> {
@@ -307,6 +353,7 @@ fn execute(spec: &SweepSpec, runs: &[GridRun]) -> Result<SweepOutcome, StudyErro
     let writer = Mutex::new(Writer::open(&spec.out)?);
     let bar = progress_bar(spec, todo.len());
     let diverged = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
     let run_one = |r: &GridRun| -> Result<(), StudyError> {
         let (summary, cpu_s, wall_s) = simulate(spec, r)?;
         if summary.stop_reason == StopReason::Diverged {
@@ -314,14 +361,20 @@ fn execute(spec: &SweepSpec, runs: &[GridRun]) -> Result<SweepOutcome, StudyErro
         }
         let row = csv_row(spec.kind, r.load, &summary, wall_s, cpu_s);
         let ml = masses_line(r.load, &summary);
-        writer
-            .lock()
-            .expect("writer lock")
-            .append(&row, &ml)
+        let mut w = writer.lock().expect("writer lock");
+        w.append(&row, &ml)
             .map_err(|e| StudyError::io(&spec.out, e))?;
-        if let Some(b) = &bar {
-            b.set_message(format!("last: load {} seed {}", r.load, r.seed));
-            b.inc(1);
+        let finished = finished.fetch_add(1, Ordering::Relaxed) + 1;
+        match &bar {
+            Some(b) => {
+                b.set_message(format!("last: load {} seed {}", r.load, r.seed));
+                b.inc(1);
+            }
+            None if !spec.quiet => eprintln!(
+                "{}",
+                progress_line(finished, todo.len(), spec.kind, r, &summary, cpu_s)
+            ),
+            None => {}
         }
         Ok(())
     };
@@ -384,216 +437,5 @@ fn run_in_turn(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn spec(out: &Path, shard: Shard) -> SweepSpec {
-        SweepSpec {
-            base: RunConfig {
-                nodes: 300,
-                max_time: 3.0,
-                quiet_time: 1.0,
-                ..RunConfig::default()
-            },
-            kind: LoadKind::Impact,
-            loads: vec![0.8, 1.5],
-            raw: false,
-            realizations: 3,
-            seed0: 7,
-            shard,
-            out: out.to_path_buf(),
-            jobs: Some(2),
-            refine: 0,
-            refine_with: Vec::new(),
-            quiet: true,
-        }
-    }
-
-    fn shard(s: &str) -> Shard {
-        s.parse().unwrap()
-    }
-
-    /// Rows sorted, without the wall and CPU time columns (the only non-deterministic ones).
-    fn rows(p: &Path) -> Vec<String> {
-        let t = std::fs::read_to_string(p).unwrap();
-        let mut v: Vec<String> = t
-            .lines()
-            .skip(1)
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                f[..f.len() - 2].join(",")
-            })
-            .collect();
-        v.sort();
-        v
-    }
-
-    fn masses(p: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_to_string(masses_path(p))
-            .unwrap()
-            .lines()
-            .map(String::from)
-            .collect();
-        v.sort();
-        v
-    }
-
-    fn tmpdir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("shellfrag-sweep-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
-    }
-
-    #[test]
-    fn shards_and_the_grid() {
-        assert_eq!(shard("1/4"), Shard { index: 1, count: 4 });
-        assert!("4/4".parse::<Shard>().is_err());
-        assert!("1".parse::<Shard>().is_err());
-        let g = grid(&[1.0, 2.0], 3, 10, shard("1/2"));
-        assert_eq!(g.iter().map(|r| r.index).collect::<Vec<_>>(), vec![1, 3, 5]);
-        assert_eq!(g[1].seed, 10);
-        assert_eq!(g[1].load, 2.0);
-    }
-
-    #[test]
-    fn a_pressure_sweep_keeps_the_base_split_and_vent() {
-        let base = RunConfig {
-            loading: Loading::Pressure {
-                pressure: None,
-                pressure_ratio: None,
-                pressure_split: sim_core::PressureSplit::Barycentric,
-                vent: true,
-            },
-            ..RunConfig::default()
-        };
-        let c = run_config(&base, LoadKind::Pressure, false, 0.5, 3).unwrap();
-        assert_eq!(
-            c.loading,
-            Loading::Pressure {
-                pressure: None,
-                pressure_ratio: Some(0.5),
-                pressure_split: sim_core::PressureSplit::Barycentric,
-                vent: true,
-            }
-        );
-        assert_eq!((c.seed, c.record), (3, false));
-        let c = run_config(&base, LoadKind::Impact, true, 2.0, 1).unwrap();
-        assert_eq!(
-            c.loading,
-            Loading::Impact {
-                velocity: Some(2.0),
-                energy_ratio: None
-            }
-        );
-        let e = run_config(&base, LoadKind::Impact, false, -1.0, 1).unwrap_err();
-        assert!(e.to_string().contains("loading.energy_ratio"), "{e}");
-    }
-
-    #[test]
-    fn shards_merge_to_the_unsharded_sweep() {
-        let d = tmpdir("shards");
-        let full = d.join("full.csv");
-        run_sweep(&spec(&full, Shard::ALL)).unwrap();
-        let mut merged_rows = Vec::new();
-        let mut merged_masses = Vec::new();
-        for i in 0..3 {
-            let p = d.join(format!("s{i}.csv"));
-            run_sweep(&spec(&p, shard(&format!("{i}/3")))).unwrap();
-            merged_rows.extend(rows(&p));
-            merged_masses.extend(masses(&p));
-        }
-        merged_rows.sort();
-        merged_masses.sort();
-        assert_eq!(rows(&full).len(), 6);
-        assert_eq!(merged_rows, rows(&full));
-        assert_eq!(merged_masses, masses(&full));
-    }
-
-    #[test]
-    fn interrupted_sweep_resumes_without_redoing_runs() {
-        let d = tmpdir("resume");
-        let full = d.join("full.csv");
-        run_sweep(&spec(&full, Shard::ALL)).unwrap();
-        // Simulate an interruption: keep the header, 2 complete rows and a torn third row; the
-        // masses file has one extra (orphan) line.
-        let text = std::fs::read_to_string(&full).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
-        let p = d.join("part.csv");
-        std::fs::write(
-            &p,
-            format!(
-                "{}\n{}\n{}\n{}",
-                lines[0],
-                lines[1],
-                lines[2],
-                &lines[3][..10]
-            ),
-        )
-        .unwrap();
-        let mtext = std::fs::read_to_string(masses_path(&full)).unwrap();
-        let mlines: Vec<&str> = mtext.lines().collect();
-        let keep: Vec<&str> = mlines
-            .iter()
-            .copied()
-            .filter(|m| {
-                let v: serde_json::Value = serde_json::from_str(m).unwrap();
-                [lines[1], lines[2], lines[3]].iter().any(|row| {
-                    let f: Vec<&str> = row.split(',').collect();
-                    f[1].parse::<f64>().unwrap() == v["load"].as_f64().unwrap()
-                        && f[3].parse::<u64>().unwrap() == v["seed"].as_u64().unwrap()
-                })
-            })
-            .collect();
-        assert_eq!(keep.len(), 3);
-        std::fs::write(masses_path(&p), keep.join("\n") + "\n").unwrap();
-        let out = run_sweep(&spec(&p, Shard::ALL)).unwrap();
-        assert_eq!(out.skipped, 2);
-        assert_eq!(out.ran, 4);
-        assert_eq!(rows(&p), rows(&full));
-        assert_eq!(masses(&p), masses(&full));
-        // A second resume has nothing left to do.
-        let again = run_sweep(&spec(&p, Shard::ALL)).unwrap();
-        assert_eq!((again.ran, again.skipped), (0, 6));
-    }
-
-    #[test]
-    fn refined_shards_merge_to_the_refined_sweep() {
-        let d = tmpdir("refine");
-        let refined = |out: &Path, s: Shard, with: Vec<PathBuf>| SweepSpec {
-            loads: vec![0.8, 1.4, 2.0],
-            realizations: 2,
-            refine: 2,
-            refine_with: with,
-            ..spec(out, s)
-        };
-        let full = d.join("full.csv");
-        let o = run_sweep(&refined(&full, Shard::ALL, Vec::new())).unwrap();
-        assert_eq!(o.refined.len(), 2);
-        assert_eq!((o.ran, o.skipped), (10, 0));
-        let again = run_sweep(&refined(&full, Shard::ALL, Vec::new())).unwrap();
-        assert_eq!(
-            (again.ran, again.skipped, again.refined),
-            (0, 10, o.refined.clone())
-        );
-        let paths: Vec<PathBuf> = (0..2).map(|i| d.join(format!("s{i}.csv"))).collect();
-        for (i, p) in paths.iter().enumerate() {
-            run_sweep(&SweepSpec {
-                refine: 0,
-                ..refined(p, shard(&format!("{i}/2")), Vec::new())
-            })
-            .unwrap();
-        }
-        // Without the other shard's rows the coarse grid is incomplete.
-        assert!(run_sweep(&refined(&paths[0], shard("0/2"), Vec::new())).is_err());
-        let mut merged = Vec::new();
-        for (i, p) in paths.iter().enumerate() {
-            let other = vec![paths[1 - i].clone()];
-            let s = run_sweep(&refined(p, shard(&format!("{i}/2")), other)).unwrap();
-            assert_eq!(s.refined, o.refined);
-            merged.extend(rows(p));
-        }
-        merged.sort();
-        assert_eq!(merged, rows(&full));
-    }
-}
+#[path = "sweep_tests.rs"]
+mod tests;

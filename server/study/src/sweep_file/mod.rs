@@ -4,7 +4,10 @@
 //! most a line to drop), read back by [`SweepFile::parse`], the only reader: resuming an
 //! interrupted sweep ([`resume_state`]) and the analysis ([`read_runs`]) both go through it.
 
+pub mod record;
+
 use crate::loads::LoadKind;
+use record::{describe, SweepRecord};
 use shellfrag_files::output::write_atomic;
 use sim_core::{RunSummary, StopReason};
 use std::collections::{BTreeMap, HashSet};
@@ -100,12 +103,17 @@ pub fn masses_line(load: f64, s: &RunSummary) -> String {
 
 /// The companion masses file of a CSV path.
 pub fn masses_path(csv: &Path) -> PathBuf {
+    companion_path(csv, "masses.jsonl")
+}
+
+/// The file beside a sweep CSV `FILE.csv` named `FILE.{suffix}`.
+pub fn companion_path(csv: &Path, suffix: &str) -> PathBuf {
     let name = csv
         .file_name()
         .and_then(|s| s.to_str())
         .unwrap_or("sweep.csv");
     let stem = name.strip_suffix(".csv").unwrap_or(name);
-    csv.with_file_name(format!("{stem}.masses.jsonl"))
+    csv.with_file_name(format!("{stem}.{suffix}"))
 }
 
 /// Key of a run for resuming: the exact bits of the load and the seed.
@@ -282,16 +290,50 @@ pub struct SweepRuns {
     pub header: String,
     /// Runs that were in more than one file, left out.
     pub duplicates: usize,
+    /// Inputs whose settings could not be checked (no sweep record).
+    pub warnings: Vec<String>,
+}
+
+/// Refuses inputs whose records differ from the first record of the same kind in a setting
+/// other than the node count (datasets are grouped by N); inputs without a record are taken
+/// with a warning.
+fn check_records(paths: &[PathBuf]) -> Result<Vec<String>, String> {
+    let mut first: Vec<(&Path, SweepRecord)> = Vec::new();
+    let mut warnings = Vec::new();
+    for p in paths {
+        let Some(rec) = SweepRecord::read(p)? else {
+            warnings.push(format!(
+                "{}: no sweep record (written before records): its settings are not checked against the other inputs",
+                p.display()
+            ));
+            continue;
+        };
+        match first.iter().find(|(_, r)| r.kind == rec.kind) {
+            Some((q, r)) => {
+                let diffs = r.differences(&rec, &["nodes"]);
+                if !diffs.is_empty() {
+                    let (a, b) = (q.display().to_string(), p.display().to_string());
+                    return Err(format!(
+                        "{b} and {a} are sweeps with different settings, refusing to merge them: {}",
+                        describe(&diffs, &a, &b)
+                    ));
+                }
+            }
+            None => first.push((p, rec)),
+        }
+    }
+    Ok(warnings)
 }
 
 /// Reads and merges sweep CSVs (and their `.masses.jsonl` companions). Duplicate runs (same
 /// kind, N, load, seed) are kept once. Columns are found by name (a CSV without `cpu_s` is
-/// read too).
+/// read too). Inputs of one kind must share their settings but for N ([`check_records`]).
 pub fn read_runs(paths: &[PathBuf]) -> Result<SweepRuns, String> {
     let mut out = SweepRuns {
         runs: Vec::new(),
         header: String::new(),
         duplicates: 0,
+        warnings: check_records(paths)?,
     };
     let mut seen = HashSet::new();
     for p in paths {
