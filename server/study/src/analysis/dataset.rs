@@ -98,6 +98,35 @@ fn dataset(kind: String, n_nodes: usize, all: Vec<SweepRun>, opts: &Options) -> 
     }
 }
 
+/// How F(m) is normalised: per realization (the mean number of fragments per unit mass in one
+/// run) or per fragment (a probability density: the histogram over the number of fragments).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalisation {
+    PerRealization,
+    PerFragment,
+}
+
+/// Weighted fragment counts per bin at one load (the largest fragment of each run left out).
+pub struct Histogram {
+    /// Counts weighted by the runs' multiplicities.
+    pub counts: Vec<f64>,
+    /// Counts of the distinct runs.
+    pub raw: Vec<u64>,
+    /// Sum of the runs' multiplicities.
+    pub realizations: f64,
+}
+
+impl Histogram {
+    /// What F is divided by (besides the bin width) under `norm`.
+    pub fn exposure(&self, norm: Normalisation) -> f64 {
+        match norm {
+            Normalisation::PerRealization => self.realizations,
+            Normalisation::PerFragment => self.counts.iter().sum(),
+        }
+    }
+}
+
 /// Averages against the load: (mean, standard error) per load.
 #[derive(Clone, Debug, Serialize)]
 pub struct Curves {
@@ -140,13 +169,15 @@ impl Dataset {
         curves
     }
 
-    /// F(m) at load index `load_index` (density per unit mass over M_tot, per realization):
-    /// (bin centre, F, raw count) per bin.
-    pub fn mass_density(&self, load_index: usize, weights: &[f64]) -> Vec<(f64, f64, u64)> {
+    /// The histogram of all fragments but each run's largest at load index `load_index`,
+    /// each run counted with its multiplicity in `weights` (one per seed).
+    pub fn histogram(&self, load_index: usize, weights: &[f64]) -> Histogram {
         let n_bins = self.edges.len() - 1;
-        let mut weighted_counts = vec![0.0; n_bins];
-        let mut raw_counts = vec![0u64; n_bins];
-        let mut total_weight = 0.0;
+        let mut h = Histogram {
+            counts: vec![0.0; n_bins],
+            raw: vec![0; n_bins],
+            realizations: 0.0,
+        };
         for (seed_index, run) in self.cell[load_index].iter().enumerate() {
             let (Some(run), weight) = (run, weights[seed_index]) else {
                 continue;
@@ -154,22 +185,40 @@ impl Dataset {
             if weight <= 0.0 {
                 continue;
             }
-            total_weight += weight;
+            h.realizations += weight;
             for bin in 0..n_bins {
-                weighted_counts[bin] += weight * self.counts[*run][bin] as f64;
-                raw_counts[bin] += self.counts[*run][bin];
+                h.counts[bin] += weight * self.counts[*run][bin] as f64;
+                h.raw[bin] += self.counts[*run][bin];
             }
         }
-        (0..n_bins)
+        h
+    }
+
+    /// F(m) at load index `load_index` per realization (density per unit mass over M_tot):
+    /// (bin centre, F, raw count) per bin.
+    pub fn mass_density(&self, load_index: usize, weights: &[f64]) -> Vec<(f64, f64, u64)> {
+        self.mass_density_as(load_index, weights, Normalisation::PerRealization)
+    }
+
+    /// F(m) under normalisation `norm`: (bin centre, F, raw count) per bin.
+    pub fn mass_density_as(
+        &self,
+        load_index: usize,
+        weights: &[f64],
+        norm: Normalisation,
+    ) -> Vec<(f64, f64, u64)> {
+        let h = self.histogram(load_index, weights);
+        let exposure = h.exposure(norm);
+        (0..h.counts.len())
             .map(|bin| {
                 let width = self.edges[bin + 1] - self.edges[bin];
                 let centre = (self.edges[bin] * self.edges[bin + 1]).sqrt();
-                let density = if total_weight > 0.0 {
-                    weighted_counts[bin] / (width * total_weight)
+                let density = if exposure > 0.0 {
+                    h.counts[bin] / (width * exposure)
                 } else {
                     0.0
                 };
-                (centre, density, raw_counts[bin])
+                (centre, density, h.raw[bin])
             })
             .collect()
     }

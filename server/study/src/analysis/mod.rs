@@ -21,6 +21,7 @@ pub mod figures;
 pub mod mass_distribution;
 pub mod options;
 pub mod result;
+pub mod scaling;
 pub mod transition;
 
 pub use bootstrap::analyze_dataset;
