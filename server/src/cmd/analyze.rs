@@ -17,10 +17,10 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Fit window above x_c in t = |x - x_c| / x_c, `lo:hi`.
-    #[arg(long, default_value = "0.02:1.0")]
+    #[arg(long, default_value = "0.02:0.3")]
     pub window_above: String,
     /// Fit window below x_c (impact), `lo:hi`.
-    #[arg(long, default_value = "0.02:0.6")]
+    #[arg(long, default_value = "0.02:0.3")]
     pub window_below: String,
     /// Bootstrap resamples over realizations.
     #[arg(long, default_value_t = 200)]

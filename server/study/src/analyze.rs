@@ -2,6 +2,7 @@
 //! bootstrap errors and draw the figures (method: docs/analysis.md); writes analysis.json,
 //! merged.csv and figures/*.svg.
 
+use crate::analysis::windows::{window_table, WindowRow};
 use crate::analysis::{self, figures, Dataset, DatasetResult, Options};
 use crate::error::StudyError;
 use crate::sweep_file::read_runs;
@@ -29,6 +30,8 @@ pub struct AnalysisOutput {
     pub warnings: Vec<String>,
     pub options: Options,
     pub datasets: Vec<DatasetResult>,
+    /// Per dataset (same order): the exponents at each fit window end.
+    pub window_tables: Vec<Vec<WindowRow>>,
     /// Figure files written (relative to the output directory).
     pub figures: Vec<String>,
 }
@@ -88,6 +91,10 @@ pub fn run_analysis(
         write(&figures_dir.join(&name), svg.as_bytes())?;
         figs.push(format!("figures/{name}"));
     }
+    let window_tables = results
+        .iter()
+        .map(|(d, _)| window_table(d, &opts, opts.bootstrap.min(50)))
+        .collect();
     let out = AnalysisOutput {
         inputs: spec
             .inputs
@@ -99,6 +106,7 @@ pub fn run_analysis(
         warnings: read.warnings.clone(),
         options: opts,
         datasets: results.iter().map(|(_, r)| r.clone()).collect(),
+        window_tables,
         figures: figs,
     };
     let json = serde_json::to_vec_pretty(&out).map_err(|e| StudyError::Failure(e.to_string()))?;

@@ -3,10 +3,12 @@
 
 use crate::analysis::checks::checks;
 use crate::analysis::critical::{critical_fit, Side};
+use crate::analysis::dataset::Normalisation;
 use crate::analysis::dataset::{Curves, Dataset};
 use crate::analysis::mass_distribution::{fit_collapse, fit_tau, TauFit};
 use crate::analysis::options::Options;
-use crate::analysis::result::{DatasetResult, Estimate};
+use crate::analysis::result::{DatasetResult, Estimate, ScalingEstimate};
+use crate::analysis::scaling::{fit_cutoff, fit_scaling, CutoffFit, ScalingFit};
 use crate::stats::{std_dev, SplitMix};
 use std::collections::BTreeMap;
 
@@ -79,6 +81,61 @@ struct Resampled {
     /// One list per load of F(m).
     tau: Vec<Vec<f64>>,
     delta: Vec<f64>,
+    /// Per normalisation: tau and delta of the joint collapse fit.
+    scaling: [(Vec<f64>, Vec<f64>); 2],
+    /// One list per load of F(m).
+    tau_cutoff: Vec<Vec<f64>>,
+    tau_difference: Vec<f64>,
+}
+
+const NORMALISATIONS: [Normalisation; 2] =
+    [Normalisation::PerRealization, Normalisation::PerFragment];
+
+/// The fits of the mass distribution under one set of weights.
+struct MassFits {
+    scaling: Vec<Option<ScalingFit>>,
+    cutoff: Vec<Option<CutoffFit>>,
+}
+
+impl MassFits {
+    fn new(
+        ds: &Dataset,
+        opts: &Options,
+        loads: &MassLoads,
+        weights: &[f64],
+        curves: &Curves,
+    ) -> MassFits {
+        if !loads.has_masses {
+            return MassFits {
+                scaling: vec![None, None],
+                cutoff: vec![None; loads.fm.len()],
+            };
+        }
+        let mbars: Vec<f64> = loads
+            .collapse
+            .iter()
+            .map(|&li| mbar_at(curves, li))
+            .collect();
+        MassFits {
+            scaling: NORMALISATIONS
+                .iter()
+                .map(|&n| fit_scaling(ds, loads.collapse, weights, &mbars, opts, n))
+                .collect(),
+            cutoff: loads
+                .fm
+                .iter()
+                .map(|&li| fit_cutoff(ds, li, weights, opts))
+                .collect(),
+        }
+    }
+
+    /// Collapse tau (per fragment) minus the cut-off tau at the first load of F(m).
+    fn tau_difference(&self) -> f64 {
+        match (&self.scaling[1], self.cutoff.first()) {
+            (Some(s), Some(Some(c))) => s.tau - c.tau,
+            _ => f64::NAN,
+        }
+    }
 }
 
 /// The loads the mass distribution is fitted at.
@@ -98,6 +155,9 @@ fn resample(ds: &Dataset, opts: &Options, loads: &MassLoads, rounds: usize) -> R
         exponents: BTreeMap::new(),
         tau: vec![Vec::new(); loads.fm.len()],
         delta: Vec::new(),
+        scaling: Default::default(),
+        tau_cutoff: vec![Vec::new(); loads.fm.len()],
+        tau_difference: Vec::new(),
     };
     for _ in 0..rounds {
         let mut weights = vec![0.0; n_seeds];
@@ -130,6 +190,19 @@ fn resample(ds: &Dataset, opts: &Options, loads: &MassLoads, rounds: usize) -> R
             let collapse = fit_collapse(ds, loads.collapse, &weights, &mbars, opts);
             out.delta.push(collapse.map_or(f64::NAN, |c| c.delta));
         }
+        let fits = MassFits::new(ds, opts, loads, &weights, &curves);
+        for (k, f) in fits.scaling.iter().enumerate() {
+            out.scaling[k]
+                .0
+                .push(f.as_ref().map_or(f64::NAN, |f| f.tau));
+            out.scaling[k]
+                .1
+                .push(f.as_ref().map_or(f64::NAN, |f| f.delta));
+        }
+        for (k, f) in fits.cutoff.iter().enumerate() {
+            out.tau_cutoff[k].push(f.as_ref().map_or(f64::NAN, |f| f.tau));
+        }
+        out.tau_difference.push(fits.tau_difference());
     }
     out
 }
@@ -175,6 +248,27 @@ pub fn analyze_dataset(ds: &Dataset, opts: &Options) -> DatasetResult {
         false => 0,
     };
     let resampled = resample(ds, opts, &loads, rounds);
+    let fits = MassFits::new(ds, opts, &loads, &ones, &curves);
+    let tau_difference = fits.tau_difference();
+    let scaling = fits
+        .scaling
+        .into_iter()
+        .zip(&resampled.scaling)
+        .filter_map(|(f, (taus, deltas))| {
+            f.map(|fit| ScalingEstimate {
+                tau: estimate(fit.tau, taus),
+                delta: estimate(fit.delta, deltas),
+                fit,
+            })
+        })
+        .collect();
+    let tau_cutoff = fits
+        .cutoff
+        .into_iter()
+        .zip(&resampled.tau_cutoff)
+        .filter_map(|(f, values)| f.map(|f| (estimate(f.tau, values), f)))
+        .map(|(e, f)| (f, e))
+        .collect();
     let mut exponents = BTreeMap::new();
     if let Some(c) = &critical {
         for b in &c.branches {
@@ -210,6 +304,11 @@ pub fn analyze_dataset(ds: &Dataset, opts: &Options) -> DatasetResult {
             let error = estimate(c.delta, &resampled.delta);
             (c, error)
         }),
+        scaling,
+        tau_cutoff,
+        tau_difference: tau_difference
+            .is_finite()
+            .then(|| estimate(tau_difference, &resampled.tau_difference)),
         fm_loads,
         checks: Vec::new(),
     };

@@ -92,10 +92,14 @@ pub struct CriticalFit {
     pub x_c: f64,
     /// Mean R^2 of the branch fits at x_c (the quantity maximised).
     pub score: f64,
-    /// The interval searched.
+    /// The interval searched last (after widening).
     pub search: (f64, f64),
-    /// x_c is at an end of the interval (the optimum may lie outside).
+    /// x_c is at an end of the last interval (it could not be widened further there).
     pub at_boundary: bool,
+    pub at_low: bool,
+    pub at_high: bool,
+    /// Loads the first interval was widened by.
+    pub widened: usize,
     pub branches: Vec<BranchFit>,
 }
 
@@ -113,9 +117,9 @@ fn branch_list(kind: &str) -> Vec<(&'static str, Side)> {
     }
 }
 
-/// The interval in which x_c is searched: around the Mbar peak (impact, continuous) or in the
-/// largest drop of M_max/M_tot (pressure, abrupt).
-pub fn search_interval(kind: &str, curves: &Curves) -> Option<(f64, f64)> {
+/// The first interval in which x_c is searched, as indices of two loads: around the Mbar peak
+/// (impact, continuous) or in the largest drop of M_max/M_tot (pressure, abrupt).
+pub fn search_interval(kind: &str, curves: &Curves) -> Option<(usize, usize)> {
     let n = curves.loads.len();
     if n < 3 {
         return None;
@@ -124,20 +128,58 @@ pub fn search_interval(kind: &str, curves: &Curves) -> Option<(f64, f64)> {
         let peak = (0..n)
             .filter(|&i| curves.mbar[i].0.is_finite())
             .max_by(|&a, &b| curves.mbar[a].0.total_cmp(&curves.mbar[b].0))?;
-        Some((
-            curves.loads[peak.saturating_sub(1)],
-            curves.loads[(peak + 1).min(n - 1)],
-        ))
+        Some((peak.saturating_sub(1), (peak + 1).min(n - 1)))
     } else {
         let (j, _) = transition::largest_drop(curves)?;
-        Some((curves.loads[j - 1], curves.loads[j]))
+        Some((j - 1, j))
     }
 }
 
-/// Varies x_c over the search interval and keeps the one where the branches are straightest on
-/// log-log axes (largest mean R^2, each branch with at least 3 points in its window).
+/// Searches x_c from the first interval, widening it by one load at the end where the optimum
+/// sits until the optimum is inside or the interval reaches the data's ends (a pressure
+/// interval never grows above the first load past the jump: x_c lies below it).
 pub fn critical_fit(kind: &str, curves: &Curves, opts: &Options) -> Option<CriticalFit> {
-    let (lo, hi) = search_interval(kind, curves)?;
+    let first = search_interval(kind, curves)?;
+    critical_fit_from(kind, curves, opts, first)
+}
+
+/// [`critical_fit`] from the interval of load indices `first`.
+pub fn critical_fit_from(
+    kind: &str,
+    curves: &Curves,
+    opts: &Options,
+    first: (usize, usize),
+) -> Option<CriticalFit> {
+    let last = curves.loads.len().checked_sub(1)?;
+    let (mut lo, mut hi) = (first.0.min(last), first.1.min(last));
+    let mut widened = 0;
+    loop {
+        let fit = fit_in(kind, curves, opts, (curves.loads[lo], curves.loads[hi]));
+        let (grow_lo, grow_hi) = match &fit {
+            Some(f) => (
+                f.at_low && lo > 0,
+                f.at_high && hi < last && kind == "impact",
+            ),
+            // Nothing fits (too few points in a window): widen both ways.
+            None => (lo > 0, hi < last && kind == "impact"),
+        };
+        if !(grow_lo || grow_hi) {
+            return fit.map(|f| CriticalFit { widened, ..f });
+        }
+        lo -= usize::from(grow_lo);
+        hi += usize::from(grow_hi);
+        widened += 1;
+    }
+}
+
+/// Varies x_c over the interval (lo, hi) and keeps the one where the branches are straightest on
+/// log-log axes (largest mean R^2, each branch with at least 3 points in its window).
+fn fit_in(
+    kind: &str,
+    curves: &Curves,
+    opts: &Options,
+    (lo, hi): (f64, f64),
+) -> Option<CriticalFit> {
     let m_max_means: Vec<f64> = curves.m_max.iter().map(|v| v.0).collect();
     let mbar_means: Vec<f64> = curves.mbar.iter().map(|v| v.0).collect();
     let branches = branch_list(kind);
@@ -189,6 +231,9 @@ pub fn critical_fit(kind: &str, curves: &Curves, opts: &Options) -> Option<Criti
                 score,
                 search: (lo, hi),
                 at_boundary: k == 0 || k == n_candidates - 1,
+                at_low: k == 0,
+                at_high: k == n_candidates - 1,
+                widened: 0,
                 branches: fits,
             });
         }
@@ -253,6 +298,32 @@ mod tests {
                 b.exponent
             );
         }
+    }
+
+    /// x_c = 1.5 lies outside the first interval [1.40, 1.48], whose best candidate is its upper
+    /// end: the search widens it by a load until the optimum is inside, and finds the same x_c as from the right interval.
+    #[test]
+    fn the_search_widens_an_interval_that_misses_x_c() {
+        let c = synthetic_impact();
+        let opts = Options {
+            window_above: (0.02, 0.5),
+            window_below: (0.02, 0.3),
+            ..Options::default()
+        };
+        let f = critical_fit_from("impact", &c, &opts, (10, 12)).unwrap();
+        assert!((f.x_c - 1.5).abs() < 0.01, "x_c = {}", f.x_c);
+        assert!(f.widened >= 1, "widened by {}", f.widened);
+        // Without widening the optimum stays at the end of the first interval.
+        let stuck = fit_in("impact", &c, &opts, (1.40, 1.48)).unwrap();
+        assert!(stuck.at_high && stuck.x_c < 1.49, "{}", stuck.x_c);
+        assert!(
+            !f.at_boundary && f.search.0 < 1.5 && f.search.1 > 1.5,
+            "{:?}",
+            f.search
+        );
+        let direct = critical_fit("impact", &c, &opts).unwrap();
+        assert_eq!(direct.widened, 0);
+        assert!((direct.x_c - f.x_c).abs() < 0.01);
     }
 
     #[test]

@@ -23,6 +23,7 @@ pub mod options;
 pub mod result;
 pub mod scaling;
 pub mod transition;
+pub mod windows;
 
 pub use bootstrap::analyze_dataset;
 pub use critical::Side;

@@ -24,8 +24,8 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Options {
-            window_above: (0.02, 1.0),
-            window_below: (0.02, 0.6),
+            window_above: (0.02, 0.3),
+            window_below: (0.02, 0.3),
             bins_per_decade: 5,
             m_lo_nodes: 2.0,
             bootstrap: 200,

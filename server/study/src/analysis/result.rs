@@ -4,6 +4,7 @@
 use crate::analysis::critical::CriticalFit;
 use crate::analysis::dataset::Curves;
 use crate::analysis::mass_distribution::{Collapse, TauFit};
+use crate::analysis::scaling::{CutoffFit, ScalingFit};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -41,7 +42,22 @@ pub struct DatasetResult {
     pub exponents: BTreeMap<String, Estimate>,
     pub tau: Vec<(TauFit, Estimate)>,
     pub collapse: Option<(Collapse, Estimate)>,
+    /// tau and delta fitted together on the collapse, per realization and per fragment.
+    pub scaling: Vec<ScalingEstimate>,
+    /// tau from a power law times an exponential at each load of F(m).
+    pub tau_cutoff: Vec<(CutoffFit, Estimate)>,
+    /// tau of the collapse (per fragment) minus tau of the cut-off fit at the first load of
+    /// F(m), with the bootstrap error of the difference.
+    pub tau_difference: Option<Estimate>,
     /// Loads used for the F(m) figure.
     pub fm_loads: Vec<usize>,
     pub checks: Vec<Check>,
+}
+
+/// A collapse fit with the errors of its two exponents.
+#[derive(Clone, Debug, Serialize)]
+pub struct ScalingEstimate {
+    pub fit: ScalingFit,
+    pub tau: Estimate,
+    pub delta: Estimate,
 }

@@ -5,15 +5,17 @@
 //! interruption redoes only the missing runs.
 
 pub mod presets;
+mod referee;
 mod report;
 
 use crate::analysis::{Dataset, DatasetResult, Options};
 use crate::analyze::{run_analysis, summary_text, AnalysisSpec};
 use crate::error::StudyError;
 use crate::loads::parse_loads;
-use crate::sweep::{run_sweep, Shard, SweepSpec};
+use crate::sweep::{run_config, run_sweep, Shard, SweepSpec};
 use presets::{preset, Preset, PresetName, PresetSweep};
 use shellfrag_files::output::write_atomic;
+use sim_core::Simulation;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -125,9 +127,11 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         + variants.iter().map(|(_, o)| o.n_runs).sum::<usize>();
     let failed = out.failed_checks();
     let wall = t0.elapsed().as_secs_f64();
+    let pictures = figure3_pictures(&p, &results, &spec.out)?;
     let text = report::report(
         &p,
         &out,
+        (&results, &pictures),
         &refined,
         &variants,
         (wall, cpu_main, cpu_all),
@@ -148,10 +152,45 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
     Ok(())
 }
 
+/// The Figure 3 picture of seed 1 at the load nearest each main dataset's x_c, as
+/// figures/figure3_KIND_N.svg (kept if already drawn for that load: a run is deterministic).
+fn figure3_pictures(
+    p: &Preset,
+    results: &[(Dataset, DatasetResult)],
+    out: &Path,
+) -> Result<Vec<String>, StudyError> {
+    let mut names = Vec::new();
+    for (ds, r) in results {
+        let (Some(x), Some(sweep)) = (
+            &r.x_c,
+            p.main
+                .iter()
+                .find(|m| m.kind.name() == ds.kind && m.nodes == ds.n_nodes),
+        ) else {
+            continue;
+        };
+        let Some(li) = referee::nearest(&ds.loads, x.value) else {
+            continue;
+        };
+        let name = format!("figures/figure3_{}_{}.svg", ds.kind, ds.n_nodes);
+        let (path, stamp) = (out.join(&name), out.join(format!("{name}.load")));
+        let key = format!("{} 1", ds.loads[li]);
+        if !(path.exists() && std::fs::read_to_string(&stamp).is_ok_and(|s| s == key)) {
+            let cfg = run_config(&sweep.base_config(p), sweep.kind, false, ds.loads[li], 1)?;
+            let mut sim = Simulation::new(&cfg).map_err(|e| StudyError::Input(e.to_string()))?;
+            let summary = sim.run(&mut [], &Default::default());
+            let svg = sim_core::figure3::run_picture(&mut sim, &summary);
+            write_atomic(&path, svg.as_bytes()).map_err(|e| StudyError::io(&path, e))?;
+            write_atomic(&stamp, key.as_bytes()).map_err(|e| StudyError::io(&stamp, e))?;
+        }
+        names.push(name);
+    }
+    Ok(names)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::run_config;
     use sim_core::RunConfig;
 
     #[test]

@@ -283,7 +283,7 @@ fn paper() -> Preset {
             },
         ],
         bootstrap: 200,
-        window_above: (0.02, 1.0),
-        window_below: (0.02, 0.6),
+        window_above: (0.02, 0.3),
+        window_below: (0.02, 0.3),
     }
 }

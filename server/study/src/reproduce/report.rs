@@ -2,9 +2,10 @@
 //! its figures.
 
 use crate::analysis::transition::largest_drop;
-use crate::analysis::{DatasetResult, Estimate, Side};
+use crate::analysis::{Dataset, DatasetResult, Estimate, Side};
 use crate::analyze::AnalysisOutput;
 use crate::reproduce::presets::{Preset, Setting, Variant};
+use crate::reproduce::referee;
 use std::fmt::Write as _;
 
 fn joined(settings: &[Setting], sep: &str) -> String {
@@ -190,10 +191,37 @@ fn variant_table(s: &mut String, rows: &[(Variant, AnalysisOutput)]) {
     }
 }
 
+/// The referee's sections: the paper table with the 2-SE check, the window table, the cracks
+/// and Figure 3 at the critical points, the CPU time per part.
+fn referee_sections(
+    s: &mut String,
+    out: &AnalysisOutput,
+    results: &[(Dataset, DatasetResult)],
+    pictures: &[String],
+) {
+    let _ = writeln!(s, "\n## Every exponent against the paper\n");
+    let _ = writeln!(s, "tau two ways: `tau_collapse` from the collapse F(m) Mbar^delta against m/Mbar with tau and delta fitted together (per fragment normalisation), `tau_cutoff` from a power law times an exponential of F(m) in mean node masses (at the first load of F(m)); delta from the collapse spread (`delta`) and from the joint fit under both normalisations. The check: |value − paper| ≤ 2 √(SE² + SE_paper²); the distance is given in combined SE.\n");
+    referee::paper_table(s, out);
+    let _ = writeln!(s, "\n## How the exponents move with the fit window\n");
+    let _ = writeln!(s, "The whole analysis (x_c included) repeated with both windows t = abs(x − x_c)/x_c from the lower end up to the given t (50 bootstrap resamples each):\n");
+    referee::window_table(s, out);
+    let _ = writeln!(s, "\n## Cracks at the critical points\n");
+    referee::crack_table(s, results);
+    let _ = writeln!(s, "\n## CPU time per part\n");
+    referee::cpu_table(s, results);
+    if !pictures.is_empty() {
+        let _ = writeln!(s, "\n## Figure 3 at the critical points\n");
+        for f in pictures {
+            let _ = writeln!(s, "![{f}]({f})\n");
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn report(
     p: &Preset,
     out: &AnalysisOutput,
+    (results, pictures): (&[(Dataset, DatasetResult)], &[String]),
     refined: &[Vec<f64>],
     variants: &[(Variant, AnalysisOutput)],
     (wall_s, cpu_main, cpu_all): (f64, f64, f64),
@@ -265,7 +293,8 @@ pub fn report(
         exponent_rows(&mut s, d, true);
     }
     let _ = writeln!(s, "\nErrors are the standard deviation over bootstrap resamples of the realizations (the whole analysis, including the search for x_c, is repeated per resample); they do not include the systematic dependence on the fit window or on N. The pressure jump is only bracketed by the load grid (the search interval): there every resample can find the same optimum and the bootstrap error of P_c can be 0, the real uncertainty is the bracket. An x_c marked \"at the interval end\" means the straightest fit wanted x_c outside the bracket around the Mbar peak (impact) or the jump (pressure).\n");
-    let _ = writeln!(s, "## Qualitative checks\n");
+    referee_sections(&mut s, out, results, pictures);
+    let _ = writeln!(s, "\n## Qualitative checks\n");
     for d in &out.datasets {
         for c in &d.checks {
             let _ = writeln!(
