@@ -91,6 +91,13 @@ struct Resampled {
 const NORMALISATIONS: [Normalisation; 2] =
     [Normalisation::PerRealization, Normalisation::PerFragment];
 
+/// The joint collapse fits, the cut-off fits and the tau difference with their errors.
+struct MassEstimates {
+    scaling: Vec<ScalingEstimate>,
+    tau_cutoff: Vec<(CutoffFit, Estimate)>,
+    tau_difference: Option<Estimate>,
+}
+
 /// The fits of the mass distribution under one set of weights.
 struct MassFits {
     scaling: Vec<Option<ScalingFit>>,
@@ -126,6 +133,37 @@ impl MassFits {
                 .iter()
                 .map(|&li| fit_cutoff(ds, li, weights, opts))
                 .collect(),
+        }
+    }
+
+    /// The fits with their bootstrap errors.
+    fn estimates(self, resampled: &Resampled) -> MassEstimates {
+        let difference = self.tau_difference();
+        let scaling = self
+            .scaling
+            .into_iter()
+            .zip(&resampled.scaling)
+            .filter_map(|(f, (taus, deltas))| {
+                f.map(|fit| ScalingEstimate {
+                    tau: estimate(fit.tau, taus),
+                    delta: estimate(fit.delta, deltas),
+                    fit,
+                })
+            })
+            .collect();
+        let tau_cutoff = self
+            .cutoff
+            .into_iter()
+            .zip(&resampled.tau_cutoff)
+            .filter_map(|(f, values)| f.map(|f| (estimate(f.tau, values), f)))
+            .map(|(e, f)| (f, e))
+            .collect();
+        MassEstimates {
+            scaling,
+            tau_cutoff,
+            tau_difference: difference
+                .is_finite()
+                .then(|| estimate(difference, &resampled.tau_difference)),
         }
     }
 
@@ -248,27 +286,7 @@ pub fn analyze_dataset(ds: &Dataset, opts: &Options) -> DatasetResult {
         false => 0,
     };
     let resampled = resample(ds, opts, &loads, rounds);
-    let fits = MassFits::new(ds, opts, &loads, &ones, &curves);
-    let tau_difference = fits.tau_difference();
-    let scaling = fits
-        .scaling
-        .into_iter()
-        .zip(&resampled.scaling)
-        .filter_map(|(f, (taus, deltas))| {
-            f.map(|fit| ScalingEstimate {
-                tau: estimate(fit.tau, taus),
-                delta: estimate(fit.delta, deltas),
-                fit,
-            })
-        })
-        .collect();
-    let tau_cutoff = fits
-        .cutoff
-        .into_iter()
-        .zip(&resampled.tau_cutoff)
-        .filter_map(|(f, values)| f.map(|f| (estimate(f.tau, values), f)))
-        .map(|(e, f)| (f, e))
-        .collect();
+    let mass = MassFits::new(ds, opts, &loads, &ones, &curves).estimates(&resampled);
     let mut exponents = BTreeMap::new();
     if let Some(c) = &critical {
         for b in &c.branches {
@@ -304,11 +322,9 @@ pub fn analyze_dataset(ds: &Dataset, opts: &Options) -> DatasetResult {
             let error = estimate(c.delta, &resampled.delta);
             (c, error)
         }),
-        scaling,
-        tau_cutoff,
-        tau_difference: tau_difference
-            .is_finite()
-            .then(|| estimate(tau_difference, &resampled.tau_difference)),
+        scaling: mass.scaling,
+        tau_cutoff: mass.tau_cutoff,
+        tau_difference: mass.tau_difference,
         fm_loads,
         checks: Vec::new(),
     };

@@ -209,3 +209,7 @@ mod tests {
         assert_eq!(nearest(&[1.0, 2.0, 3.0], 2.4), Some(1));
     }
 }
+
+#[cfg(test)]
+#[path = "referee_tests.rs"]
+mod synthetic;

@@ -191,6 +191,20 @@ fn variant_table(s: &mut String, rows: &[(Variant, AnalysisOutput)]) {
     }
 }
 
+/// The runs of each dataset: how many, and how many stopped early or diverged.
+fn runs_table(s: &mut String, out: &AnalysisOutput) {
+    let _ = writeln!(s, "\n## Runs\n");
+    let _ = writeln!(s, "| dataset | runs | seeds | time-limited (did not relax within max_time) | diverged (left out) |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for d in &out.datasets {
+        let _ = writeln!(
+            s,
+            "| {} N = {} | {} | {} | {} | {} |",
+            d.kind, d.n_nodes, d.n_runs, d.n_seeds, d.time_limited, d.diverged
+        );
+    }
+}
+
 /// The referee's sections: the paper table with the 2-SE check, the window table, the cracks
 /// and Figure 3 at the critical points, the CPU time per part.
 fn referee_sections(
@@ -310,16 +324,7 @@ pub fn report(
     if !failed.is_empty() {
         let _ = writeln!(s, "\n**Failed checks:** {}\n", failed.join("; "));
     }
-    let _ = writeln!(s, "\n## Runs\n");
-    let _ = writeln!(s, "| dataset | runs | seeds | time-limited (did not relax within max_time) | diverged (left out) |");
-    let _ = writeln!(s, "|---|---|---|---|---|");
-    for d in &out.datasets {
-        let _ = writeln!(
-            s,
-            "| {} N = {} | {} | {} | {} | {} |",
-            d.kind, d.n_nodes, d.n_runs, d.n_seeds, d.time_limited, d.diverged
-        );
-    }
+    runs_table(&mut s, out);
     if !variants.is_empty() {
         let _ = writeln!(s, "\n## What the results depend on\n");
         let _ = writeln!(s, "Coarse sweeps at N = 5000, 2 realizations each, analysed the same way (x_c and its error from 2 realizations are rough; compare them with the reference row of the same kind):\n");
