@@ -7,7 +7,6 @@ use super::*;
 use crate::analysis::Options;
 use crate::analyze::{run_analysis, AnalysisSpec};
 use crate::stats::SplitMix;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 const N: usize = 20_000;
