@@ -139,7 +139,10 @@ pub fn crack_table(s: &mut String, results: &[(Dataset, DatasetResult)]) {
                 .map(|r| f(r))
                 .filter(|v| v.is_finite())
                 .collect();
-            v.iter().sum::<f64>() / v.len().max(1) as f64
+            match v.len() {
+                0 => f64::NAN,
+                n => v.iter().sum::<f64>() / n as f64,
+            }
         };
         let _ = writeln!(
             s,
