@@ -2,6 +2,7 @@
 //! bootstrap errors and draw the figures (method: docs/analysis.md); writes analysis.json,
 //! merged.csv and figures/*.svg.
 
+use crate::analysis::windows::{window_table, WindowRow};
 use crate::analysis::{self, figures, Dataset, DatasetResult, Options};
 use crate::error::StudyError;
 use crate::sweep_file::read_runs;
@@ -25,8 +26,12 @@ pub struct AnalysisOutput {
     pub inputs: Vec<String>,
     pub n_runs: usize,
     pub duplicates_dropped: usize,
+    /// Inputs whose settings could not be checked (sweep files without a record).
+    pub warnings: Vec<String>,
     pub options: Options,
     pub datasets: Vec<DatasetResult>,
+    /// Per dataset (same order): the exponents at each fit window end.
+    pub window_tables: Vec<Vec<WindowRow>>,
     /// Figure files written (relative to the output directory).
     pub figures: Vec<String>,
 }
@@ -86,6 +91,10 @@ pub fn run_analysis(
         write(&figures_dir.join(&name), svg.as_bytes())?;
         figs.push(format!("figures/{name}"));
     }
+    let window_tables = results
+        .iter()
+        .map(|(d, _)| window_table(d, &opts, opts.bootstrap.min(50)))
+        .collect();
     let out = AnalysisOutput {
         inputs: spec
             .inputs
@@ -94,8 +103,10 @@ pub fn run_analysis(
             .collect(),
         n_runs: read.runs.len(),
         duplicates_dropped: read.duplicates,
+        warnings: read.warnings.clone(),
         options: opts,
         datasets: results.iter().map(|(_, r)| r.clone()).collect(),
+        window_tables,
         figures: figs,
     };
     let json = serde_json::to_vec_pretty(&out).map_err(|e| StudyError::Failure(e.to_string()))?;
@@ -135,6 +146,9 @@ fn paper_figures(results: &[(Dataset, DatasetResult)], opts: &Options) -> Vec<(S
 /// A one-screen summary of the results.
 pub fn summary_text(out: &AnalysisOutput) -> String {
     let mut s = String::new();
+    for w in &out.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
     for d in &out.datasets {
         s.push_str(&format!(
             "{} N={} ({} runs, {} seeds, {} diverged, {} time-limited)\n",

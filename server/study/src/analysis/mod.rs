@@ -21,7 +21,9 @@ pub mod figures;
 pub mod mass_distribution;
 pub mod options;
 pub mod result;
+pub mod scaling;
 pub mod transition;
+pub mod windows;
 
 pub use bootstrap::analyze_dataset;
 pub use critical::Side;
