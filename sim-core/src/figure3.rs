@@ -45,6 +45,7 @@ pub fn run_picture(sim: &mut Simulation, summary: &RunSummary) -> String {
     let load = match summary.config.loading {
         Loading::Impact { .. } => format!("impact E0/E* = {:.4}", summary.load.energy_ratio),
         Loading::Pressure { .. } => format!("pressure P0/P* = {:.4}", summary.load.pressure_ratio),
+        Loading::Plate { .. } => format!("plate E0/E* = {:.4}", summary.load.energy_ratio),
     };
     let c = &summary.cracks;
     let caption = format!(

@@ -17,13 +17,13 @@ pub struct SweepArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// The load that is swept.
-    #[arg(long, value_parser = ["impact", "pressure"])]
+    #[arg(long, value_parser = ["impact", "pressure", "plate"])]
     pub kind: String,
     /// Loads: `a:b:n` (n values from a to b, evenly spaced) or a list `a,b,c`. Natural units
     /// (E0/E*, P0/P*) unless --raw.
     #[arg(long)]
     pub loads: String,
-    /// The loads are raw: impact velocity v0 (m/s) or pressure P0 (Pa).
+    /// The loads are raw: impact or plate velocity v0 (m/s) or pressure P0 (Pa).
     #[arg(long)]
     pub raw: bool,
     /// Realizations (seeds) per load.

@@ -106,7 +106,7 @@ pub fn run_analysis(
 /// The figures (file name, SVG): Fig. 2, 4 and 5 of the paper from each kind's primary
 /// dataset, and the finite-size comparison of each kind with more than one N.
 fn paper_figures(results: &[(Dataset, DatasetResult)], opts: &Options) -> Vec<(String, String)> {
-    let pairs: Vec<(&Dataset, &DatasetResult)> = ["impact", "pressure"]
+    let pairs: Vec<(&Dataset, &DatasetResult)> = ["impact", "pressure", "plate"]
         .iter()
         .filter_map(|k| primary(results, k))
         .map(|i| (&results[i].0, &results[i].1))
@@ -124,7 +124,7 @@ fn paper_figures(results: &[(Dataset, DatasetResult)], opts: &Options) -> Vec<(S
             figures::fig5(&pairs, opts),
         ));
     }
-    for kind in ["impact", "pressure"] {
+    for kind in ["impact", "pressure", "plate"] {
         if let Some(svg) = figures::fig_sizes(&all_pairs, kind) {
             out.push((format!("finite_size_{kind}.svg"), svg));
         }

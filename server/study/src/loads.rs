@@ -7,6 +7,8 @@ use std::str::FromStr;
 pub enum LoadKind {
     Impact,
     Pressure,
+    /// The whole shell thrown at a rigid plate, swept in E0/E* as impact is.
+    Plate,
 }
 
 impl LoadKind {
@@ -15,6 +17,7 @@ impl LoadKind {
         match self {
             LoadKind::Impact => "impact",
             LoadKind::Pressure => "pressure",
+            LoadKind::Plate => "plate",
         }
     }
 }
@@ -25,9 +28,18 @@ impl FromStr for LoadKind {
         match s {
             "impact" => Ok(LoadKind::Impact),
             "pressure" => Ok(LoadKind::Pressure),
-            _ => Err(format!("must be `impact` or `pressure`, got `{s}`")),
+            "plate" => Ok(LoadKind::Plate),
+            _ => Err(format!(
+                "must be `impact`, `pressure` or `plate`, got `{s}`"
+            )),
         }
     }
+}
+
+/// Whether runs of this kind (as a sweep CSV names it) are analysed as impact's: an energy axis
+/// E0/E* and a continuous transition (impact and plate), not pressure's abrupt one.
+pub fn analysed_like_impact(kind: &str) -> bool {
+    matches!(kind, "impact" | "plate")
 }
 
 /// A computed load rounded to 12 significant digits, so that CSV round trips are exact (the
@@ -92,6 +104,8 @@ mod tests {
             "`-1`: loads must be finite and >= 0"
         );
         assert_eq!("pressure".parse::<LoadKind>(), Ok(LoadKind::Pressure));
+        assert_eq!("plate".parse::<LoadKind>(), Ok(LoadKind::Plate));
         assert!("crush".parse::<LoadKind>().is_err());
+        assert!(analysed_like_impact("plate") && !analysed_like_impact("pressure"));
     }
 }

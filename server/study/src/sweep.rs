@@ -121,6 +121,28 @@ pub fn grid(loads: &[f64], realizations: u64, seed0: u64, shard: Shard) -> Vec<G
     out
 }
 
+/// A plate throw at `load` (E0/E*, or v0 in m/s when `raw`), keeping the base's plate settings
+/// (gap, stiffness, friction) when the base is a plate throw.
+fn plate_loading(base: &Loading, raw: bool, load: f64) -> Loading {
+    let mut loading = match base {
+        Loading::Plate { .. } => base.clone(),
+        _ => Loading::plate(0.0),
+    };
+    if let Loading::Plate {
+        velocity,
+        energy_ratio,
+        ..
+    } = &mut loading
+    {
+        (*velocity, *energy_ratio) = if raw {
+            (Some(load), None)
+        } else {
+            (None, Some(load))
+        };
+    }
+    loading
+}
+
 /// The config of one grid point: the base with the swept load (and seed) put in, checked.
 pub fn run_config(
     base: &RunConfig,
@@ -135,6 +157,7 @@ pub fn run_config(
             velocity: Some(load),
             energy_ratio: None,
         },
+        (LoadKind::Plate, raw) => plate_loading(&base.loading, raw, load),
         (LoadKind::Pressure, _) => {
             let (pressure_split, vent) = match &base.loading {
                 Loading::Pressure {
@@ -142,7 +165,7 @@ pub fn run_config(
                     vent,
                     ..
                 } => (*pressure_split, *vent),
-                Loading::Impact { .. } => Default::default(),
+                Loading::Impact { .. } | Loading::Plate { .. } => Default::default(),
             };
             let (pressure, pressure_ratio) = match raw {
                 true => (Some(load), None),
@@ -488,6 +511,36 @@ mod tests {
         );
         let e = run_config(&base, LoadKind::Impact, false, -1.0, 1).unwrap_err();
         assert!(e.to_string().contains("loading.energy_ratio"), "{e}");
+    }
+
+    #[test]
+    fn a_plate_sweep_keeps_the_base_plate() {
+        let plate = Loading::Plate {
+            velocity: None,
+            energy_ratio: Some(9.0),
+            gap: 0.2,
+            contact_stiffness: 3.0,
+            friction: 0.4,
+        };
+        let base = RunConfig {
+            loading: plate.clone(),
+            ..RunConfig::default()
+        };
+        let c = run_config(&base, LoadKind::Plate, true, 0.7, 2).unwrap();
+        let Loading::Plate {
+            velocity,
+            energy_ratio,
+            gap,
+            contact_stiffness,
+            friction,
+        } = c.loading
+        else {
+            panic!("a plate loading, got {:?}", c.loading)
+        };
+        assert_eq!((velocity, energy_ratio), (Some(0.7), None));
+        assert_eq!((gap, contact_stiffness, friction), (0.2, 3.0, 0.4));
+        let c = run_config(&RunConfig::default(), LoadKind::Plate, false, 0.3, 1).unwrap();
+        assert_eq!(c.loading, Loading::plate(0.3));
     }
 
     #[test]

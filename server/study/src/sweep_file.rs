@@ -54,7 +54,7 @@ fn stop_name(r: StopReason) -> &'static str {
 pub fn csv_row(kind: LoadKind, load: f64, s: &RunSummary, wall_s: f64, cpu_s: f64) -> String {
     let m_tot: f64 = s.fragment_masses.iter().sum();
     let load_raw = match kind {
-        LoadKind::Impact => s.load.velocity,
+        LoadKind::Impact | LoadKind::Plate => s.load.velocity,
         LoadKind::Pressure => s.load.pressure,
     };
     format!(

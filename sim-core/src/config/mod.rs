@@ -176,7 +176,13 @@ pub fn format_number(x: f64) -> String {
 }
 
 /// Checks lo < x <= hi (open below) or lo <= x <= hi (closed), and that x is finite.
-fn check(field: &str, x: f64, lo: f64, hi: f64, open_low: bool) -> Result<(), ConfigError> {
+pub(crate) fn check(
+    field: &str,
+    x: f64,
+    lo: f64,
+    hi: f64,
+    open_low: bool,
+) -> Result<(), ConfigError> {
     let ok = x.is_finite() && x <= hi && if open_low { x > lo } else { x >= lo };
     if ok {
         Ok(())
@@ -285,30 +291,7 @@ impl RunConfig {
         if let Some(s) = self.record_interval {
             check("record_interval", s, 0.0, 1e5, true)?;
         }
-        match &self.loading {
-            Loading::Impact { velocity, energy_ratio } => match (velocity, energy_ratio) {
-                (Some(v), None) => check("loading.velocity", *v, 0.0, 1e12, false)?,
-                (None, Some(e)) => check("loading.energy_ratio", *e, 0.0, 1e8, false)?,
-                _ => {
-                    return Err(err(
-                        "loading",
-                        "impact needs exactly one of `velocity` (m/s, >= 0) or `energy_ratio` (E0/E*, 0 ..= 1e8)".into(),
-                    ))
-                }
-            },
-            Loading::Pressure {
-                pressure, pressure_ratio, ..
-            } => match (pressure, pressure_ratio) {
-                (Some(p), None) => check("loading.pressure", *p, 0.0, 1e15, false)?,
-                (None, Some(r)) => check("loading.pressure_ratio", *r, 0.0, 1e5, false)?,
-                _ => {
-                    return Err(err(
-                        "loading",
-                        "pressure needs exactly one of `pressure` (Pa, >= 0) or `pressure_ratio` (P0/P*, 0 ..= 1e5)".into(),
-                    ))
-                }
-            },
-        }
+        self.loading.validate()?;
         Ok(())
     }
 
@@ -332,14 +315,22 @@ impl RunConfig {
         }
     }
 
-    /// The impact velocity v0 in m/s (0 for pressure loading).
+    /// The start speed v0 in m/s: radial for impact, toward the plate for a plate throw (0 for
+    /// pressure loading).
     pub fn impact_velocity(&self) -> f64 {
         let u = self.natural_units();
         match self.loading {
             Loading::Impact {
                 velocity: Some(v), ..
+            }
+            | Loading::Plate {
+                velocity: Some(v), ..
             } => v,
             Loading::Impact {
+                energy_ratio: Some(e),
+                ..
+            }
+            | Loading::Plate {
                 energy_ratio: Some(e),
                 ..
             } => u.v_star * e.sqrt(),

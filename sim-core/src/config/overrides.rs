@@ -28,6 +28,7 @@ pub fn apply_override(config: &mut serde_json::Value, assignment: &str) -> Resul
                 let kind = match leaf {
                     "velocity" | "energy_ratio" => Some("impact"),
                     "pressure" | "pressure_ratio" | "pressure_split" | "vent" => Some("pressure"),
+                    "gap" | "contact_stiffness" | "friction" => Some("plate"),
                     _ => None,
                 };
                 if let Some(k) = kind {

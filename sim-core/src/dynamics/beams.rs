@@ -97,6 +97,7 @@ impl ForceField for BeamForces<'_> {
     fn evaluate(&mut self, st: &mut State, e: Evaluation) {
         match self.load {
             AnyLoad::Pressure(p) if p.pressure != 0.0 => self.run(p, st, e),
+            AnyLoad::Plate(p) => self.run(p, st, e),
             _ => self.run(&Impact::new(0.0), st, e),
         }
     }

@@ -60,7 +60,7 @@ pub fn translate<L: Load, const DAMP: bool, const DIAG: bool>(
     let xi = x[i];
     let vi = inp.v[i];
     let fp = if L::ACTS {
-        inp.load.force(i, x)
+        inp.load.force(i, x, inp.v)
     } else {
         [0.0f64; 3]
     };

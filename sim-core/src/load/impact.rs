@@ -26,7 +26,7 @@ impl Load for Impact {
     }
 
     #[inline(always)]
-    fn force(&self, _i: usize, _x: &[V3]) -> V3 {
+    fn force(&self, _i: usize, _x: &[V3], _v: &[V3]) -> V3 {
         [0.0; 3]
     }
 }

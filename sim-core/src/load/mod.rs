@@ -4,11 +4,13 @@
 //!
 //! - [`impact::Impact`]: every node starts with the same outward radial velocity, no force after.
 //! - [`pressure::Pressure`]: a fixed internal pressure on the current surface.
+//! - [`plate::Plate`]: the whole shell thrown at a rigid plane (Hertz contact, optional friction).
 //!
 //! [`AnyLoad`] is the one place that lists them: the kernel is compiled once per load, so the
 //! per-node call inlines (a load that acts on no node costs nothing).
 
 pub mod impact;
+pub mod plate;
 pub mod pressure;
 
 use crate::config::{Loading, RunConfig};
@@ -16,6 +18,7 @@ use crate::geometry::voronoi::V3;
 use crate::geometry::Mesh;
 
 pub use impact::Impact;
+pub use plate::Plate;
 pub use pressure::{Pressure, TriangleTable};
 
 /// A load on the shell.
@@ -29,8 +32,14 @@ pub trait Load: Send + Sync {
         [0.0; 3]
     }
 
-    /// Force on node `i` at positions `x`.
-    fn force(&self, i: usize, x: &[V3]) -> V3;
+    /// Velocity of the centre of mass at t = 0 (zero unless the load throws the whole shell).
+    fn centre_of_mass_velocity(&self) -> V3 {
+        [0.0; 3]
+    }
+
+    /// Force on node `i` at positions `x` and velocities `v` (the integrator's velocities at
+    /// the force evaluation, as the dashpots see them).
+    fn force(&self, i: usize, x: &[V3], v: &[V3]) -> V3;
 
     /// Bond `bond` just broke.
     fn bond_broken(&mut self, _bond: usize, _mesh: &Mesh) {}
@@ -41,6 +50,7 @@ pub trait Load: Send + Sync {
 pub enum AnyLoad {
     Impact(Impact),
     Pressure(Pressure),
+    Plate(Plate),
 }
 
 impl AnyLoad {
@@ -57,16 +67,37 @@ impl AnyLoad {
                 TriangleTable::new(mesh, pressure_split, breaking_strain),
                 vent,
             )),
+            Loading::Plate {
+                gap,
+                contact_stiffness,
+                friction,
+                ..
+            } => {
+                let v0 = cfg.impact_velocity();
+                let slip = plate::FRICTION_REGULARISATION * v0.max(cfg.natural_units().v_star);
+                AnyLoad::Plate(Plate::below(mesh, cfg.young * cfg.thickness, gap).build(
+                    v0,
+                    contact_stiffness,
+                    friction,
+                    slip,
+                ))
+            }
         }
     }
 
-    /// Start velocities of every node, with the centre-of-mass velocity removed (the discrete
-    /// sum of m_i v_i need not vanish: for impact it is a relative 1e-5, left over from the
-    /// mesh), so that the momentum is zero.
+    /// Whether the load's force depends on the velocities (friction).
+    pub fn velocity_dependent(&self) -> bool {
+        matches!(self, AnyLoad::Plate(p) if p.friction > 0.0)
+    }
+
+    /// Start velocities of every node, with the centre-of-mass velocity set to the load's (the
+    /// discrete sum of m_i v_i need not be what the load means: for impact it is a relative
+    /// 1e-5, left over from the mesh), so that the momentum is exactly M v_cm.
     pub fn initial_velocities(&self, x: &[V3], mass: &[f64]) -> Vec<V3> {
-        let mut v: Vec<V3> = match self {
-            AnyLoad::Impact(l) => x.iter().map(|&p| l.initial_velocity(p)).collect(),
-            AnyLoad::Pressure(l) => x.iter().map(|&p| l.initial_velocity(p)).collect(),
+        let (mut v, v_cm): (Vec<V3>, V3) = match self {
+            AnyLoad::Impact(l) => start_velocities(l, x),
+            AnyLoad::Pressure(l) => start_velocities(l, x),
+            AnyLoad::Plate(l) => start_velocities(l, x),
         };
         let total_mass: f64 = mass.iter().sum();
         let mut p = [0.0f64; 3];
@@ -77,7 +108,7 @@ impl AnyLoad {
         }
         for vi in v.iter_mut() {
             for k in 0..3 {
-                vi[k] -= p[k] / total_mass;
+                vi[k] -= p[k] / total_mass - v_cm[k];
             }
         }
         v
@@ -88,6 +119,21 @@ impl AnyLoad {
         match self {
             AnyLoad::Impact(l) => l.bond_broken(bond, mesh),
             AnyLoad::Pressure(l) => l.bond_broken(bond, mesh),
+            AnyLoad::Plate(l) => l.bond_broken(bond, mesh),
         }
     }
+
+    /// The plate, for a plate throw.
+    pub fn plate(&self) -> Option<&Plate> {
+        match self {
+            AnyLoad::Plate(p) => Some(p),
+            _ => None,
+        }
+    }
+}
+
+/// A load's start velocity of every node and its centre-of-mass velocity.
+fn start_velocities<L: Load>(load: &L, x: &[V3]) -> (Vec<V3>, V3) {
+    let v = x.iter().map(|&p| load.initial_velocity(p)).collect();
+    (v, load.centre_of_mass_velocity())
 }

@@ -47,7 +47,7 @@ impl Load for Pressure {
     /// P0 sum_t s_ti a_t over the live triangles of node i, each seen from i (a_t from the
     /// other two corners in counter-clockwise order), a torn one on its capped area.
     #[inline(always)]
-    fn force(&self, i: usize, x: &[V3]) -> V3 {
+    fn force(&self, i: usize, x: &[V3], _v: &[V3]) -> V3 {
         let t = &self.triangles;
         let xi = x[i];
         let mut fp = [0.0f64; 3];

@@ -75,13 +75,14 @@ impl Simulation {
             .max(dt);
         let warnings = setup_warnings(cfg, &model);
         let n_bonds = mesh.bonds.len();
+        let velocity_dependent = cfg.damping > 0.0 || load.velocity_dependent();
         Ok(Simulation {
             cfg: cfg.clone(),
             units,
             skips: Skips::default(),
             bonds,
             load,
-            integrator: integrator::integrator(cfg.integrator, dt, cfg.damping > 0.0),
+            integrator: integrator::integrator(cfg.integrator, dt, velocity_dependent),
             vector_path: true,
             state: State::new(x, v, model.beams.is_some()),
             outs: vec![ChunkOutput::default(); n.div_ceil(CHUNK)],

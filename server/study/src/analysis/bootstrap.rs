@@ -7,6 +7,7 @@ use crate::analysis::dataset::{Curves, Dataset};
 use crate::analysis::mass_distribution::{fit_collapse, fit_tau, TauFit};
 use crate::analysis::options::Options;
 use crate::analysis::result::{DatasetResult, Estimate};
+use crate::loads::analysed_like_impact;
 use crate::stats::{std_dev, SplitMix};
 use std::collections::BTreeMap;
 
@@ -30,7 +31,7 @@ fn exponent_name(quantity: &str, side: Side) -> &'static str {
 /// Loads for F(m): impact the one nearest x_c; pressure the pair above x_c with ratio nearest 1.6.
 fn fm_load_indices(ds: &Dataset, x_c: f64) -> Vec<usize> {
     let n = ds.loads.len();
-    if ds.kind == "impact" {
+    if analysed_like_impact(&ds.kind) {
         let nearest = (0..n).min_by(|&a, &b| {
             (ds.loads[a] - x_c)
                 .abs()

@@ -3,6 +3,7 @@
 use crate::analysis::dataset::{Curves, Dataset};
 use crate::analysis::result::{Check, DatasetResult};
 use crate::analysis::transition::Fall;
+use crate::loads::analysed_like_impact;
 
 /// The qualitative facts of the paper as pass/fail checks.
 pub fn checks(ds: &Dataset, result: &DatasetResult) -> Vec<Check> {
@@ -10,10 +11,10 @@ pub fn checks(ds: &Dataset, result: &DatasetResult) -> Vec<Check> {
     let run_m_max: Vec<f64> = ds.runs.iter().map(|r| r.m_max).collect();
     let fall = Fall::new(curves, &run_m_max);
     let mut out = Vec::new();
-    if result.kind == "impact" {
+    if analysed_like_impact(&result.kind) {
         out.push(mbar_peak_check(curves));
         out.push(Check {
-            name: "impact: M_max/M_tot falls continuously".into(),
+            name: format!("{}: M_max/M_tot falls continuously", result.kind),
             passed: fall.continuous(),
             detail: fall.describe(),
         });

@@ -4,6 +4,7 @@
 use crate::analysis::dataset::Curves;
 use crate::analysis::options::Options;
 use crate::analysis::transition;
+use crate::loads::analysed_like_impact;
 use crate::stats::fit_line;
 use serde::Serialize;
 
@@ -101,7 +102,7 @@ pub struct CriticalFit {
 
 /// The branches used for a kind.
 fn branch_list(kind: &str) -> Vec<(&'static str, Side)> {
-    if kind == "impact" {
+    if analysed_like_impact(kind) {
         vec![
             ("m_max", Side::Above),
             ("m_max", Side::Below),
@@ -120,7 +121,7 @@ pub fn search_interval(kind: &str, curves: &Curves) -> Option<(f64, f64)> {
     if n < 3 {
         return None;
     }
-    if kind == "impact" {
+    if analysed_like_impact(kind) {
         let peak = (0..n)
             .filter(|&i| curves.mbar[i].0.is_finite())
             .max_by(|&a, &b| curves.mbar[a].0.total_cmp(&curves.mbar[b].0))?;
@@ -145,7 +146,7 @@ pub fn critical_fit(kind: &str, curves: &Curves, opts: &Options) -> Option<Criti
     let mut best: Option<CriticalFit> = None;
     for k in 0..n_candidates {
         // Pressure: x_c strictly below the first load past the jump.
-        let fraction = if kind == "impact" {
+        let fraction = if analysed_like_impact(kind) {
             k as f64 / (n_candidates - 1) as f64
         } else {
             k as f64 / n_candidates as f64

@@ -6,10 +6,11 @@ use crate::analysis::dataset::Dataset;
 use crate::analysis::mass_distribution::collapse_points;
 use crate::analysis::options::Options;
 use crate::analysis::result::DatasetResult;
+use crate::loads::analysed_like_impact;
 use crate::svg::{render, Panel, Series, Style};
 
 fn load_label(kind: &str) -> &'static str {
-    if kind == "impact" {
+    if analysed_like_impact(kind) {
         "E0/E*"
     } else {
         "P0/P*"

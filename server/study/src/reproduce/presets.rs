@@ -75,7 +75,7 @@ impl Setting {
             Setting::Placement(p) => cfg.placement = p,
             Setting::Vent(v) => match &mut cfg.loading {
                 Loading::Pressure { vent, .. } => *vent = v,
-                Loading::Impact { .. } => {
+                Loading::Impact { .. } | Loading::Plate { .. } => {
                     cfg.loading = Loading::Pressure {
                         pressure: None,
                         pressure_ratio: None,

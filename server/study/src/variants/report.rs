@@ -30,7 +30,7 @@ fn num(x: f64, digits: usize) -> String {
 
 fn symbol(kind: LoadKind) -> &'static str {
     match kind {
-        LoadKind::Impact => "E_c/E*",
+        LoadKind::Impact | LoadKind::Plate => "E_c/E*",
         LoadKind::Pressure => "P_c/P*",
     }
 }
