@@ -150,6 +150,8 @@ pub struct Topology<'a> {
     pub max_time: f64,
     /// Elastic transit time R/c (s).
     pub transit_time: f64,
+    /// Height z_p of the plate (the plane z = z_p, normal +z) of a plate throw (m).
+    pub plate_height: Option<f64>,
 }
 
 /// One frame: borrowed views of the simulation state at t_n; a sink copies what it keeps.

@@ -390,6 +390,32 @@ def viewer_smoke(rrd: Path) -> None:
     check("the viewer opens the recording (screenshot)", screenshot)
 
 
+def plate_checks(others: list) -> None:
+    """A plate throw logs its plate once, as a static quad 0.01 R (the default gap) below the
+    lowest node of the first frame; an impact run has no plate."""
+    label = "plate"
+    try:
+        run = Run(label, ["nodes=1500", "loading.kind=plate", "loading.energy_ratio=2.0", "max_time=3"])
+    except Exception as e:  # noqa: BLE001
+        results.append((f"{label}: run", False, str(e)))
+        print(f"FAIL {label}: run: {e}", flush=True)
+        return
+
+    def plate():
+        rows = run.rows("/shell/plate", "Mesh3D:vertex_positions")
+        assert len(rows) == 1 and rows[0][0] is None, f"{len(rows)} rows, want one static"
+        quad = vec3(rows[0][2])
+        assert quad.shape == (4, 3), quad.shape
+        first = vec3(min(run.rows("/shell", "Points3D:positions"), key=lambda r: r[0])[2])
+        want = first[:, 2].min() - 0.01 * run.summary["config"]["radius"]
+        assert np.allclose(quad[:, 2], want, atol=1e-5), (quad[:, 2], want)
+        assert run.rows("/shell/plate", "Mesh3D:triangle_indices"), "no triangles"
+        for other in others:
+            assert not other.rows("/shell/plate", "Mesh3D:vertex_positions"), "a plate without a plate throw"
+
+    check(f"{label}: the plate is a static quad below the shell", plate)
+
+
 def main() -> int:
     runs = [
         ("impact", ["nodes=3000", "seed=2", "loading.energy_ratio=1.0", "max_time=12"]),
@@ -405,6 +431,7 @@ def main() -> int:
             ],
         ),
     ]
+    done = []
     for label, sets in runs:
         try:
             run = Run(label, sets)
@@ -417,7 +444,9 @@ def main() -> int:
               f"{run.summary['broken_bonds']} broken, {run.summary['n_fragments']} fragments, "
               f"{run.rrd.stat().st_size / 1e6:.2f} MB)", flush=True)
         checks_for(label, run)
+        done.append(run)
 
+    plate_checks(done)
     viewer_smoke(WORK / "impact" / "run.rrd")
 
     def bad_path():

@@ -20,6 +20,7 @@ use std::sync::Arc;
 const PLAYBACK_SECONDS: f64 = 20.0;
 
 const CRACK_COLOUR: Rgba32 = Rgba32::from_rgb(200, 30, 30);
+const PLATE_COLOUR: Rgba32 = Rgba32::from_unmultiplied_rgba(120, 140, 170, 90);
 
 /// Environment variable: when set, the recorder also writes the final state (positions as
 /// written to the recording, fragment ids, class ids, recorded steps) to this JSON file. Used
@@ -309,6 +310,15 @@ impl Sink for Recorder {
     }
 }
 
+/// The plate of a plate throw: a translucent square of side 4 R in the plane z = `z`.
+fn plate_quad(z: f64, radius: f64) -> Mesh3D {
+    let h = (2.0 * radius) as f32;
+    let z = z as f32;
+    Mesh3D::new([[-h, -h, z], [h, -h, z], [h, h, z], [-h, h, z]])
+        .with_triangle_indices([[0, 1, 2], [0, 2, 3]])
+        .with_albedo_factor(PLATE_COLOUR)
+}
+
 impl Recorder {
     fn log_static(&mut self, topo: &Topology) {
         let Some(rec) = self.rec.clone() else { return };
@@ -333,6 +343,10 @@ impl Recorder {
         );
         self.check(r);
         self.crack_radius = (0.06 * spacing) as f32;
+        if let Some(z) = topo.plate_height {
+            let r = rec.log_static("shell/plate", &plate_quad(z, mesh.radius));
+            self.check(r);
+        }
         for field in &RunScalars::FIELDS {
             let r = rec.log_static(
                 scalar_path(field),

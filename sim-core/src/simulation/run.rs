@@ -73,6 +73,7 @@ impl Simulation {
             dt: self.dt,
             max_time: self.cfg.max_time * self.units.transit_time,
             transit_time: self.units.transit_time,
+            plate_height: self.load.plate().map(|p| p.height),
         };
         for s in sinks.iter_mut() {
             s.start(&topo);
