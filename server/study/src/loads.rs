@@ -8,6 +8,8 @@ use std::str::FromStr;
 pub enum LoadKind {
     Impact,
     Pressure,
+    /// The whole shell thrown at a rigid plate, swept in E0/E* as impact is.
+    Plate,
 }
 
 impl LoadKind {
@@ -16,11 +18,13 @@ impl LoadKind {
         match self {
             LoadKind::Impact => "impact",
             LoadKind::Pressure => "pressure",
+            LoadKind::Plate => "plate",
         }
     }
 
     /// The loading of a run of this kind at `load` (natural units unless `raw`); a pressure
-    /// loading keeps the `pressure_split` and `vent` of a pressure `base`.
+    /// loading keeps the `pressure_split` and `vent` of a pressure `base`, a plate loading the
+    /// gap, stiffness and friction of a plate `base`.
     pub fn loading(self, base: &Loading, raw: bool, load: f64) -> Loading {
         match (self, raw) {
             (LoadKind::Impact, false) => Loading::impact(load),
@@ -28,6 +32,7 @@ impl LoadKind {
                 velocity: Some(load),
                 energy_ratio: None,
             },
+            (LoadKind::Plate, raw) => plate_loading(base, raw, load),
             (LoadKind::Pressure, _) => {
                 let (pressure_split, vent) = match base {
                     Loading::Pressure {
@@ -35,7 +40,7 @@ impl LoadKind {
                         vent,
                         ..
                     } => (*pressure_split, *vent),
-                    Loading::Impact { .. } => Default::default(),
+                    Loading::Impact { .. } | Loading::Plate { .. } => Default::default(),
                 };
                 let (pressure, pressure_ratio) = match raw {
                     true => (Some(load), None),
@@ -57,8 +62,31 @@ impl LoadKind {
         match self {
             LoadKind::Impact => &["velocity", "energy_ratio"],
             LoadKind::Pressure => &["pressure", "pressure_ratio"],
+            LoadKind::Plate => &["velocity", "energy_ratio"],
         }
     }
+}
+
+/// A plate throw at `load`: the base's plate (gap, contact stiffness, friction) if it has one,
+/// else the default plate.
+fn plate_loading(base: &Loading, raw: bool, load: f64) -> Loading {
+    let mut loading = match base {
+        Loading::Plate { .. } => base.clone(),
+        _ => Loading::plate(0.0),
+    };
+    if let Loading::Plate {
+        velocity,
+        energy_ratio,
+        ..
+    } = &mut loading
+    {
+        (*velocity, *energy_ratio) = if raw {
+            (Some(load), None)
+        } else {
+            (None, Some(load))
+        };
+    }
+    loading
 }
 
 impl FromStr for LoadKind {
@@ -67,9 +95,18 @@ impl FromStr for LoadKind {
         match s {
             "impact" => Ok(LoadKind::Impact),
             "pressure" => Ok(LoadKind::Pressure),
-            _ => Err(format!("must be `impact` or `pressure`, got `{s}`")),
+            "plate" => Ok(LoadKind::Plate),
+            _ => Err(format!(
+                "must be `impact`, `pressure` or `plate`, got `{s}`"
+            )),
         }
     }
+}
+
+/// Whether runs of this kind (as a sweep CSV names it) are analysed as impact's: an energy axis
+/// E0/E* and a continuous transition (impact and plate), not pressure's abrupt one.
+pub fn analysed_like_impact(kind: &str) -> bool {
+    matches!(kind, "impact" | "plate")
 }
 
 /// A computed load rounded to 12 significant digits, so that CSV round trips are exact (the
@@ -134,6 +171,8 @@ mod tests {
             "`-1`: loads must be finite and >= 0"
         );
         assert_eq!("pressure".parse::<LoadKind>(), Ok(LoadKind::Pressure));
+        assert_eq!("plate".parse::<LoadKind>(), Ok(LoadKind::Plate));
         assert!("crush".parse::<LoadKind>().is_err());
+        assert!(analysed_like_impact("plate") && !analysed_like_impact("pressure"));
     }
 }

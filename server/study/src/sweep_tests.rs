@@ -107,6 +107,36 @@ fn a_pressure_sweep_keeps_the_base_split_and_vent() {
 }
 
 #[test]
+fn a_plate_sweep_keeps_the_base_plate() {
+    let plate = Loading::Plate {
+        velocity: None,
+        energy_ratio: Some(9.0),
+        gap: 0.2,
+        contact_stiffness: 3.0,
+        friction: 0.4,
+    };
+    let base = RunConfig {
+        loading: plate.clone(),
+        ..RunConfig::default()
+    };
+    let c = run_config(&base, LoadKind::Plate, true, 0.7, 2).unwrap();
+    let Loading::Plate {
+        velocity,
+        energy_ratio,
+        gap,
+        contact_stiffness,
+        friction,
+    } = c.loading
+    else {
+        panic!("a plate loading, got {:?}", c.loading)
+    };
+    assert_eq!((velocity, energy_ratio), (Some(0.7), None));
+    assert_eq!((gap, contact_stiffness, friction), (0.2, 3.0, 0.4));
+    let c = run_config(&RunConfig::default(), LoadKind::Plate, false, 0.3, 1).unwrap();
+    assert_eq!(c.loading, Loading::plate(0.3));
+}
+
+#[test]
 fn shards_merge_to_the_unsharded_sweep() {
     let d = tmpdir("shards");
     let full = d.join("full.csv");

@@ -4,6 +4,7 @@
 use crate::analysis::dataset::Curves;
 use crate::analysis::options::Options;
 use crate::analysis::transition;
+use crate::loads::analysed_like_impact;
 use crate::stats::fit_line;
 use serde::Serialize;
 
@@ -105,7 +106,7 @@ pub struct CriticalFit {
 
 /// The branches used for a kind.
 fn branch_list(kind: &str) -> Vec<(&'static str, Side)> {
-    if kind == "impact" {
+    if analysed_like_impact(kind) {
         vec![
             ("m_max", Side::Above),
             ("m_max", Side::Below),
@@ -124,7 +125,7 @@ pub fn search_interval(kind: &str, curves: &Curves) -> Option<(usize, usize)> {
     if n < 3 {
         return None;
     }
-    if kind == "impact" {
+    if analysed_like_impact(kind) {
         let peak = (0..n)
             .filter(|&i| curves.mbar[i].0.is_finite())
             .max_by(|&a, &b| curves.mbar[a].0.total_cmp(&curves.mbar[b].0))?;
@@ -158,10 +159,10 @@ pub fn critical_fit_from(
         let (grow_lo, grow_hi) = match &fit {
             Some(f) => (
                 f.at_low && lo > 0,
-                f.at_high && hi < last && kind == "impact",
+                f.at_high && hi < last && analysed_like_impact(kind),
             ),
             // Nothing fits (too few points in a window): widen both ways.
-            None => (lo > 0, hi < last && kind == "impact"),
+            None => (lo > 0, hi < last && analysed_like_impact(kind)),
         };
         if !(grow_lo || grow_hi) {
             return fit.map(|f| CriticalFit { widened, ..f });
@@ -187,7 +188,7 @@ fn fit_in(
     let mut best: Option<CriticalFit> = None;
     for k in 0..n_candidates {
         // Pressure: x_c strictly below the first load past the jump.
-        let fraction = if kind == "impact" {
+        let fraction = if analysed_like_impact(kind) {
             k as f64 / (n_candidates - 1) as f64
         } else {
             k as f64 / n_candidates as f64
