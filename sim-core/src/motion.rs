@@ -21,7 +21,10 @@ pub struct FragmentMotion {
     pub mass: f64,
     pub centre: [f64; 3],
     pub velocity: [f64; 3],
-    /// M |v_c|^2 / 2 + L . J^-1 L / 2 (J).
+    /// M |v_c|^2 / 2: the translation of the centre of mass (J).
+    pub translational_kinetic: f64,
+    /// M |v_c|^2 / 2 + L . J^-1 L / 2: translation plus the rotation about the centre of
+    /// mass (J).
     pub rigid_kinetic: f64,
     /// Kinetic energy not in the rigid motion (J).
     pub internal_kinetic: f64,
@@ -107,6 +110,7 @@ pub fn fragment_motion(labels: &[u32], n: &NodeMotion) -> Vec<FragmentMotion> {
                 mass: s.mass,
                 centre: (s.mx / s.mass).to_array(),
                 velocity: vc.to_array(),
+                translational_kinetic: translation.min(s.kinetic),
                 rigid_kinetic: rigid.min(s.kinetic),
                 internal_kinetic: (s.kinetic - rigid).max(0.0),
             }
@@ -172,6 +176,13 @@ mod tests {
             .map(|(v, m)| 0.5 * m * DVec3::from_array(*v).length_squared())
             .sum();
         assert!((f[0].rigid_kinetic / total - 1.0).abs() < 1e-7);
+        let translation =
+            0.5 * mass.iter().sum::<f64>() * DVec3::from_array(f[0].velocity).length_squared();
+        assert!((f[0].translational_kinetic / translation - 1.0).abs() < 1e-12);
+        assert!(
+            f[0].translational_kinetic < 0.99 * f[0].rigid_kinetic,
+            "it turns too"
+        );
         assert!(f[0].internal_kinetic < 1e-7 * total);
         // Breathing about the centre of mass carries no momentum and no angular momentum.
         let xc = DVec3::from_array(f[0].centre);
@@ -197,6 +208,65 @@ mod tests {
             "{}",
             f[0].internal_kinetic
         );
+    }
+
+    /// Over all fragments, the masses, the momenta M v_c and the kinetic energies (rigid plus
+    /// internal) add up to the nodes' totals, spins included; translation is part of the rigid
+    /// motion.
+    #[test]
+    fn sums_over_fragments_are_the_totals() {
+        let n = 40;
+        let wave = |k: usize, a: f64| (a * k as f64).sin();
+        let x: Vec<[f64; 3]> = (0..n)
+            .map(|k| [wave(k, 1.1), wave(k, 0.7), wave(k, 0.3)])
+            .collect();
+        let v: Vec<[f64; 3]> = (0..n)
+            .map(|k| [wave(k, 2.3), wave(k, 1.9) - 0.5, wave(k, 0.9)])
+            .collect();
+        let mass: Vec<f64> = (0..n).map(|k| 1.0 + 0.5 * wave(k, 3.1)).collect();
+        let w: Vec<DVec3> = (0..n)
+            .map(|k| DVec3::new(wave(k, 0.2), wave(k, 0.4), wave(k, 0.6)))
+            .collect();
+        let inertia: Vec<f64> = (0..n).map(|k| 0.01 * (1.0 + wave(k, 1.7).abs())).collect();
+        // Fragments {0..9}, {10..29}, {30}, {31..39}.
+        let labels: Vec<u32> = (0..n as u32)
+            .map(|k| match k {
+                0..=9 => 0,
+                10..=29 => 10,
+                30 => 30,
+                _ => 31,
+            })
+            .collect();
+        let m = NodeMotion {
+            x: &x,
+            v: &v,
+            mass: &mass,
+            spin: Some((&w, &inertia)),
+        };
+        let f = fragment_motion(&labels, &m);
+        assert_eq!(f.iter().map(|f| f.id).collect::<Vec<_>>(), [0, 10, 30, 31]);
+        assert_eq!(f.iter().map(|f| f.nodes).sum::<u32>(), n as u32);
+        let total_mass: f64 = mass.iter().sum();
+        let momentum: DVec3 = (0..n).map(|i| mass[i] * DVec3::from_array(v[i])).sum();
+        let kinetic: f64 = (0..n)
+            .map(|i| {
+                0.5 * mass[i] * DVec3::from_array(v[i]).length_squared()
+                    + 0.5 * inertia[i] * w[i].length_squared()
+            })
+            .sum();
+        let sum_mass: f64 = f.iter().map(|f| f.mass).sum();
+        let sum_momentum: DVec3 = f
+            .iter()
+            .map(|f| f.mass * DVec3::from_array(f.velocity))
+            .sum();
+        let sum_kinetic: f64 = f.iter().map(|f| f.rigid_kinetic + f.internal_kinetic).sum();
+        assert!((sum_mass - total_mass).abs() < 1e-12 * total_mass);
+        assert!((sum_momentum - momentum).length() < 1e-12 * total_mass);
+        assert!((sum_kinetic - kinetic).abs() < 1e-12 * kinetic);
+        for g in &f {
+            assert!(g.translational_kinetic <= g.rigid_kinetic);
+            assert!(g.internal_kinetic > 0.0 || g.nodes == 1, "{g:?}");
+        }
     }
 
     /// Two nodes flying apart along their line: all of it internal; a lone node: none.

@@ -284,16 +284,21 @@ impl Simulation {
     /// rigid motion (see [`crate::motion`]), from x_n and the velocities the next step reads.
     pub fn internal_kinetic_energy(&mut self) -> f64 {
         self.relabel_if_needed();
+        crate::motion::internal_kinetic_energy(&self.fragments.labels, &self.node_motion())
+    }
+
+    /// The nodes' state as the fragment motion analysis reads it: x_n (the positions of the
+    /// last frame), the velocities the next step reads (velocity Verlet: v_{n+1/2}; Gear: the
+    /// predicted v_{n+1}), the masses and, for beams, the spins and their inertia. With
+    /// [`Simulation::fragment_ids`] it is what [`crate::motion::fragment_motion`] takes.
+    pub fn node_motion(&self) -> crate::motion::NodeMotion<'_> {
         let spin = self.state.rot.as_ref().zip(self.model.beams.as_ref());
-        crate::motion::internal_kinetic_energy(
-            &self.fragments.labels,
-            &crate::motion::NodeMotion {
-                x: &self.state.x_at_forces,
-                v: &self.state.v,
-                mass: &self.model.mass,
-                spin: spin.map(|(r, b)| (&r.w[..], &b.inertia[..])),
-            },
-        )
+        crate::motion::NodeMotion {
+            x: &self.state.x_at_forces,
+            v: &self.state.v,
+            mass: &self.model.mass,
+            spin: spin.map(|(r, b)| (&r.w[..], &b.inertia[..])),
+        }
     }
 
     /// Relabels if bonds broke and puts the fragment statistics into the last scalars, so a
