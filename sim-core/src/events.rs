@@ -158,6 +158,9 @@ pub struct Frame<'a> {
     pub time: f64,
     /// Positions x_n.
     pub positions: &'a [[f64; 3]],
+    /// The velocities the next step reads, as [`crate::Simulation::node_motion`] has them
+    /// (velocity Verlet: v_{n+1/2}, half a step after the positions).
+    pub velocities: &'a [[f64; 3]],
     /// Every bond broken since the start, in order; a sink keeps its own cursor into it.
     pub broken: &'a [BrokenBond],
     /// Fragment id of every node, when some sink asked for them.

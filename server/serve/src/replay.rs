@@ -213,6 +213,7 @@ mod tests {
                 step,
                 time,
                 positions: &positions,
+                velocities: &positions,
                 broken: &broken,
                 fragment_ids: Some(&ids),
                 fragments_version: 0,

@@ -85,6 +85,7 @@ impl Simulation {
             step: self.step.saturating_sub(1),
             time: t_n,
             positions: &self.state.x_at_forces,
+            velocities: &self.state.v,
             broken: &self.damage.log,
             fragment_ids: ids.then_some(&self.fragments.labels[..]),
             fragments_version: self.fragments.version,
