@@ -110,6 +110,75 @@ fn run_writes_summary_and_series() {
         }
     }
     assert_eq!(a, b);
+    check_fragments(&out, &s);
+    // fragments.json does not depend on the thread count either.
+    let read = |d: &std::path::Path| std::fs::read(d.join("fragments.json")).unwrap();
+    assert!(
+        read(&out) == read(&out2),
+        "fragments.json differs with --threads 1"
+    );
+}
+
+/// fragments.json against the summary: every node in exactly its fragment, the masses those
+/// of the summary, and the sums over fragments (mass, momentum, kinetic energy as rigid plus
+/// internal) the totals over the nodes.
+fn check_fragments(out: &std::path::Path, summary: &serde_json::Value) {
+    let text = std::fs::read_to_string(out.join("fragments.json")).unwrap();
+    let f: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let num = |v: &serde_json::Value| v.as_f64().unwrap();
+    let ids: Vec<u64> = f["fragment_ids"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert_eq!(ids.len() as u64, summary["n_nodes"].as_u64().unwrap());
+    let frags = f["fragments"].as_array().unwrap();
+    assert_eq!(f["n_fragments"], summary["n_fragments"]);
+    assert!(frags.len() > 1, "the test run breaks the shell");
+    let masses: Vec<f64> = frags.iter().map(|g| num(&g["mass"])).collect();
+    let summary_masses: Vec<f64> = summary["fragment_masses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect();
+    assert_eq!(masses, summary_masses, "largest first, as in the summary");
+    let mut seen = vec![false; ids.len()];
+    let (mut mass, mut momentum, mut kinetic) = (0.0, [0.0; 3], 0.0);
+    for g in frags {
+        let id = g["id"].as_u64().unwrap();
+        let nodes = g["node_indices"].as_array().unwrap();
+        assert_eq!(nodes.len() as u64, g["nodes"].as_u64().unwrap());
+        for n in nodes {
+            let n = n.as_u64().unwrap() as usize;
+            assert!(!seen[n] && ids[n] == id, "node {n} in fragment {id}");
+            seen[n] = true;
+        }
+        let rigid = num(&g["rigid_kinetic"]);
+        let split = num(&g["translational_kinetic"]) + num(&g["rotational_kinetic"]);
+        assert!((rigid - split).abs() <= 1e-12 * rigid.max(1e-300));
+        mass += num(&g["mass"]);
+        for (k, p) in momentum.iter_mut().enumerate() {
+            *p += num(&g["mass"]) * num(&g["velocity"][k]);
+        }
+        kinetic += rigid + num(&g["internal_kinetic"]);
+    }
+    assert!(seen.iter().all(|&s| s), "every node in a fragment");
+    let t = &f["totals"];
+    assert!((mass - num(&t["mass"])).abs() < 1e-12 * mass);
+    assert!((kinetic - num(&t["kinetic"])).abs() < 1e-9 * kinetic);
+    let scale = num(&t["mass"]) * (2.0 * kinetic / mass).sqrt();
+    for (k, p) in momentum.iter().enumerate() {
+        assert!(
+            (p - num(&t["momentum"][k])).abs() < 1e-9 * scale,
+            "momentum {k}"
+        );
+    }
+    // The totals are of the velocities half a step after the summary's synchronised ones.
+    let e = &summary["energy"];
+    let summary_kinetic = num(&e["kinetic"]) + num(&e["rotational"]);
+    assert!((num(&t["kinetic"]) / summary_kinetic - 1.0).abs() < 1e-2);
 }
 
 /// Runs with a config text and overrides; expects exit code 2 and a one-line error naming `field`.

@@ -8,10 +8,13 @@
 //! - [`series`]: series.csv, its columns (from [`sim_core::Scalars::FIELDS`]), its writer and
 //!   its reader.
 //! - [`strict_json`]: JSON text with duplicate keys refused.
-//! - [`output`]: writing files atomically, and a run's summary.json with its series.csv.
+//! - [`fragments`]: fragments.json, the final fragments with their motion.
+//! - [`output`]: writing files atomically, and a run's summary.json, series.csv,
+//!   fragments.json and figure3.svg.
 
 pub mod config;
 pub mod cost;
+pub mod fragments;
 pub mod output;
 pub mod series;
 pub mod strict_json;

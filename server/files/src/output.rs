@@ -1,5 +1,5 @@
-//! Writing run results: summary.json, series.csv and figure3.svg, each written atomically (temp file +
-//! rename) so that a reader never sees half a file.
+//! Writing run results: summary.json, series.csv, fragments.json and figure3.svg, each written
+//! atomically (temp file + rename) so that a reader never sees half a file.
 
 use crate::series::series_csv;
 use sim_core::{RunSummary, SeriesRow};
@@ -27,17 +27,31 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     written
 }
 
-/// Writes summary.json, series.csv and the Figure 3 picture (`figure3`, SVG text) into `dir`
-/// (created if needed).
-pub fn write_run(
-    dir: &Path,
-    summary: &RunSummary,
-    series: &[SeriesRow],
-    figure3: &str,
-) -> std::io::Result<()> {
+/// A run's results as its files hold them.
+pub struct RunFiles<'a> {
+    pub summary: &'a RunSummary,
+    pub series: &'a [SeriesRow],
+    /// fragments.json text ([`crate::fragments::run_fragments`]).
+    pub fragments: &'a [u8],
+    /// The Figure 3 picture, SVG text.
+    pub figure3: &'a str,
+}
+
+/// Writes summary.json, series.csv, fragments.json and figure3.svg into `dir` (created if
+/// needed); an error names the file.
+pub fn write_run(dir: &Path, run: &RunFiles) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    let json = serde_json::to_vec_pretty(summary).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), &json)?;
-    write_atomic(&dir.join("series.csv"), series_csv(series).as_bytes())?;
-    write_atomic(&dir.join("figure3.svg"), figure3.as_bytes())
+    let json = serde_json::to_vec_pretty(run.summary).map_err(std::io::Error::other)?;
+    let csv = series_csv(run.series);
+    let files: [(&str, &[u8]); 4] = [
+        ("summary.json", &json),
+        ("series.csv", csv.as_bytes()),
+        ("fragments.json", run.fragments),
+        ("figure3.svg", run.figure3.as_bytes()),
+    ];
+    for (name, bytes) in files {
+        write_atomic(&dir.join(name), bytes)
+            .map_err(|e| std::io::Error::new(e.kind(), format!("{name}: {e}")))?;
+    }
+    Ok(())
 }

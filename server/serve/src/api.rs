@@ -1,5 +1,6 @@
 //! REST handlers and the JSON error type. Every endpoint is documented in docs/api.md.
 
+use crate::accept::prefers_csv;
 use crate::api_error::ApiError;
 use crate::frames_api;
 use crate::lookup::{find, not_finished};
@@ -30,7 +31,9 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs", get(list_runs).post(create_run))
         .route("/runs/{id}", get(get_run).delete(delete_run))
         .route("/runs/{id}/fragments", get(get_fragments))
+        .route("/runs/{id}/fragments.json", get(get_fragments))
         .route("/runs/{id}/series", get(get_series))
+        .route("/runs/{id}/series.csv", get(get_series_csv))
         .route("/runs/{id}/figure3.svg", get(get_figure3))
         .route("/runs/{id}/recording.rrd", get(get_recording))
         .route("/runs/{id}/summary.json", get(get_summary))
@@ -91,8 +94,9 @@ fn links(id: &str) -> Value {
     json!({
         "self": format!("/api/runs/{id}"),
         "stream": format!("/api/runs/{id}/stream"),
-        "fragments": format!("/api/runs/{id}/fragments"),
+        "fragments": format!("/api/runs/{id}/fragments.json"),
         "series": format!("/api/runs/{id}/series"),
+        "series_csv": format!("/api/runs/{id}/series.csv"),
         "recording": format!("/api/runs/{id}/recording.rrd"),
         "figure3": format!("/api/runs/{id}/figure3.svg"),
         "summary": format!("/api/runs/{id}/summary.json"),
@@ -218,19 +222,48 @@ async fn finished_artifact(
         })
 }
 
+/// The series as JSON, or as series.csv when the request's `Accept` ranks `text/csv` above
+/// `application/json`.
 async fn get_series(
     State(app): State<Arc<App>>,
     RunId(id): RunId,
-) -> Result<Json<Value>, ApiError> {
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
     // The rows live in the simulation thread until it stops.
     let bytes = finished_artifact(&app, &id, "series.csv", "its series is", "no series").await?;
-    let v = series_json(&bytes).map_err(|e| {
-        ApiError::new(
-            StatusCode::INTERNAL_SERVER_ERROR,
-            format!("series.csv of run {id}: {e}"),
-        )
-    })?;
-    Ok(Json(v))
+    let accept = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok());
+    let mut resp = if prefers_csv(accept.unwrap_or("")) {
+        csv_response(&id, bytes)
+    } else {
+        let v = series_json(&bytes).map_err(|e| {
+            ApiError::new(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                format!("series.csv of run {id}: {e}"),
+            )
+        })?;
+        Json(v).into_response()
+    };
+    resp.headers_mut()
+        .insert(header::VARY, HeaderValue::from_static("accept"));
+    Ok(resp)
+}
+
+/// series.csv of a finished run, the file `shellfrag run` writes.
+async fn get_series_csv(
+    State(app): State<Arc<App>>,
+    RunId(id): RunId,
+) -> Result<Response, ApiError> {
+    let bytes = finished_artifact(&app, &id, "series.csv", "its series is", "no series").await?;
+    Ok(csv_response(&id, bytes))
+}
+
+fn csv_response(id: &str, bytes: Vec<u8>) -> Response {
+    let disposition = format!("attachment; filename=\"shellfrag-{id}-series.csv\"");
+    let headers = [
+        (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
+        (header::CONTENT_DISPOSITION, disposition),
+    ];
+    (headers, bytes).into_response()
 }
 
 /// series.csv as `{"columns": [...], "rows": [[...], ...]}`: integer columns as integers, the

@@ -10,13 +10,14 @@
 //! - [`stream`]: the WebSocket sessions (one task per client, its own cursor into the log);
 //! - [`api`]: the REST handlers; [`api_error`]: their JSON error answer; [`run_id`]: the
 //!   run id of a path; [`retention`]: removing finished runs (on request, and the oldest
-//!   over `--max-data-bytes`);
+//!   over `--max-data-bytes`); `accept`: JSON or CSV by the request's `Accept`;
 //! - [`settings`], [`server`]: the limits, and serving until a signal; `connections`: the
 //!   accept loop with its header timeout and connection limit.
 //!
 //! The bytes on the wire are shellfrag-wire's (docs/protocol.md); endpoints, status codes,
 //! limits and defaults: docs/api.md.
 
+mod accept;
 pub mod api;
 pub mod api_error;
 mod connections;

@@ -8,10 +8,10 @@ use crate::replay::{ReplayFrames, ReplaySink};
 use crate::status::{end_message, Brief, RunState};
 use crate::sync::lock;
 use shellfrag_files::cost::RunCost;
-use shellfrag_files::output::{write_atomic, write_run};
+use shellfrag_files::fragments::run_fragments;
+use shellfrag_files::output::{write_atomic, write_run, RunFiles};
 use shellfrag_files::series::series_csv;
 use sim_core::{RunControl, RunSummary, Simulation, Sink, StopReason};
-use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -116,7 +116,7 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     drop(recorder);
     let has_recording =
         cfg.record && std::fs::rename(&partial, run.dir.join("recording.rrd")).is_ok();
-    let fragments = fragments_json(&mut sim);
+    let fragments = run_fragments(&mut sim);
     let figure3 = sim_core::figure3::run_picture(&mut sim, &summary);
     let summary_json = serde_json::to_vec_pretty(&summary).map_err(|e| e.to_string())?;
     *lock(&run.artifacts) = Some(Arc::new(Artifacts {
@@ -208,7 +208,7 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
     }
 }
 
-/// Writes the run's result files (summary.json, series.csv, figure3.svg, fragments.json, the
+/// Writes the run's result files (summary.json, series.csv, fragments.json, figure3.svg, the
 /// stream's topology and last frame, the replay frames); the first failure is returned, naming
 /// the file.
 fn save_files(
@@ -221,14 +221,13 @@ fn save_files(
     frames: Option<ReplayFrames>,
 ) -> Result<(), String> {
     let named = |what: &str, r: std::io::Result<()>| r.map_err(|e| format!("{what}: {e}"));
-    named(
-        "summary.json/series.csv/figure3.svg",
-        write_run(&run.dir, summary, sim.series(), figure3),
-    )?;
-    named(
-        "fragments.json",
-        write_atomic(&run.dir.join("fragments.json"), fragments),
-    )?;
+    let files = RunFiles {
+        summary,
+        series: sim.series(),
+        fragments,
+        figure3,
+    };
+    write_run(&run.dir, &files).map_err(|e| e.to_string())?;
     if let Some((topology, last)) = live.final_messages() {
         named(
             "topology.bin",
@@ -251,31 +250,4 @@ fn save_files(
         )?;
     }
     Ok(())
-}
-
-/// fragments.json: fragment id of every node, the broken bonds in breaking order, and the
-/// fragments (id, node count, mass) largest first.
-fn fragments_json(sim: &mut Simulation) -> Vec<u8> {
-    let ids = sim.fragment_ids().to_vec();
-    let frags = sim.fragments();
-    let mut counts: BTreeMap<u32, usize> = BTreeMap::new();
-    for &i in &ids {
-        *counts.entry(i).or_default() += 1;
-    }
-    let fragments: Vec<serde_json::Value> = frags
-        .iter()
-        .map(|&(id, mass)| {
-            serde_json::json!({"id": id, "nodes": counts.get(&id).copied().unwrap_or(0), "mass": mass})
-        })
-        .collect();
-    let broken: Vec<u32> = sim.broken_log().iter().map(|b| b.bond).collect();
-    let v = serde_json::json!({
-        "n_nodes": ids.len(),
-        "n_bonds": sim.mesh().bonds.len(),
-        "n_fragments": frags.len(),
-        "fragment_ids": ids,
-        "broken_bonds": broken,
-        "fragments": fragments,
-    });
-    serde_json::to_vec(&v).unwrap_or_default()
 }

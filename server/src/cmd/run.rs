@@ -1,10 +1,12 @@
-//! `shellfrag run`: one simulation, written as summary.json, series.csv and figure3.svg.
+//! `shellfrag run`: one simulation, written as summary.json, series.csv, fragments.json and
+//! figure3.svg.
 
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use shellfrag_files::config::{load_config, read_config_file, Limits};
 use shellfrag_files::cost::{CostLimits, RunCost};
-use shellfrag_files::output::write_run;
+use shellfrag_files::fragments::run_fragments;
+use shellfrag_files::output::{write_run, RunFiles};
 use sim_core::{RunControl, Simulation, Sink, StopReason};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -18,7 +20,7 @@ pub struct RunArgs {
     /// Override a field: `--set nodes=20000`, `--set loading.pressure_ratio=1.5` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Output directory for summary.json, series.csv and figure3.svg.
+    /// Output directory for summary.json, series.csv, fragments.json and figure3.svg.
     #[arg(long)]
     pub out: PathBuf,
     /// Also write the paper's Figure 3 picture of the final state (SVG) to this file.
@@ -103,7 +105,14 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
     drop(sink_refs);
     drop(sinks);
     let picture = sim_core::figure3::run_picture(&mut sim, &summary);
-    write_run(&args.out, &summary, sim.series(), &picture)
+    let fragments = run_fragments(&mut sim);
+    let files = RunFiles {
+        summary: &summary,
+        series: sim.series(),
+        fragments: &fragments,
+        figure3: &picture,
+    };
+    write_run(&args.out, &files)
         .map_err(|e| CliError::failure(format!("--out {}: {e}", args.out.display())))?;
     if let Some(path) = &args.figure3 {
         std::fs::write(path, &picture)
