@@ -69,6 +69,14 @@ fn count(x: f64) -> u64 {
 /// Largest plausible stable step, in R/c times sqrt(N) (see the module doc).
 const STEP_TRANSIT_SQRT_N: f64 = 1.75;
 
+/// The interval between the frames a run writes out (s): `record_interval` R/c, by default
+/// 1/10 of the breathing period (the recording's frames, and `run --export`'s default).
+pub fn frame_interval(cfg: &RunConfig) -> f64 {
+    let units = cfg.natural_units();
+    cfg.record_interval
+        .map_or(units.breathing_period / 10.0, |s| s * units.transit_time)
+}
+
 impl RunCost {
     /// The cost with the time step estimated from the config (before the mesh is built).
     pub fn estimate(cfg: &RunConfig) -> RunCost {
@@ -91,10 +99,7 @@ impl RunCost {
             .map_or(units.breathing_period / 50.0, |s| s * units.transit_time);
         let series_rows = every(sample);
         let (frames, recording_bytes) = if cfg.record {
-            let interval = cfg
-                .record_interval
-                .map_or(units.breathing_period / 10.0, |s| s * units.transit_time);
-            let frames = every(interval);
+            let frames = every(frame_interval(cfg));
             let n = nodes as f64;
             let bytes = RECORDING_FIXED
                 + RECORDING_STATIC_PER_NODE * n

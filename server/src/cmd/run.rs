@@ -5,9 +5,10 @@ use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use shellfrag_files::config::{load_config, read_config_file, Limits};
 use shellfrag_files::cost::{CostLimits, RunCost};
+use shellfrag_files::export::Exporter;
 use shellfrag_files::fragments::run_fragments;
 use shellfrag_files::output::{write_run, RunFiles};
-use sim_core::{RunControl, Simulation, Sink, StopReason};
+use sim_core::{RunConfig, RunControl, RunSummary, Simulation, Sink, StopReason};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -29,6 +30,19 @@ pub struct RunArgs {
     /// Also write a Rerun recording to this file.
     #[arg(long)]
     pub rrd: Option<PathBuf>,
+    /// Also write the frames into this directory for ParaView (VTK PolyData shell_NNNNN.vtp
+    /// with the time series shell.pvd) and OVITO (extended XYZ shell.xyz); docs/export.md.
+    #[arg(long, value_name = "DIR")]
+    pub export: Option<PathBuf>,
+    /// Simulated time between exported frames, in R/c (default: the run's frame interval,
+    /// `record_interval`, itself by default 1/10 of the breathing period).
+    #[arg(
+        long,
+        value_name = "T",
+        requires = "export",
+        allow_hyphen_values = true
+    )]
+    pub export_interval: Option<f64>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -47,6 +61,12 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
     // Before any work: an --out that cannot be a directory is bad input, not a late failure.
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::bad_input(format!("--out {}: {e}", args.out.display())))?;
+    let mut exporter = match &args.export {
+        Some(dir) => {
+            Some(Exporter::create(dir, args.export_interval, &cfg).map_err(CliError::bad_input)?)
+        }
+        None => None,
+    };
     if let Some(t) = args.threads {
         if t == 0 || t > 1024 {
             return Err(CliError::bad_input(format!(
@@ -71,52 +91,10 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
         }
         tracing::warn!("{e}; running it as --force asks");
     }
-    let mut sinks: Vec<Box<dyn Sink>> = Vec::new();
-    if let Some(path) = &args.rrd {
-        let recorder = shellfrag_record::recorder_sink(path, &cfg);
-        sinks.push(recorder.map_err(|e| CliError::bad_input(format!("--rrd: {e}")))?);
-    }
-    let mut sink_refs: Vec<&mut dyn Sink> = sinks
-        .iter_mut()
-        .map(|s| s.as_mut() as &mut dyn Sink)
-        .collect();
-    let show = !args.quiet && std::io::stderr().is_terminal();
-    let bar = if show {
-        let b = ProgressBar::new(1000);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% of max_time {msg}",
-            )
-            .expect("valid template"),
-        );
-        Some(b)
-    } else {
-        None
-    };
-    let control = RunControl::default();
-    let summary = sim.run_with_progress(&mut sink_refs, &control, &mut |f| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-    });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    drop(sink_refs);
-    drop(sinks);
-    let picture = sim_core::figure3::run_picture(&mut sim, &summary);
-    let fragments = run_fragments(&mut sim);
-    let files = RunFiles {
-        summary: &summary,
-        series: sim.series(),
-        fragments: &fragments,
-        figure3: &picture,
-    };
-    write_run(&args.out, &files)
-        .map_err(|e| CliError::failure(format!("--out {}: {e}", args.out.display())))?;
-    if let Some(path) = &args.figure3 {
-        std::fs::write(path, &picture)
-            .map_err(|e| CliError::failure(format!("--figure3 {}: {e}", path.display())))?;
+    let summary = simulate(&mut sim, &cfg, &args, exporter.as_mut())?;
+    write_results(&mut sim, &summary, &args)?;
+    if let Some(e) = &exporter {
+        e.result().map_err(CliError::failure)?;
     }
     if !args.quiet {
         eprintln!(
@@ -134,6 +112,75 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
         return Err(CliError::failure(
             summary.failure.unwrap_or_else(|| "diverged".into()),
         ));
+    }
+    Ok(())
+}
+
+/// Runs the simulation with the sinks the options ask for (recording, export) and a progress
+/// bar on a terminal.
+fn simulate(
+    sim: &mut Simulation,
+    cfg: &RunConfig,
+    args: &RunArgs,
+    exporter: Option<&mut Exporter>,
+) -> Result<RunSummary, CliError> {
+    let mut recorder = match &args.rrd {
+        Some(path) => Some(
+            shellfrag_record::recorder_sink(path, cfg)
+                .map_err(|e| CliError::bad_input(format!("--rrd: {e}")))?,
+        ),
+        None => None,
+    };
+    let mut sinks: Vec<&mut dyn Sink> = Vec::new();
+    if let Some(r) = recorder.as_mut() {
+        sinks.push(r.as_mut());
+    }
+    if let Some(e) = exporter {
+        sinks.push(e);
+    }
+    let show = !args.quiet && std::io::stderr().is_terminal();
+    let bar = show.then(|| {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% of max_time {msg}",
+            )
+            .expect("valid template"),
+        );
+        b
+    });
+    let control = RunControl::default();
+    let summary = sim.run_with_progress(&mut sinks, &control, &mut |f| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(summary)
+}
+
+/// Writes summary.json, series.csv, fragments.json and figure3.svg into --out, and the
+/// picture where --figure3 says.
+fn write_results(
+    sim: &mut Simulation,
+    summary: &RunSummary,
+    args: &RunArgs,
+) -> Result<(), CliError> {
+    let picture = sim_core::figure3::run_picture(sim, summary);
+    let fragments = run_fragments(sim);
+    let files = RunFiles {
+        summary,
+        series: sim.series(),
+        fragments: &fragments,
+        figure3: &picture,
+    };
+    write_run(&args.out, &files)
+        .map_err(|e| CliError::failure(format!("--out {}: {e}", args.out.display())))?;
+    if let Some(path) = &args.figure3 {
+        std::fs::write(path, &picture)
+            .map_err(|e| CliError::failure(format!("--figure3 {}: {e}", path.display())))?;
     }
     Ok(())
 }
