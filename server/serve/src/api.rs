@@ -4,7 +4,7 @@ use crate::accept::prefers_csv;
 use crate::api_error::ApiError;
 use crate::frames_api;
 use crate::lookup::{find, not_finished};
-use crate::registry::{valid_id, App, Run, SubmitError};
+use crate::registry::{App, Run, SubmitError};
 use crate::retention::remove_finished;
 use crate::run_id::RunId;
 use crate::status::RunState;
