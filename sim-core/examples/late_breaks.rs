@@ -1,5 +1,6 @@
-//! Where and when bonds break: a histogram of break times (R/c) and, for the breaks after a
-//! given time, the sizes of the fragments their two nodes end in.
+//! Where and when bonds break: the run's crack diagnostics, a histogram of break times (R/c),
+//! for the breaks after a given time the sizes of the fragments their two nodes end in, and
+//! when the fragments split (how late the break-up goes on).
 //! `cargo run --release -p sim-core --example late_breaks -- CONFIG_JSON [AFTER_R_OVER_C]`
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -19,10 +20,14 @@ fn main() {
         hist[(b.time / tc) as usize] += 1;
     }
     println!(
-        "stop {:?} at {:.1} R/c, {} broken",
+        "stop {:?} at {:.1} R/c, {} broken ({:.3} of the bonds, {:.2} on boundaries), M_max/M_tot {:.3}, {} fragments",
         s.stop_reason,
         s.sim_time_natural,
-        log.len()
+        log.len(),
+        s.cracks.broken_fraction,
+        s.cracks.boundary_fraction,
+        s.m_max_over_m_tot,
+        s.n_fragments
     );
     println!("breaks per R/c: {hist:?}");
     let mut classes = std::collections::BTreeMap::new();
@@ -47,4 +52,39 @@ fn main() {
         *classes.entry(key).or_insert(0usize) += 1;
     }
     println!("breaks after {after} R/c by final fragment sizes: {classes:?}");
+    print_splits(&sim.mesh().bonds, &log, &labels, tc);
+}
+
+/// When the fragments split: bonds are put back in reverse order of breaking (union-find from
+/// the final fragments), and a bond that joins two pieces marks a split at its break time.
+fn print_splits(bonds: &[[u32; 2]], log: &[sim_core::BrokenBond], labels: &[u32], tc: f64) {
+    let mut parent: Vec<usize> = labels.iter().map(|&l| l as usize).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut splits = Vec::new();
+    for b in log.iter().rev() {
+        let [i, j] = bonds[b.bond as usize];
+        let (ri, rj) = (root(&mut parent, i as usize), root(&mut parent, j as usize));
+        if ri != rj {
+            parent[ri.max(rj)] = ri.min(rj);
+            splits.push(b.time / tc);
+        }
+    }
+    splits.reverse();
+    let count_after = |t: f64| splits.iter().filter(|&&s| s > t).count();
+    println!(
+        "{} splits; after 5/8/10/15/20 R/c: {} {} {} {} {}; last ten at {:.1?}",
+        splits.len(),
+        count_after(5.0),
+        count_after(8.0),
+        count_after(10.0),
+        count_after(15.0),
+        count_after(20.0),
+        &splits[splits.len().saturating_sub(10)..]
+    );
 }
