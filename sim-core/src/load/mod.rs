@@ -74,12 +74,12 @@ impl AnyLoad {
                 ..
             } => {
                 let v0 = cfg.impact_velocity();
-                let slip = plate::FRICTION_REGULARISATION * v0.max(cfg.natural_units().v_star);
+                let v_star = cfg.natural_units().v_star;
                 AnyLoad::Plate(Plate::below(mesh, cfg.young * cfg.thickness, gap).build(
                     v0,
                     contact_stiffness,
                     friction,
-                    slip,
+                    v_star,
                 ))
             }
         }

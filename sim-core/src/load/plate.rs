@@ -86,9 +86,10 @@ pub struct PlateBuilder {
 }
 
 impl PlateBuilder {
-    /// The plate for start speed `velocity`, stiffness factor, friction mu and the friction's
-    /// regularisation speed.
-    pub fn build(self, velocity: f64, stiffness_factor: f64, friction: f64, slip: f64) -> Plate {
+    /// The plate for start speed `velocity`, stiffness factor and friction mu; the friction's
+    /// regularisation speed is [`FRICTION_REGULARISATION`] times max(v0, `v_star`).
+    pub fn build(self, velocity: f64, stiffness_factor: f64, friction: f64, v_star: f64) -> Plate {
+        let slip = FRICTION_REGULARISATION * velocity.max(v_star);
         Plate {
             velocity,
             height: self.height,

@@ -7,7 +7,7 @@
 pub mod record;
 
 use crate::loads::LoadKind;
-use record::{describe, SweepRecord};
+use record::{companion_path, describe, SweepRecord};
 use shellfrag_files::output::write_atomic;
 use sim_core::{RunSummary, StopReason};
 use std::collections::{BTreeMap, HashSet};
@@ -104,16 +104,6 @@ pub fn masses_line(load: f64, s: &RunSummary) -> String {
 /// The companion masses file of a CSV path.
 pub fn masses_path(csv: &Path) -> PathBuf {
     companion_path(csv, "masses.jsonl")
-}
-
-/// The file beside a sweep CSV `FILE.csv` named `FILE.{suffix}`.
-pub fn companion_path(csv: &Path, suffix: &str) -> PathBuf {
-    let name = csv
-        .file_name()
-        .and_then(|s| s.to_str())
-        .unwrap_or("sweep.csv");
-    let stem = name.strip_suffix(".csv").unwrap_or(name);
-    csv.with_file_name(format!("{stem}.{suffix}"))
 }
 
 /// Key of a run for resuming: the exact bits of the load and the seed.

@@ -28,7 +28,17 @@ pub fn program_version() -> String {
 
 /// The record file of a sweep CSV: `FILE.sweep.json` for `FILE.csv`.
 pub fn record_path(csv: &Path) -> PathBuf {
-    super::companion_path(csv, "sweep.json")
+    companion_path(csv, "sweep.json")
+}
+
+/// The file beside a sweep CSV `FILE.csv` named `FILE.{suffix}`.
+pub fn companion_path(csv: &Path, suffix: &str) -> PathBuf {
+    let name = csv
+        .file_name()
+        .and_then(|s| s.to_str())
+        .unwrap_or("sweep.csv");
+    let stem = name.strip_suffix(".csv").unwrap_or(name);
+    csv.with_file_name(format!("{stem}.{suffix}"))
 }
 
 /// What a sweep's rows share.
