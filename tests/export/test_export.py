@@ -13,7 +13,6 @@ import json
 import os
 import subprocess
 import sys
-import traceback
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -22,22 +21,12 @@ import numpy as np
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from checks import check, exit_code  # noqa: E402 - tests/checks.py, shared by the suites
+
 BIN = os.environ["SHELLFRAG_BIN"]
 WORK = Path(os.environ["WORK"])
 NODES, SEED, INTERVAL = 3000, 3, 1.0  # R/c between frames
-
-results: list[tuple[str, bool, str]] = []
-
-
-def check(name: str, fn) -> None:
-    try:
-        fn()
-        results.append((name, True, ""))
-        print(f"PASS {name}", flush=True)
-    except Exception as e:  # noqa: BLE001 - a failed check of any kind
-        results.append((name, False, f"{type(e).__name__}: {e}"))
-        print(f"FAIL {name}: {type(e).__name__}: {e}", flush=True)
-        traceback.print_exc(limit=3)
 
 
 def run(args: list[str]) -> subprocess.CompletedProcess:
@@ -172,10 +161,7 @@ def main() -> int:
     check("broken bonds as line cells between the bond's nodes", broken_bonds_are_line_cells)
     check("extended XYZ (ase) equals the .vtp frames (vtk)", xyz_equals_vtp)
     check("bad --export / --export-interval: exit 2 naming the option", bad_input_names_the_option)
-    passed = sum(1 for r in results if r[1])
-    failed = len(results) - passed
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
+    return exit_code()
 
 
 if __name__ == "__main__":

@@ -14,7 +14,6 @@ import os
 import shutil
 import subprocess
 import sys
-import traceback
 from collections import defaultdict
 from pathlib import Path
 
@@ -22,25 +21,13 @@ import numpy as np
 import pyarrow as pa
 import rerun.experimental as rx
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from checks import check, exit_code, results  # noqa: E402 - tests/checks.py, shared by the suites
+
 BIN = os.environ["SHELLFRAG_BIN"]
 RERUN = os.environ["RERUN"]
 WORK = Path(os.environ["WORK"])
 PALETTE = 1023  # server/record/src/palette.rs: PALETTE
-
-
-results: list[tuple[str, bool, str]] = []
-
-
-def check(name: str, fn) -> None:
-    try:
-        fn()
-        results.append((name, True, ""))
-        print(f"PASS {name}", flush=True)
-    except Exception as e:  # noqa: BLE001 - a failed check of any kind
-        msg = f"{type(e).__name__}: {e}"
-        results.append((name, False, msg))
-        print(f"FAIL {name}: {msg}", flush=True)
-        traceback.print_exc(limit=3)
 
 
 def class_of(fragment: int, largest: int) -> int:
@@ -460,10 +447,7 @@ def main() -> int:
 
     check("unwritable --rrd path: exit 2 with a message", bad_path)
 
-    passed = sum(1 for _, ok, _ in results if ok)
-    failed = len(results) - passed
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
+    return exit_code()
 
 
 if __name__ == "__main__":
