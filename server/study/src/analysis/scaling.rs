@@ -69,11 +69,7 @@ pub fn fit_scaling(
         normalisation: norm,
         tau: beta[1],
         delta: beta[2],
-        x_star: if beta[3] > 0.0 {
-            1.0 / beta[3]
-        } else {
-            f64::INFINITY
-        },
+        x_star: cutoff_scale(beta[3]),
         deviance_per_dof,
         n_bins: rows.len(),
         loads: used.iter().map(|u| u.0).collect(),
@@ -160,15 +156,20 @@ pub fn fit_cutoff(
     Some(CutoffFit {
         load: ds.loads[load_index],
         tau: beta[1],
-        s_star: if beta[2] > 0.0 {
-            1.0 / beta[2]
-        } else {
-            f64::INFINITY
-        },
+        s_star: cutoff_scale(beta[2]),
         deviance_per_dof,
         n_bins: filled,
         s_range: (s_lo, s_max),
     })
+}
+
+/// The cut-off scale 1/r of a fitted exponential rate r: infinite (no cut-off seen) for r <= 0.
+fn cutoff_scale(rate: f64) -> f64 {
+    if rate > 0.0 {
+        1.0 / rate
+    } else {
+        f64::INFINITY
+    }
 }
 
 #[cfg(test)]
