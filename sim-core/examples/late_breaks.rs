@@ -29,6 +29,12 @@ fn main() {
         s.m_max_over_m_tot,
         s.n_fragments
     );
+    println!(
+        "internal kinetic energy {:.2e} of the energy put in, dissipated {:.3}, residual {:.1e}",
+        s.internal_kinetic / s.energy.imparted,
+        s.energy.dissipated / s.energy.imparted,
+        s.energy.relative_residual
+    );
     println!("breaks per R/c: {hist:?}");
     let mut classes = std::collections::BTreeMap::new();
     for b in log.iter().filter(|b| b.time / tc > after) {

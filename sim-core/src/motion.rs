@@ -51,8 +51,10 @@ struct Sums {
     j: DMat3,
 }
 
-/// The motion of every fragment of `labels` (fragment id per node), in order of id.
-pub fn fragment_motion(labels: &[u32], n: &NodeMotion) -> Vec<FragmentMotion> {
+/// Per-fragment sums, indexed by fragment id (entries of ids that are no fragment have no
+/// nodes): the first pass (mass, momentum, kinetic energy), then the angular momentum and
+/// inertia tensor about each centre of mass.
+fn fragment_sums(labels: &[u32], n: &NodeMotion) -> Vec<Sums> {
     let count = labels.len();
     // (glam's DMat3::default() is the identity, so the zeros are spelled out.)
     let zero = Sums {
@@ -93,7 +95,13 @@ pub fn fragment_motion(labels: &[u32], n: &NodeMotion) -> Vec<FragmentMotion> {
             s.j += DMat3::from_diagonal(DVec3::splat(inertia[i]));
         }
     }
-    sums.iter()
+    sums
+}
+
+/// The motion of every fragment of `labels` (fragment id per node), in order of id.
+pub fn fragment_motion(labels: &[u32], n: &NodeMotion) -> Vec<FragmentMotion> {
+    fragment_sums(labels, n)
+        .iter()
         .enumerate()
         .filter(|(_, s)| s.nodes > 0)
         .map(|(id, s)| {
@@ -113,6 +121,34 @@ pub fn fragment_motion(labels: &[u32], n: &NodeMotion) -> Vec<FragmentMotion> {
                 translational_kinetic: translation.min(s.kinetic),
                 rigid_kinetic: rigid.min(s.kinetic),
                 internal_kinetic: (s.kinetic - rigid).max(0.0),
+            }
+        })
+        .collect()
+}
+
+/// A fragment's rigid motion: its centre of mass, that centre's velocity and the angular
+/// velocity Omega = J^-1 L, so that a node at x moves rigidly with v_c + Omega x (x - x_c)
+/// and spins with Omega.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RigidMotion {
+    pub centre: DVec3,
+    pub velocity: DVec3,
+    pub omega: DVec3,
+}
+
+/// The rigid motion of every fragment, indexed by fragment id (ids that are no fragment get
+/// zeros), so that `rigid[labels[i]]` is node i's.
+pub fn rigid_motions(labels: &[u32], n: &NodeMotion) -> Vec<RigidMotion> {
+    fragment_sums(labels, n)
+        .iter()
+        .map(|s| {
+            if s.nodes == 0 {
+                return RigidMotion::default();
+            }
+            RigidMotion {
+                centre: s.mx / s.mass,
+                velocity: s.mv / s.mass,
+                omega: solve(s.j, s.l),
             }
         })
         .collect()

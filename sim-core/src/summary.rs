@@ -48,6 +48,9 @@ pub struct StageCounters {
     pub breaking_s: f64,
     pub labelling_s: f64,
     pub sinks_s: f64,
+    /// The fragment damping's drag (and the labelling it needs).
+    #[serde(default)]
+    pub fragment_damping_s: f64,
     pub labellings: u64,
     pub diagnostic_steps: u64,
 }

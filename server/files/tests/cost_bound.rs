@@ -11,7 +11,7 @@ use shellfrag_files::cost::{CostLimits, RunCost};
 use sim_core::{RunControl, Simulation};
 
 /// Every number field with a range of ordinary values inside its allowed range.
-const NUMBER_FIELDS: [(&str, f64, f64); 18] = [
+const NUMBER_FIELDS: [(&str, f64, f64); 19] = [
     ("min_separation", 0.0, 0.8),
     ("radius", 0.1, 10.0),
     ("thickness", 1e-3, 0.1),
@@ -24,6 +24,7 @@ const NUMBER_FIELDS: [(&str, f64, f64); 18] = [
     ("softening", 0.0, 1.0),
     ("damping", 0.0, 1.0),
     ("rotational_damping", 0.0, 1.0),
+    ("fragment_damping", 0.0, 10.0),
     ("dt_fraction", 1e-4, 2.0),
     ("max_time", 0.01, 100.0),
     ("quiet_time", 0.01, 100.0),

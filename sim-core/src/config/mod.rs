@@ -86,6 +86,15 @@ pub struct RunConfig {
     /// Beams: dashpot on the nodes' relative angular velocity, as a fraction of critical
     /// damping of the bond's bending, 0 ..= 1.
     pub rotational_damping: f64,
+    /// Drag on each node's motion relative to its fragment's rigid motion, as a rate in units
+    /// of c/R (the motion relative to the fragment decays as exp(-rate t)), 0 ..= 10; 0 = off.
+    /// Damps the slow ringing of large fragments that bond dashpots leave alone. Velocity
+    /// Verlet only.
+    pub fragment_damping: f64,
+    /// When the fragment damping starts, in R/c, 0 ..= 100000: with a start after the
+    /// break-up it only removes the ringing left afterwards and leaves the break-up itself
+    /// exactly as without it.
+    pub fragment_damping_start: f64,
     /// Time step as a fraction of the stable step 2 / omega_max, (0, 2].
     pub dt_fraction: f64,
     /// Time integrator: "velocity_verlet" (default) or "gear".
@@ -130,6 +139,8 @@ impl Default for RunConfig {
             softening: 0.0,
             damping: 0.0,
             rotational_damping: 0.0,
+            fragment_damping: 0.0,
+            fragment_damping_start: 0.0,
             dt_fraction: 0.1,
             integrator: Integrator::VelocityVerlet,
             max_time: 40.0,
@@ -272,6 +283,20 @@ impl RunConfig {
             1.0,
             false,
         )?;
+        check("fragment_damping", self.fragment_damping, 0.0, 10.0, false)?;
+        check(
+            "fragment_damping_start",
+            self.fragment_damping_start,
+            0.0,
+            1e5,
+            false,
+        )?;
+        if self.fragment_damping > 0.0 && self.integrator == Integrator::Gear {
+            return Err(err(
+                "fragment_damping",
+                "needs integrator \"velocity_verlet\" (it acts between kick-drift steps)".into(),
+            ));
+        }
         if let Some(f) = self.relax_fraction {
             check("relax_fraction", f, 0.0, 1.0, true)?;
         }

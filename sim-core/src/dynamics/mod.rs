@@ -11,6 +11,7 @@ pub mod beam_math;
 pub mod beams;
 mod beams_avx;
 pub mod bonds;
+pub mod fragment_damping;
 pub mod kernel;
 pub mod lanes;
 pub mod node;

@@ -17,6 +17,7 @@ mod step;
 use crate::config::{NaturalUnits, RunConfig};
 use crate::cracks::BrokenBond;
 use crate::cracks::{boundary_fraction, ClusterScratch};
+use crate::dynamics::fragment_damping::FragmentDamping;
 use crate::dynamics::{BondTable, ChunkOutput, State};
 use crate::events::Scalars;
 use crate::fragments::{fragment_masses, fragment_stats, label_fragments_into};
@@ -157,6 +158,9 @@ pub struct Simulation {
     next_sample: f64,
     /// The last check of the fragments' internal motion for the relaxed stop: (time, J).
     relax_check: Option<(f64, f64)>,
+    /// With `fragment_damping` > 0: the drag, and the fragment labels it last used with the
+    /// number of broken bonds they were made for (usize::MAX: not labelled yet).
+    fragment_damping: Option<(FragmentDamping, Vec<u32>, usize)>,
     pub counters: StageCounters,
     warnings: Vec<String>,
 }

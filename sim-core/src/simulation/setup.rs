@@ -3,6 +3,7 @@
 use super::{Damage, Fragments, Ledger, SetupError, Simulation, Skips};
 use crate::config::RunConfig;
 use crate::dynamics::bonds::BondData;
+use crate::dynamics::fragment_damping::FragmentDamping;
 use crate::dynamics::{BondTable, ChunkOutput, State, CHUNK};
 use crate::events::Scalars;
 use crate::geometry::Mesh;
@@ -76,6 +77,10 @@ impl Simulation {
         let warnings = setup_warnings(cfg, &model);
         let n_bonds = mesh.bonds.len();
         let velocity_dependent = cfg.damping > 0.0 || load.velocity_dependent();
+        let fragment_damping = (cfg.fragment_damping > 0.0).then(|| {
+            let rate = cfg.fragment_damping / units.transit_time;
+            (FragmentDamping::new(rate), vec![0; n], usize::MAX)
+        });
         Ok(Simulation {
             cfg: cfg.clone(),
             units,
@@ -118,6 +123,7 @@ impl Simulation {
             sample_interval,
             next_sample: 0.0,
             relax_check: None,
+            fragment_damping,
             counters: StageCounters::default(),
             warnings,
             model,

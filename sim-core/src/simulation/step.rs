@@ -7,11 +7,14 @@
 //!    whichever chunk found them), their energy is booked as released, the load hears of it.
 //! 4. `account`: on diagnostic steps the scalars at t_n, the ledger's residual and, when its
 //!    time has come, a series row.
+//! 5. `damp`: with `fragment_damping`, the drag on each node's motion relative to its
+//!    fragment's rigid motion ([`crate::dynamics::fragment_damping`]).
 
 use super::Simulation;
 use crate::cracks::BrokenBond;
 use crate::dynamics::{BeamForces, SpringForces, State};
 use crate::events::Scalars;
+use crate::fragments::label_fragments_into;
 use crate::integrator::{ForceField, Integrator};
 use crate::SeriesRow;
 use std::time::Instant;
@@ -54,6 +57,7 @@ impl Simulation {
         self.fracture(&sums, plan.t_n);
         self.account(plan, &sums);
         self.ledger.add(sums.work, sums.dissipated);
+        self.damp_fragments();
         self.step += 1;
         sums.broken
     }
@@ -109,6 +113,35 @@ impl Simulation {
             integrator.step(state, forces, plan.diagnostics)
         });
         self.counters.kernel_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Stage 5, `damp`: with `fragment_damping`, the drag on the motion relative to each
+    /// fragment's rigid motion, after the step (the energy it takes is booked as dissipated,
+    /// and so is in the next diagnostic step's balance).
+    fn damp_fragments(&mut self) {
+        // (`time` is t_n of the step just taken: the drag starts with the first step at or
+        // after the start.)
+        if self.time() < self.cfg.fragment_damping_start * self.units.transit_time {
+            return;
+        }
+        let Some((drag, labels, labelled_at)) = self.fragment_damping.as_mut() else {
+            return;
+        };
+        let t0 = Instant::now();
+        let broken = self.damage.log.len();
+        if broken != *labelled_at {
+            label_fragments_into(
+                labels,
+                labels.len(),
+                &self.model.mesh.bonds,
+                &self.damage.intact,
+            );
+            *labelled_at = broken;
+        }
+        let inertia = self.model.beams.as_ref().map(|b| &b.inertia[..]);
+        let removed = drag.apply(labels, &mut self.state, &self.model.mass, inertia, self.dt);
+        self.ledger.add(0.0, removed);
+        self.counters.fragment_damping_s += t0.elapsed().as_secs_f64();
     }
 
     fn collect(&mut self) -> StepSums {
