@@ -11,7 +11,7 @@ pub enum PresetName {
     Quick,
     /// The crack-forming model of configs/paper-impact.json at N = 10^4 and 2 x 10^4, large
     /// enough for exponents, with a finite-size check (hours on 2 cores: a beam run at
-    /// N = 10^4 and 30 R/c costs about 2.5 CPU minutes, at 2 x 10^4 about 7).
+    /// N = 10^4 costs about 1 CPU minute, relaxed near 22 R/c, at 2 x 10^4 about 3).
     Paper,
 }
 
