@@ -1,11 +1,11 @@
-// Decoder of the live stream (docs/protocol.md, version 2). Binary messages are viewed in place
+// Decoder of the live stream (docs/protocol.md, version 3). Binary messages are viewed in place
 // with typed arrays on the received ArrayBuffer; only q16 positions are decoded (into one
 // reused buffer, which the view copies at its next render). q16 changes and residuals apply to
 // the codes of the frames before, so every frame must be parsed, in order.
 
 export const MSG_TOPOLOGY = 1;
 export const MSG_FRAME = 2;
-export const PROTOCOL_VERSION = 2;
+export const PROTOCOL_VERSION = 3;
 
 export const FLAG_POSITIONS = 1;
 export const FLAG_FRAGMENTS = 2;
@@ -18,6 +18,11 @@ export const FLAG_Q16_RESIDUALS = 128;
 
 /** Topology flag: compact (no bond list, no crack segments: derived from the triangles). */
 export const TOPOLOGY_COMPACT = 1;
+/** Topology flag: a plate throw; the header's plate block holds the plate. */
+export const TOPOLOGY_PLATE = 2;
+/** Offsets of the topology header's plate block and of the scalar table after it. */
+const PLATE_BLOCK = 48;
+const SCALAR_TABLE = PLATE_BLOCK + 56;
 
 /** The stream options this decoder understands beyond the default layout (docs/protocol.md). */
 export const COMPACT_QUERY = 'positions=q16changes&ids=delta&topology=compact';
@@ -116,7 +121,7 @@ export function parseTopology(buf) {
   const version = dv.getUint8(1);
   if (version !== PROTOCOL_VERSION) throw new Error(`unsupported protocol version ${version}`);
   const flags = dv.getUint16(2, true);
-  if (flags & ~TOPOLOGY_COMPACT) throw new Error(`topology: unknown flags ${flags}`);
+  if (flags & ~(TOPOLOGY_COMPACT | TOPOLOGY_PLATE)) throw new Error(`topology: unknown flags ${flags}`);
   const compact = (flags & TOPOLOGY_COMPACT) !== 0;
   const n = dv.getUint32(4, true);
   const b = dv.getUint32(8, true);
@@ -125,14 +130,15 @@ export function parseTopology(buf) {
   const dt = dv.getFloat64(24, true);
   const timeLimit = dv.getFloat64(32, true);
   const transitTime = dv.getFloat64(40, true);
+  const plate = (flags & TOPOLOGY_PLATE) ? parsePlate(dv) : null;
   // The scalar table: S, the JSON's length L, the JSON, zero padding to 4 bytes.
-  const nScalars = dv.getUint32(48, true);
-  const tableLen = dv.getUint32(52, true);
-  const scalarFields = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 56, tableLen)));
+  const nScalars = dv.getUint32(SCALAR_TABLE, true);
+  const tableLen = dv.getUint32(SCALAR_TABLE + 4, true);
+  const scalarFields = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, SCALAR_TABLE + 8, tableLen)));
   if (!Array.isArray(scalarFields) || scalarFields.length !== nScalars) {
     throw new Error(`topology: scalar table of ${scalarFields.length} entries, S = ${nScalars}`);
   }
-  let off = 56 + Math.ceil(tableLen / 4) * 4;
+  let off = SCALAR_TABLE + 8 + Math.ceil(tableLen / 4) * 4;
   const take = (Ctor, count) => {
     const v = new Ctor(buf, off, count);
     off += count * 4;
@@ -152,8 +158,20 @@ export function parseTopology(buf) {
   }
   return {
     n, b, t, radius, dt, timeLimit, transitTime, positions, masses, bonds, triangles, cracks, compact,
-    scalarFields, scalarNames: scalarFields.map((f) => f.name),
+    scalarFields, scalarNames: scalarFields.map((f) => f.name), plate,
   };
+}
+
+/** The plate block: the plane through `centre` with unit `normal` (toward the shell), drawn as
+ *  the square of half-width `halfWidth` around `centre` (m, the nodes' coordinates). */
+function parsePlate(dv) {
+  const x = Array.from({ length: 7 }, (_, k) => dv.getFloat64(PLATE_BLOCK + 8 * k, true));
+  const plate = { centre: x.slice(0, 3), normal: x.slice(3, 6), halfWidth: x[6] };
+  const len = Math.hypot(...plate.normal);
+  if (!x.every(Number.isFinite) || Math.abs(len - 1) > 1e-9 || !(plate.halfWidth > 0)) {
+    throw new Error(`topology: bad plate block ${x.join(', ')}`);
+  }
+  return plate;
 }
 
 /** What a compact topology leaves out (docs/protocol.md): the bonds, every triangle edge

@@ -141,6 +141,11 @@ impl FrameNeed {
     }
 }
 
+/// Half the side of the square of the plate that viewers draw (the plane itself is unbounded),
+/// in units of R: the recorder and the page show the same 4 R x 4 R square, centred under the
+/// shell's start centre, wide enough for the shell and the fragments sliding off near it.
+pub const PLATE_DRAWN_HALF_WIDTH: f64 = 2.0;
+
 /// The static part of a run, sent once.
 pub struct Topology<'a> {
     pub mesh: &'a Mesh,

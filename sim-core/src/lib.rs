@@ -28,6 +28,7 @@ pub use config::{
 pub use cracks::BrokenBond;
 pub use events::{
     schedule_after, Frame, FrameNeed, ScalarField, ScalarGroup, Scalars, Sink, Topology,
+    PLATE_DRAWN_HALF_WIDTH,
 };
 pub use geometry::{Mesh, Placement};
 pub use simulation::{RunControl, SeriesRow, Simulation, Skips};

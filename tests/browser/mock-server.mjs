@@ -35,7 +35,9 @@ function mesh(nodes, seed) {
 const runs = new Map();
 let nextId = 1;
 
-const PROTOCOL_VERSION = 2;
+const PROTOCOL_VERSION = 3;
+// The plate's drawn half-width in units of R (sim_core::PLATE_DRAWN_HALF_WIDTH).
+const PLATE_HALF_WIDTH = 2;
 // The scalars of the mock's frames, listed in its topology as the server lists its table (the
 // values are made up; the page reads them by name).
 const MOCK_SCALARS = [
@@ -54,6 +56,14 @@ function validate(c) {
   const l = c.loading;
   if (l.kind === 'impact' && !(l.energy_ratio >= 0)) return bad('loading.energy_ratio', `must be in [0, 100000000], got ${l.energy_ratio}`);
   if (l.kind === 'pressure' && !(l.pressure_ratio >= 0)) return bad('loading.pressure_ratio', `must be in [0, 100000], got ${l.pressure_ratio}`);
+  if (l.kind === 'plate') {
+    if ((l.velocity == null) === (l.energy_ratio == null)) return bad('loading', 'plate needs exactly one of `velocity` (speed toward the plate, m/s, 0 ..= 1e12) or `energy_ratio` (E0/E*, 0 ..= 1e8)');
+    if (l.velocity != null && !(l.velocity >= 0 && l.velocity <= 1e12)) return bad('loading.velocity', `must be in [0, 1000000000000], got ${l.velocity}`);
+    if (l.energy_ratio != null && !(l.energy_ratio >= 0 && l.energy_ratio <= 1e8)) return bad('loading.energy_ratio', `must be in [0, 100000000], got ${l.energy_ratio}`);
+    if (l.gap != null && !(l.gap >= 0 && l.gap <= 10)) return bad('loading.gap', `must be in [0, 10], got ${l.gap}`);
+    if (l.contact_stiffness != null && !(l.contact_stiffness > 0 && l.contact_stiffness <= 100)) return bad('loading.contact_stiffness', `must be in (0, 100], got ${l.contact_stiffness}`);
+    if (l.friction != null && !(l.friction >= 0 && l.friction <= 1)) return bad('loading.friction', `must be in [0, 1], got ${l.friction}`);
+  }
   return null;
 }
 
@@ -88,14 +98,20 @@ function makeRun(cfg) {
   const order = Array.from({ length: b }, (_, q) => q).filter((q) => isFinite(breakT[q])).sort((x, y) => breakT[x] - breakT[y]);
   const circ = m.circumcentres;
   const table = Buffer.from(JSON.stringify(MOCK_SCALARS));
-  const tableEnd = 56 + Math.ceil(table.length / 4) * 4;
+  const tableEnd = 112 + Math.ceil(table.length / 4) * 4;
   const topo = Buffer.alloc(tableEnd + 12 * n + 4 * n + 8 * b + 12 * t + 24 * b);
   topo.writeUInt8(1, 0); topo.writeUInt8(PROTOCOL_VERSION, 1);
   topo.writeUInt32LE(n, 4); topo.writeUInt32LE(b, 8); topo.writeUInt32LE(t, 12);
   const radius = m.radius, transit = 1.0, timeLimit = 40.0;
   topo.writeDoubleLE(radius, 16); topo.writeDoubleLE(0.01, 24); topo.writeDoubleLE(timeLimit, 32); topo.writeDoubleLE(transit, 40);
-  topo.writeUInt32LE(MOCK_SCALARS.length, 48); topo.writeUInt32LE(table.length, 52);
-  table.copy(topo, 56);
+  if (cfg.loading.kind === 'plate') {
+    // The plate block (flag bit 1): the plane z = z_p, gap R below the lowest node, normal +z.
+    const zp = Math.min(...m.positions.map((p) => p[2])) - (cfg.loading.gap ?? 0.01) * radius;
+    topo.writeUInt16LE(2, 2);
+    [0, 0, zp, 0, 0, 1, PLATE_HALF_WIDTH * radius].forEach((x, k) => topo.writeDoubleLE(x, 48 + 8 * k));
+  }
+  topo.writeUInt32LE(MOCK_SCALARS.length, 104); topo.writeUInt32LE(table.length, 108);
+  table.copy(topo, 112);
   let o = tableEnd;
   for (const p of m.positions) { for (const x of p) { topo.writeFloatLE(x, o); o += 4; } }
   for (const x of m.masses) { topo.writeFloatLE(x, o); o += 4; }

@@ -12,6 +12,7 @@ use rerun::{
 use serde::Serialize;
 use sim_core::{
     schedule_after, Frame, FrameNeed, RunConfig, RunSummary, Scalars as RunScalars, Sink, Topology,
+    PLATE_DRAWN_HALF_WIDTH,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -312,7 +313,7 @@ impl Sink for Recorder {
 
 /// The plate of a plate throw: a translucent square of side 4 R in the plane z = `z`.
 fn plate_quad(z: f64, radius: f64) -> Mesh3D {
-    let h = (2.0 * radius) as f32;
+    let h = (PLATE_DRAWN_HALF_WIDTH * radius) as f32;
     let z = z as f32;
     Mesh3D::new([[-h, -h, z], [h, -h, z], [h, h, z], [-h, h, z]])
         .with_triangle_indices([[0, 1, 2], [0, 2, 3]])

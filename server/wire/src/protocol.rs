@@ -5,10 +5,11 @@
 //! table once (as JSON: name, label, group, integer), every frame carries the values in its
 //! order, so a scalar added to the table reaches every client without a change here.
 
-use sim_core::{Scalars, Topology};
+use sim_core::{Scalars, Topology, PLATE_DRAWN_HALF_WIDTH};
 
-/// Version 2: the scalar table in the topology, the frame's scalars in its order.
-pub const PROTOCOL_VERSION: u8 = 2;
+/// Version 3: the topology carries the plate of a plate throw (version 2: the scalar table in
+/// the topology, the frame's scalars in its order).
+pub const PROTOCOL_VERSION: u8 = 3;
 pub const MSG_TOPOLOGY: u8 = 1;
 pub const MSG_FRAME: u8 = 2;
 
@@ -30,11 +31,17 @@ pub const FLAG_Q16_RESIDUALS: u16 = 128;
 /// Topology flag: the compact topology, without the bond list and the crack segments, which a
 /// client derives from the triangles (asked for with `?topology=compact`).
 pub const TOPOLOGY_COMPACT: u16 = 1;
+/// Topology flag: the run throws the shell at a plate, which the header's plate block holds
+/// (without it the block is zeros).
+pub const TOPOLOGY_PLATE: u16 = 2;
 
 /// Size of the frame header before the scalars.
 pub const FRAME_FIXED: usize = 40;
-/// Size of the fixed topology header (the scalar table follows).
-pub const TOPOLOGY_HEADER: usize = 48;
+/// Offset of the plate block in the topology header: centre (f64 x 3), normal (f64 x 3),
+/// half-width (f64).
+pub const TOPOLOGY_PLATE_BLOCK: usize = 48;
+/// Size of the fixed topology header, the plate block included (the scalar table follows).
+pub const TOPOLOGY_HEADER: usize = TOPOLOGY_PLATE_BLOCK + 56;
 
 /// Size of the frame header with the scalars: 40 + 8 S.
 pub fn frame_header_len() -> usize {
@@ -65,6 +72,19 @@ fn put_u32s(out: &mut Vec<u8>, xs: impl Iterator<Item = u32>) {
     }
 }
 
+/// The plate block of the topology header and its flag: the plane's point under the shell's
+/// start centre (the origin), its unit normal (toward the shell) and the half-width of the
+/// square viewers draw; zeros and no flag without a plate.
+fn plate_block(t: &Topology) -> (u16, [f64; 7]) {
+    match t.plate_height {
+        Some(z) => {
+            let w = PLATE_DRAWN_HALF_WIDTH * t.mesh.radius;
+            (TOPOLOGY_PLATE, [0.0, 0.0, z, 0.0, 0.0, 1.0, w])
+        }
+        None => (0, [0.0; 7]),
+    }
+}
+
 /// The topology message (type 1).
 pub fn encode_topology(t: &Topology) -> Vec<u8> {
     let m = t.mesh;
@@ -74,9 +94,10 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     let table = scalar_table();
     let size = TOPOLOGY_HEADER + table.len() + 4 * (3 * n + n + 2 * b + 3 * tri + 6 * b);
     let mut out = Vec::with_capacity(size);
+    let (flags, plate) = plate_block(t);
     out.push(MSG_TOPOLOGY);
     out.push(PROTOCOL_VERSION);
-    out.extend_from_slice(&0u16.to_le_bytes());
+    out.extend_from_slice(&flags.to_le_bytes());
     out.extend_from_slice(&(n as u32).to_le_bytes());
     out.extend_from_slice(&(b as u32).to_le_bytes());
     out.extend_from_slice(&(tri as u32).to_le_bytes());
@@ -84,6 +105,10 @@ pub fn encode_topology(t: &Topology) -> Vec<u8> {
     out.extend_from_slice(&t.dt.to_le_bytes());
     out.extend_from_slice(&t.max_time.to_le_bytes());
     out.extend_from_slice(&t.transit_time.to_le_bytes());
+    for x in plate {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    debug_assert_eq!(out.len(), TOPOLOGY_HEADER);
     out.extend_from_slice(&table);
     put_f32s(
         &mut out,
@@ -126,12 +151,15 @@ pub fn compact_topology(full: &[u8]) -> Option<Vec<u8>> {
     let triangles = nodes + 8 * b;
     let end = triangles + 12 * t;
     let flags = u16::from_le_bytes([*full.get(2)?, *full.get(3)?]);
-    if full.first() != Some(&MSG_TOPOLOGY) || flags != 0 || full.len() != end + 24 * b {
+    if full.first() != Some(&MSG_TOPOLOGY)
+        || flags & !TOPOLOGY_PLATE != 0
+        || full.len() != end + 24 * b
+    {
         return None;
     }
     let mut out = Vec::with_capacity(nodes + 12 * t);
     out.extend_from_slice(&full[..nodes]);
-    out[2..4].copy_from_slice(&TOPOLOGY_COMPACT.to_le_bytes());
+    out[2..4].copy_from_slice(&(flags | TOPOLOGY_COMPACT).to_le_bytes());
     out.extend_from_slice(&full[triangles..end]);
     Some(out)
 }
@@ -246,7 +274,7 @@ mod tests {
         for v in [1u32, 3, 2] {
             full.extend_from_slice(&v.to_le_bytes());
         }
-        full.extend((16..48).map(|k| k as u8));
+        full.extend((16..TOPOLOGY_HEADER).map(|k| k as u8));
         full.extend_from_slice(&scalar_table());
         let nodes = full.len() + 16;
         full.extend((0..16 + 8 * 3 + 12 * 2 + 24 * 3).map(|k| (k % 251) as u8));
@@ -259,6 +287,53 @@ mod tests {
         assert!(compact_topology(&full[..full.len() - 1]).is_none());
         assert!(compact_topology(&full[..10]).is_none());
         assert!(compact_topology(&c).is_none(), "already compact");
+        // The plate flag is kept (the plate block is in the header, which is copied).
+        full[2..4].copy_from_slice(&TOPOLOGY_PLATE.to_le_bytes());
+        let c = compact_topology(&full).expect("well-formed");
+        let flags = u16::from_le_bytes([c[2], c[3]]);
+        assert_eq!(flags, TOPOLOGY_COMPACT | TOPOLOGY_PLATE);
+        full[2..4].copy_from_slice(&4u16.to_le_bytes());
+        assert!(compact_topology(&full).is_none(), "unknown flag");
+    }
+
+    fn f64s_at(b: &[u8], o: usize, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| f64::from_le_bytes(b[o + 8 * k..o + 8 * k + 8].try_into().unwrap()))
+            .collect()
+    }
+
+    #[test]
+    fn the_topology_carries_the_plate_of_a_plate_throw_only() {
+        use sim_core::{Mesh, Placement};
+        let mesh = Mesh::generate(200, 0.5, Placement::PoissonDisk, 0.5, 3).unwrap();
+        let mass = vec![1.0; mesh.positions.len()];
+        let topology = |plate_height| Topology {
+            mesh: &mesh,
+            mass: &mass,
+            dt: 1e-3,
+            max_time: 1.0,
+            transit_time: 0.5,
+            plate_height,
+        };
+        let plate = encode_topology(&topology(Some(-0.51)));
+        assert_eq!(u16::from_le_bytes([plate[2], plate[3]]), TOPOLOGY_PLATE);
+        let block = f64s_at(&plate, TOPOLOGY_PLATE_BLOCK, 7);
+        // The plane z = -0.51 (normal +z), drawn 2 R = 1.0 to either side of the z axis.
+        assert_eq!(block, [0.0, 0.0, -0.51, 0.0, 0.0, 1.0, 1.0]);
+        let none = encode_topology(&topology(None));
+        assert_eq!(none[2..4], [0, 0]);
+        assert!(none[TOPOLOGY_PLATE_BLOCK..TOPOLOGY_HEADER]
+            .iter()
+            .all(|&z| z == 0));
+        // Otherwise the same message; the scalar table starts after the header in both.
+        assert_eq!(plate.len(), none.len());
+        assert_eq!(plate[TOPOLOGY_HEADER..], none[TOPOLOGY_HEADER..]);
+        let s = u32::from_le_bytes(
+            none[TOPOLOGY_HEADER..TOPOLOGY_HEADER + 4]
+                .try_into()
+                .unwrap(),
+        );
+        assert_eq!(s as usize, Scalars::FIELDS.len());
     }
 
     #[test]
