@@ -2,6 +2,7 @@
 
 import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS } from './protocol.js';
 import { ShellView } from './view3d.js';
+import { PlateView } from './plate.js';
 import { SeriesPlots, MassPlot } from './plots.js';
 import { buildConfig, clearErrors, showError, updateStrengthLabel } from './form.js';
 import { Replay, showDownloads } from './replay.js';
@@ -32,6 +33,8 @@ const hook = {
   get series() { return { source: series.source, points: series.points, firstKinetic: series.cols.kinetic?.[0] ?? null }; },
   // Whether the shell's back faces are culled (a closed surface) or drawn (insides of fragments).
   get backFacesCulled() { return view.backFacesCulled; },
+  // The plate of a plate throw as drawn (plate.js): shown, corners in the nodes' coordinates.
+  get plate() { return plate.describe(); },
   energyUnit: 'J',        // the unit of the energy plot: E* for a dimensionless run, else J
   downloads: [],          // the keys of the run's `links` shown as download links
   // The replay of a finished run: stored frames, the one on screen, a sample of its positions.
@@ -43,6 +46,7 @@ const hook = {
 window.__shellfrag = hook;
 // For the browser test: the dynamic-resolution step the frame loop takes under load.
 hook.setResolutionScale = (s) => view.setResolutionScale(s);
+hook.setPlateHidden = (on) => plate.setHidden(on);
 // For tests/browser/frame_cost.mjs: decode and upload cost of a frame message of this run.
 hook.measureFrameCost = (buf, reps) => measureFrameCost(view, buf, topo?.scalarNames || [], reps);
 Object.defineProperty(hook, 'resolutionScale', { get: () => view.resolutionScale });
@@ -50,6 +54,7 @@ const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, 
 window.__stats = stats;
 
 const view = new ShellView($('viewport'));
+const plate = new PlateView(view);
 const series = new SeriesPlots($('plot-energy'), $('plot-frags'));
 const massPlot = new MassPlot($('plot-fm'));
 const replay = new Replay(showReplayFrame);
@@ -73,6 +78,7 @@ function resetRun() {
   showDownloads(null);
   hook.downloads = [];
   view.clear();
+  plate.clear();
   series.reset(); series.flush();
   massPlot.clear();
   Object.assign(hook, {
@@ -231,13 +237,14 @@ function onTopology(t) {
   series.setScalarFields(t.scalarFields);
   hook.topology = {
     n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime,
-    compact: t.compact, bondsListed: t.bonds.length / 2,
+    compact: t.compact, bondsListed: t.bonds.length / 2, plate: t.plate,
   };
   brokenSet = new Uint8Array(t.b);
   brokenCount = 0;
   fragIds = new Uint32Array(t.n);
   fragMass = new Float64Array(t.n);
   view.setTopology(t);
+  plate.set(t.plate);
   $('view-hint').style.display = 'none';
   if (hook.state === 'connecting' || hook.state === 'queued') setState('running');
   setProgress(0, `0 / ${(t.timeLimit / t.transitTime).toFixed(1)} R/c`, '');
@@ -401,6 +408,7 @@ async function loadSeries(id, summary) {
 window.__shellfragBuildConfig = buildConfig;
 
 $('f-kind').addEventListener('change', updateStrengthLabel);
+$('f-strength-as').addEventListener('change', updateStrengthLabel);
 
 $('run-form').addEventListener('submit', async (ev) => {
   ev.preventDefault();
@@ -506,7 +514,7 @@ async function checkHealth() {
 }
 
 // ---------------------------------------------------------------- view controls
-$('project').addEventListener('change', (e) => view.setProject(e.target.checked));
+$('project').addEventListener('change', (e) => { view.setProject(e.target.checked); plate.setProjected(e.target.checked); });
 $('follow').addEventListener('change', (e) => { view.follow = e.target.checked; view.dirty = true; });
 $('reset-camera').addEventListener('click', () => {
   view.userMoved = false;

@@ -1,6 +1,7 @@
 // The "New run" form: the RunConfig it sends (POST /api/runs) and the server's errors shown
 // next to the inputs they name. The advanced fields sit behind a <details> disclosure; their
-// defaults are the paper's impact config (configs/paper-impact.json).
+// defaults are the paper's impact config (configs/paper-impact.json). The plate's own fields
+// (gap, contact stiffness, friction) show only for the plate loading.
 
 const $ = (id) => document.getElementById(id);
 
@@ -19,14 +20,23 @@ const NUMBER_FIELDS = {
 };
 /** Choices of the form: RunConfig field -> select id. */
 const CHOICE_FIELDS = { bond_model: 'f-bond-model', cross_section: 'f-cross-section', integrator: 'f-integrator' };
+/** The plate's inputs: loading field -> input id. */
+const PLATE_FIELDS = { gap: 'f-gap', contact_stiffness: 'f-contact-stiffness', friction: 'f-friction' };
+
+/** The `loading` of the form: impact and plate by energy ratio or speed (`f-strength-as`). */
+function buildLoading() {
+  const kind = $('f-kind').value;
+  const strength = numberOrRaw($('f-strength').value);
+  if (kind === 'pressure') return { kind, pressure_ratio: strength, vent: $('f-vent').checked };
+  const loading = { kind, [$('f-strength-as').value]: strength };
+  if (kind === 'plate') for (const [field, id] of Object.entries(PLATE_FIELDS)) loading[field] = numberOrRaw($(id).value);
+  for (const k of Object.keys(loading)) if (loading[k] === undefined) delete loading[k];
+  return loading;
+}
 
 /** The RunConfig the form would send; an empty input is left out (the server's default). */
 export function buildConfig() {
-  const kind = $('f-kind').value;
-  const strength = numberOrRaw($('f-strength').value);
-  const loading = kind === 'pressure'
-    ? { kind: 'pressure', pressure_ratio: strength, vent: $('f-vent').checked }
-    : { kind: 'impact', energy_ratio: strength };
+  const loading = buildLoading();
   const cfg = {};
   for (const [field, id] of Object.entries(NUMBER_FIELDS)) cfg[field] = numberOrRaw($(id).value);
   for (const [field, id] of Object.entries(CHOICE_FIELDS)) cfg[field] = $(id).value || undefined;
@@ -63,9 +73,15 @@ export function showError(field, message) {
   }
 }
 
+/** The strength input's label and hint for the loading, and which inputs apply to it. */
 export function updateStrengthLabel() {
-  const pressure = $('f-kind').value === 'pressure';
-  $('f-strength-label').textContent = pressure ? 'Pressure P0 / P*' : 'Energy E0 / E*';
-  $('f-strength-hint').textContent = pressure ? 'P* = 2 E h εc / R (ideal burst pressure)' : 'E* = M v*² / 2, v* = εc √(2E/ρ)';
+  const kind = $('f-kind').value;
+  const pressure = kind === 'pressure';
+  const speed = !pressure && $('f-strength-as').value === 'velocity';
+  $('f-strength-label').textContent = pressure ? 'Pressure P0 / P*' : speed ? 'Speed v0 (m/s)' : 'Energy E0 / E*';
+  $('f-strength-hint').textContent = pressure ? 'P* = 2 E h εc / R (ideal burst pressure)'
+    : speed ? (kind === 'plate' ? 'toward the plate' : 'radial, outward') : 'E* = M v*² / 2, v* = εc √(2E/ρ)';
+  $('f-strength-as-field').hidden = pressure;
+  $('plate-fields').hidden = kind !== 'plate';
   $('f-vent').disabled = !pressure;
 }

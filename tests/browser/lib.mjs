@@ -70,3 +70,34 @@ export function countHoles(pngBuffer, referencePng, bg, margin = 4, tol = 12) {
   }
   return holes;
 }
+
+/** A JSON request to the server at `base`: its status and parsed body. */
+export async function api(base, p, init) {
+  const r = await fetch(`${base}${p}`, init);
+  return { status: r.status, body: await r.json() };
+}
+
+/** Posts `config` to the server at `base` and waits until the run has finished; its id. */
+export async function finishedRun(base, config) {
+  const post = { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(config) };
+  const { status, body } = await api(base, '/api/runs', post);
+  if (status !== 201) throw new Error(`POST /api/runs: HTTP ${status} ${JSON.stringify(body)}`);
+  for (let k = 0; k < 900; k++) {
+    const run = await api(base, `/api/runs/${body.id}`);
+    if (run.body.state === 'completed') return body.id;
+    if (!['queued', 'running'].includes(run.body.state)) throw new Error(`run ${body.id}: ${run.body.state} ${run.body.error}`);
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`run ${body.id} did not finish`);
+}
+
+/** Opens `url` in the browser's first page, collecting uncaught errors into `pageErrors`, and
+ *  waits until the page's frame loop runs. */
+export async function openViewer(browser, url, pageErrors) {
+  const page = browser.context.pages()[0] || (await browser.context.newPage());
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') console.log(`[page] ${m.text()}`); });
+  await page.goto(url);
+  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2);
+  return page;
+}

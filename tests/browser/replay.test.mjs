@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { launch } from './lib.mjs';
+import { launch, api as request, finishedRun as finishedRunAt } from './lib.mjs';
 
 const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -25,23 +25,10 @@ let page;
 let runId;
 const pageErrors = [];
 
-async function api(p, init) {
-  const r = await fetch(`${BASE}${p}`, init);
-  return { status: r.status, body: await r.json() };
-}
+const api = (p, init) => request(BASE, p, init);
 
-/** Posts `config` and waits until the run has finished; returns its id. */
-async function finishedRun(config) {
-  const { status, body } = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(config) });
-  assert.equal(status, 201, JSON.stringify(body));
-  for (let k = 0; k < 900; k++) {
-    const run = await api(`/api/runs/${body.id}`);
-    if (run.body.state === 'completed') return body.id;
-    assert.ok(['queued', 'running'].includes(run.body.state), `run ${body.id}: ${run.body.state} ${run.body.error}`);
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`run ${body.id} did not finish`);
-}
+/** A finished run's id (posted through the API, no page involved). */
+const finishedRun = (config) => finishedRunAt(BASE, config);
 
 before(async () => {
   fs.mkdirSync(ARTIFACTS, { recursive: true });

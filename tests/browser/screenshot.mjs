@@ -1,15 +1,16 @@
 // The README's picture of the page: starts a run from the form of a running server, waits until
 // the shell has broken up and the run has finished, and saves the page as a PNG.
 //
-//   node tests/browser/screenshot.mjs http://127.0.0.1:3000 docs/img/viewer.png [nodes] [E0/E*]
+//   node tests/browser/screenshot.mjs http://127.0.0.1:3000 docs/img/viewer.png [nodes] [E0/E*] [loading]
 //
-// The form's other fields keep their defaults (the paper's impact config). docs/img/viewer.png
-// is `... 10000 0.22`, reduced to 256 colours with `pngquant --quality 70-95 --speed 1` (Debian
-// package pngquant): 91 kB.
+// The form's other fields keep their defaults (the paper's impact config); `loading` is the
+// form's Loading (impact, default, or plate). docs/img/viewer.png is `... 10000 0.22`,
+// docs/img/plate_page.png `... 2000 2 plate`, each reduced to 256 colours with
+// `pngquant --quality 70-95 --speed 1` (Debian package pngquant).
 
 import { launch } from './lib.mjs';
 
-const [base = 'http://127.0.0.1:3000', out = 'viewer.png', nodes = '20000', strength = '1.2'] =
+const [base = 'http://127.0.0.1:3000', out = 'viewer.png', nodes = '20000', strength = '1.2', kind = 'impact'] =
   process.argv.slice(2);
 
 const browser = await launch({ width: 1280, height: 760 });
@@ -17,7 +18,7 @@ try {
   const page = browser.context.pages()[0] || (await browser.context.newPage());
   await page.goto(`${base.replace(/\/$/, '')}/`);
   await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2);
-  await page.selectOption('#f-kind', 'impact');
+  await page.selectOption('#f-kind', kind);
   await page.fill('#f-strength', strength);
   await page.fill('#f-nodes', nodes);
   const before = await page.evaluate(() => window.__shellfrag.runId);

@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { launch, countNonBackground, countHoles } from './lib.mjs';
+import { launch, countNonBackground, countHoles, api as request, finishedRun as finishedRunAt, openViewer } from './lib.mjs';
 
 const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -23,38 +23,22 @@ const pageErrors = [];
 before(async () => {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   browser = await launch({ width: 1400, height: 860 });
-  page = browser.context.pages()[0] || (await browser.context.newPage());
-  page.on('pageerror', (e) => pageErrors.push(e.message));
-  page.on('console', (m) => { if (m.type() === 'error') console.log(`[page] ${m.text()}`); });
-  await page.goto(`${BASE}/`);
-  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2);
+  page = await openViewer(browser, `${BASE}/`, pageErrors);
 });
 
 after(async () => {
   if (browser) await browser.close();
 });
 
-async function api(p, init) {
-  const r = await fetch(`${BASE}${p}`, init);
-  return { status: r.status, body: await r.json() };
-}
+const api = (p, init) => request(BASE, p, init);
 
 async function canvasPixels(name, on = page) {
   const png = await on.locator('#viewport canvas').screenshot({ path: path.join(ARTIFACTS, name) });
   return { ...countNonBackground(png, BACKGROUND), png };
 }
 
-/** A finished run's final state (through the API, no page involved). */
-async function finishedRun(config) {
-  const { body } = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(config) });
-  for (let k = 0; k < 600; k++) {
-    const run = await api(`/api/runs/${body.id}`);
-    if (run.body.state === 'completed') return body.id;
-    assert.ok(['queued', 'running'].includes(run.body.state), `run ${body.id}: ${run.body.state}`);
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`run ${body.id} did not finish`);
-}
+/** A finished run's id (posted through the API, no page involved). */
+const finishedRun = (config) => finishedRunAt(BASE, config);
 
 test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, async () => {
   await page.selectOption('#f-kind', 'impact');
