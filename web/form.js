@@ -16,7 +16,9 @@ function numberOrRaw(text) {
 const NUMBER_FIELDS = {
   nodes: 'f-nodes', seed: 'f-seed', breaking_strain: 'f-strain', damping: 'f-damping',
   max_time: 'f-max-time', quiet_time: 'f-quiet-time', thickness: 'f-thickness',
-  rotational_damping: 'f-rot-damping',
+  rotational_damping: 'f-rot-damping', fragment_damping: 'f-frag-damping',
+  fragment_damping_start: 'f-frag-damping-start', dt_fraction: 'f-dt-fraction',
+  relax_fraction: 'f-relax-fraction',
 };
 /** Choices of the form: RunConfig field -> select id. */
 const CHOICE_FIELDS = { bond_model: 'f-bond-model', cross_section: 'f-cross-section', integrator: 'f-integrator' };

@@ -147,7 +147,7 @@ test('the page measures its own decode and upload cost of a frame', { timeout: 6
 test('the advanced fields sit behind a closed disclosure and reach the config', { timeout: 30_000 }, async () => {
   await page.goto(`${BASE}/`);
   await page.waitForFunction(() => window.__shellfrag && window.__stats.rafCount > 2);
-  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rot-damping', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-vent'];
+  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rot-damping', '#f-frag-damping', '#f-frag-damping-start', '#f-dt-fraction', '#f-relax-fraction', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-vent'];
   assert.equal(await page.evaluate(() => document.getElementById('advanced').open), false, 'closed by default');
   for (const sel of advanced) {
     assert.ok(await page.evaluate((s) => !!document.querySelector(`details#advanced ${s}`), sel), `${sel} inside the disclosure`);
@@ -156,14 +156,18 @@ test('the advanced fields sit behind a closed disclosure and reach the config', 
   // The default scene: the paper's impact config near its critical point.
   const paper = JSON.parse(fs.readFileSync(path.resolve(here, '../../configs/paper-impact.json'), 'utf8'));
   const cfg = await page.evaluate(() => window.__shellfragBuildConfig());
-  for (const k of ['bond_model', 'cross_section', 'thickness', 'damping', 'rotational_damping', 'max_time', 'quiet_time', 'breaking_strain']) {
+  for (const k of ['bond_model', 'cross_section', 'thickness', 'damping', 'rotational_damping', 'fragment_damping', 'fragment_damping_start', 'dt_fraction', 'relax_fraction', 'max_time', 'quiet_time', 'breaking_strain']) {
     assert.equal(cfg[k], paper[k], k);
   }
   assert.deepEqual(cfg.loading, paper.loading);
   await page.click('#advanced summary');
-  for (const sel of advanced.slice(0, 7)) assert.ok(await page.isVisible(sel), `${sel} shown when open`);
+  for (const sel of advanced.slice(0, 11)) assert.ok(await page.isVisible(sel), `${sel} shown when open`);
   await page.fill('#f-max-time', '7');
   await page.selectOption('#f-integrator', 'gear');
+  // Gear cannot take the fragment damping: the server says so at that field.
+  await page.click('#start');
+  await page.waitForFunction(() => document.querySelector('[data-field="fragment_damping"] .field-error').textContent.includes('velocity_verlet'), null, { timeout: 10_000 });
+  await page.fill('#f-frag-damping', '0');
   await page.selectOption('#f-bond-model', 'spring');
   await page.selectOption('#f-kind', 'pressure');
   await page.check('#f-vent');
