@@ -1,15 +1,17 @@
-// The shaders of the 3D view (view3d.js): the whole triangles read their nodes' positions from
-// a vertex attribute, the corner tiles and the cracks from the state texture (one texel per
-// node).
+// The shaders of the 3D view (view3d.js): every piece reads its nodes' current positions from
+// the state texture (one RGB32F texel per node, uploaded once per frame): the whole triangles
+// by their vertex index, the corner tiles and the cracks by the node attributes they carry.
 
 const STATE_GLSL = /* glsl */ `
   uniform highp sampler2D uState;   // per node: current x, y, z
   uniform int uTexWidth;
   uniform float uProject;           // 1: project onto the initial sphere
   uniform float uRadius;
-  ivec2 texel(float node) {
-    int i = int(node + 0.5);
-    return ivec2(i % uTexWidth, i / uTexWidth);
+  vec3 nodePosition(int i) {
+    return texelFetch(uState, ivec2(i % uTexWidth, i / uTexWidth), 0).xyz;
+  }
+  vec3 nodePosition(float node) {
+    return nodePosition(int(node + 0.5));
   }
   vec3 shown(vec3 p) {
     return uProject > 0.5 ? normalize(p) * uRadius : p;
@@ -30,16 +32,15 @@ const SHADE_GLSL = /* glsl */ `
   }
 `;
 
-// The triangles whose corners are all in one fragment: indexed, one vertex per node, positions
-// and colours as vertex attributes updated in place.
+// The triangles whose corners are all in one fragment: indexed, one vertex per node (the index
+// is the node, gl_VertexID), colours as a vertex attribute updated in place.
 export const MAIN_VERT = /* glsl */ `
-  uniform float uProject;
-  uniform float uRadius;
+  ${STATE_GLSL}
   in vec3 fcolor;
   out vec3 vColor;
   out vec3 vViewPos;
   void main() {
-    vec3 p = uProject > 0.5 ? normalize(position) * uRadius : position;
+    vec3 p = shown(nodePosition(gl_VertexID));
     vColor = fcolor;
     vec4 mv = modelViewMatrix * vec4(p, 1.0);
     vViewPos = mv.xyz;
@@ -68,7 +69,7 @@ export const SPLIT_VERT = /* glsl */ `
   out vec3 vViewPos;
   void main() {
     // position: the vertex's offset from its node in the initial configuration
-    vec3 p = shownOffset(texelFetch(uState, texel(node), 0).xyz, position);
+    vec3 p = shownOffset(nodePosition(node), position);
     vColor = fcolor;
     vec4 mv = modelViewMatrix * vec4(p, 1.0);
     vViewPos = mv.xyz;
@@ -81,8 +82,8 @@ export const CRACK_VERT = /* glsl */ `
   in vec2 bondNodes;                // the bond's two nodes
   void main() {
     // The crack moves with the midpoint of its bond; position = offset from the initial midpoint.
-    vec3 pi = texelFetch(uState, texel(bondNodes.x), 0).xyz;
-    vec3 pj = texelFetch(uState, texel(bondNodes.y), 0).xyz;
+    vec3 pi = nodePosition(bondNodes.x);
+    vec3 pj = nodePosition(bondNodes.y);
     vec3 p = shownOffset(0.5 * (pi + pj), position);
     if (uProject > 0.5) p *= 1.0015;
     gl_Position = projectionMatrix * modelViewMatrix * vec4(p, 1.0);

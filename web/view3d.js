@@ -1,11 +1,12 @@
 // The 3D view: the shell's triangles coloured by fragment, cracks as line segments.
 //
-// The whole triangles read their node positions from a vertex attribute, the corner tiles of the
-// triangles spanning fragments and the cracks from one RGBA32F texture with one texel per node
-// (x, y, z). The tile and crack geometry is static per fragment change and allocated once per
-// topology; their vertex shaders look up their nodes in the texture. A frame therefore costs a
-// copy of the positions into preallocated arrays and their upload, independent of the number of
-// triangles, and no buffers are allocated per frame.
+// Every piece reads its node positions from one RGB32F texture with one texel per node (x, y, z):
+// the whole triangles by their vertex index (the node), the corner tiles of the triangles
+// spanning fragments and the cracks by the node attributes they carry. The tile and crack
+// geometry is static per fragment change and allocated once per topology. A frame therefore
+// costs one copy of the decoded positions (a memcpy: the texture's rows have the positions'
+// layout) and one upload of 12 bytes per node, independent of the number of triangles, and no
+// buffers are allocated per frame.
 //
 // A triangle spanning fragments is drawn as its three Voronoi corner tiles, each moving with its
 // node, so colour boundaries run exactly along the dual Voronoi edges, where the cracks are
@@ -119,18 +120,15 @@ export class ShellView {
     this.topo = topo;
     const { n, b, t, radius } = topo;
 
-    // Per-node positions for the split triangles and the cracks.
+    // Per-node positions, read by every piece: texel i holds node i, so the texture's data is the
+    // positions array itself (3 floats per node), padded to whole rows.
     const w = Math.min(2048, Math.max(1, n));
     const h = Math.ceil(n / w);
-    this.stateData = new Float32Array(w * h * 4);
-    for (let i = 0; i < n; i++) {
-      this.stateData[4 * i] = topo.positions[3 * i];
-      this.stateData[4 * i + 1] = topo.positions[3 * i + 1];
-      this.stateData[4 * i + 2] = topo.positions[3 * i + 2];
-    }
-    this.stateTex = new THREE.DataTexture(this.stateData, w, h, THREE.RGBAFormat, THREE.FloatType);
+    this.stateData = new Float32Array(3 * w * h);
+    this.stateData.set(topo.positions);
+    this.stateTex = new THREE.DataTexture(this.stateData, w, h, THREE.RGBFormat, THREE.FloatType);
+    this.stateTex.internalFormat = 'RGB32F';
     this.stateTex.needsUpdate = true;
-    this.stateDirty = false;
 
     this.uniforms = {
       uState: { value: this.stateTex },
@@ -140,16 +138,14 @@ export class ShellView {
       uColor: { value: new THREE.Color(0x111111) },
     };
 
-    // Triangles within one fragment: indexed, positions and colours per node.
+    // Triangles within one fragment: indexed by node, colours per node (positions: the texture).
     const mg = new THREE.BufferGeometry();
-    this.posAttr = new THREE.BufferAttribute(new Float32Array(topo.positions), 3).setUsage(THREE.DynamicDrawUsage);
     this.colAttr = new THREE.BufferAttribute(new Uint8Array(3 * n), 3, true).setUsage(THREE.DynamicDrawUsage);
     this.lod = this.debug.nolod ? null : buildCoarse(topo);
     this.lodLevel = 0; // 0: fine triangles, 1 and 2: the coarse levels
     const coarseTriangles = this.lod ? this.lod.levels.reduce((sum, l) => sum + l.tc, 0) : 0;
     this.indexAttr = new THREE.BufferAttribute(new Uint32Array(3 * (t + coarseTriangles)), 1)
       .setUsage(THREE.DynamicDrawUsage);
-    mg.setAttribute('position', this.posAttr);
     mg.setAttribute('fcolor', this.colAttr);
     mg.setIndex(this.indexAttr);
     const common = { glslVersion: THREE.GLSL3, uniforms: this.uniforms, side: this.debug.front ? THREE.FrontSide : THREE.DoubleSide,
@@ -328,7 +324,6 @@ export class ShellView {
     this.colAttr.needsUpdate = true;
     this.fillSplit(ids, nSplit);
     if (this.nSplit > 0 && this.lodLevel === 2) this.updateLod(); // broken: level 2 is off
-    this.stateDirty = true;
     this.dirty = true;
   }
 
@@ -519,7 +514,7 @@ export class ShellView {
     this.split.geometry.setDrawRange(0, 18 * s);
   }
 
-  /** Current positions (Float32Array, 3N); copied at the next render. */
+  /** Current positions (Float32Array, 3N); copied into the texture at the next render. */
   setPositions(p) {
     this.pendingPositions = p;
     this.dirty = true;
@@ -559,9 +554,8 @@ export class ShellView {
     if (this.topo) {
       const p = this.pendingPositions;
       if (p) {
-        this.posAttr.array.set(p);
-        this.posAttr.needsUpdate = true;
-        this.stateDirty = true;
+        this.stateData.set(p);
+        this.stateTex.needsUpdate = true;
         this.pendingPositions = null;
         this.meanRadius = meanDistance(p);
         if (this.follow && !this.project && this.meanRadius > 0) {
@@ -569,16 +563,6 @@ export class ShellView {
           const dist = this.camera.position.distanceTo(this.controls.target);
           if (3.9 * r > dist * 1.02) this.frameCamera(r);
         }
-      }
-      // The texture is read by the split triangles' tiles and the cracks only: until there are
-      // any, positions are neither copied into it nor uploaded.
-      if (this.stateDirty && (this.nCracks > 0 || this.nSplit > 0)) {
-        const d = this.stateData, q = this.posAttr.array, n = this.topo.n;
-        for (let i = 0, j = 0, k = 0; i < n; i++, j += 3, k += 4) {
-          d[k] = q[j]; d[k + 1] = q[j + 1]; d[k + 2] = q[j + 2];
-        }
-        this.stateTex.needsUpdate = true;
-        this.stateDirty = false;
       }
       this.flushCracks();
       this.updateLod();
