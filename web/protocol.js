@@ -29,12 +29,14 @@ export const COMPACT_QUERY = 'positions=q16changes&ids=delta&topology=compact';
 
 // q16 decoding state: the codes of the frame before and of the one before that (q16 changes
 // apply to the first; residuals to the first plus its change from the second), and the
-// positions decoded from them (one reused buffer).
+// positions decoded from them (one reused buffer). Nothing is allocated per frame but the
+// typed-array views on the message.
 let q16Positions = new Float32Array(0);
 let q16Codes = new Uint16Array(0);
 let q16Prev = new Uint16Array(0);
 let q16PrevValid = false; // q16Prev holds the codes of the frame before, on the same grid
-let q16Grid = null;
+const q16Grid = new Float32Array(6); // lo and step per axis of the codes held
+let q16GridValid = false;
 
 /** Positions from the current codes and a grid (lo, step per axis). */
 function positionsFromCodes(n, head) {
@@ -49,7 +51,11 @@ function positionsFromCodes(n, head) {
   return p;
 }
 
-const sameGrid = (head) => q16Grid !== null && q16Grid.every((v, k) => v === head[k]);
+function sameGrid(head) {
+  if (!q16GridValid) return false;
+  for (let k = 0; k < 6; k++) if (q16Grid[k] !== head[k]) return false;
+  return true;
+}
 
 /** Decodes a q16 positions section at `off` (grid, then u16 codes); returns its length. */
 function decodeQ16(buf, off, n) {
@@ -59,7 +65,8 @@ function decodeQ16(buf, off, n) {
   if (keep) q16Prev.set(q16Codes);
   q16PrevValid = keep;
   q16Codes.set(new Uint16Array(buf, off + 24, 3 * n));
-  q16Grid = Array.from(head);
+  q16Grid.set(head);
+  q16GridValid = true;
   return { positions: positionsFromCodes(n, head), length: 24 + 6 * n + (n % 2) * 2 };
 }
 
@@ -68,44 +75,71 @@ function decodeQ16(buf, off, n) {
  * + 8, low nibble first) at `off` to the codes of the frame before (and, for residuals, its
  * change from the frame before that). Layout: the grid (that of the frame before), the count E
  * of nodes sent whole, the packed values padded to 4 bytes, then per such node its index and
- * three u16 codes. Returns the positions and the section length.
+ * three u16 codes. Returns the positions and the section length. The codes and the positions
+ * are computed in one pass (the nodes sent whole are corrected after it).
  */
 function decodeQ16Packed(buf, off, n, residuals) {
   const head = new Float32Array(buf, off, 6);
   if (!sameGrid(head) || q16Codes.length !== 3 * n || (residuals && !q16PrevValid)) {
     throw new Error('q16 changes without the frames they are against');
   }
+  if (q16Positions.length !== 3 * n) q16Positions = new Float32Array(3 * n);
   const dv = new DataView(buf);
   const whole = dv.getUint32(off + 24, true);
-  const codes = q16Codes, prev = q16Prev;
   const m = 3 * n;
   let start;
   if (residuals) {
-    const packed = new Uint8Array(buf, off + 28, Math.ceil(m / 2));
-    for (let k = 0; k < m; k++) {
-      const r = ((packed[k >> 1] >> ((k & 1) << 2)) & 15) - 8;
-      const c = codes[k];
-      codes[k] = c + (c - prev[k]) + r;
-      prev[k] = c;
-    }
+    applyResiduals(new Uint8Array(buf, off + 28, Math.ceil(m / 2)), m, head);
     start = off + 28 + Math.ceil(Math.ceil(m / 2) / 4) * 4;
   } else {
-    const changes = new Int8Array(buf, off + 28, m);
-    for (let k = 0; k < m; k++) {
-      const c = codes[k];
-      codes[k] = c + changes[k];
-      prev[k] = c;
-    }
+    applyChanges(new Int8Array(buf, off + 28, m), m, head);
     start = off + 28 + Math.ceil(m / 4) * 4;
   }
+  const codes = q16Codes, p = q16Positions;
   for (let w = 0; w < whole; w++) {
     const o = start + 12 * w;
     const i = dv.getUint32(o, true);
     if (i >= n) throw new Error(`q16 changes: node ${i} out of range`);
-    for (let a = 0; a < 3; a++) codes[3 * i + a] = dv.getUint16(o + 4 + 2 * a, true);
+    for (let a = 0; a < 3; a++) {
+      const c = dv.getUint16(o + 4 + 2 * a, true);
+      codes[3 * i + a] = c;
+      p[3 * i + a] = head[a] + c * head[3 + a];
+    }
   }
   q16PrevValid = true;
-  return { positions: positionsFromCodes(n, head), length: start - off + 12 * whole };
+  return { positions: p, length: start - off + 12 * whole };
+}
+
+/** Codes += the i8 changes (the codes before kept as the previous ones), positions from them. */
+function applyChanges(changes, m, head) {
+  const codes = q16Codes, prev = q16Prev, p = q16Positions;
+  const lx = head[0], ly = head[1], lz = head[2], qx = head[3], qy = head[4], qz = head[5];
+  for (let j = 0; j < m; j += 3) {
+    const a = codes[j], b = codes[j + 1], c = codes[j + 2];
+    const na = (a + changes[j]) & 0xffff, nb = (b + changes[j + 1]) & 0xffff, nc = (c + changes[j + 2]) & 0xffff;
+    prev[j] = a; prev[j + 1] = b; prev[j + 2] = c;
+    codes[j] = na; codes[j + 1] = nb; codes[j + 2] = nc;
+    p[j] = lx + na * qx; p[j + 1] = ly + nb * qy; p[j + 2] = lz + nc * qz;
+  }
+}
+
+/** Codes += their change from the frame before + the 4-bit residuals, positions from them. */
+function applyResiduals(packed, m, head) {
+  const codes = q16Codes, prev = q16Prev, p = q16Positions;
+  const lx = head[0], ly = head[1], lz = head[2], qx = head[3], qy = head[4], qz = head[5];
+  for (let j = 0; j < m; j += 3) {
+    const j1 = j + 1, j2 = j + 2;
+    const ra = ((packed[j >> 1] >> ((j & 1) << 2)) & 15) - 8;
+    const rb = ((packed[j1 >> 1] >> ((j1 & 1) << 2)) & 15) - 8;
+    const rc = ((packed[j2 >> 1] >> ((j2 & 1) << 2)) & 15) - 8;
+    const a = codes[j], b = codes[j1], c = codes[j2];
+    const na = (a + (a - prev[j]) + ra) & 0xffff;
+    const nb = (b + (b - prev[j1]) + rb) & 0xffff;
+    const nc = (c + (c - prev[j2]) + rc) & 0xffff;
+    prev[j] = a; prev[j + 1] = b; prev[j + 2] = c;
+    codes[j] = na; codes[j + 1] = nb; codes[j + 2] = nc;
+    p[j] = lx + na * qx; p[j + 1] = ly + nb * qy; p[j + 2] = lz + nc * qz;
+  }
 }
 
 /** Message type of a binary message (1 topology, 2 frame). */
