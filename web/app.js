@@ -49,6 +49,8 @@ hook.setResolutionScale = (s) => view.setResolutionScale(s);
 hook.setPlateHidden = (on) => plate.setHidden(on);
 // For tests/browser/frame_cost.mjs: decode and upload cost of a frame message of this run.
 hook.measureFrameCost = (buf, reps) => measureFrameCost(view, buf, topo?.scalarNames || [], reps);
+// For the browser test: draws a frame message as the replay does; returns the pixels drawn.
+hook.drawFrame = (buf) => { showReplayFrame(buf); return view.pixels(); };
 Object.defineProperty(hook, 'resolutionScale', { get: () => view.resolutionScale });
 const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, renderMs: 0, frameParseMs: 0 };
 window.__stats = stats;

@@ -547,6 +547,16 @@ export class ShellView {
     this.main.material.side = this.backFacesCulled ? THREE.FrontSide : THREE.DoubleSide;
   }
 
+  /** Renders now and reads the drawing buffer back (RGBA rows, bottom row first; for tests). */
+  pixels() {
+    this.render(true);
+    const gl = this.renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const data = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, data);
+    return { width: w, height: h, data };
+  }
+
   /** Renders if anything changed (or always when `force`). */
   render(force) {
     if (!this.dirty && !force) return false;

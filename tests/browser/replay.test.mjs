@@ -144,6 +144,112 @@ test('the page measures its own decode and upload cost of a frame', { timeout: 6
   for (const k of ['decodeMs', 'uploadMs', 'rasterMs', 'renderMainThreadMs']) assert.ok(Number.isFinite(cost[k]) && cost[k] >= 0, `${k}: ${cost[k]}`);
 });
 
+test('each frame drawn shows its positions and fragment colours, as a fresh page does', { timeout: 90_000 }, async () => {
+  // Mock frames made from the run's last stored frame (a key frame: q16 positions, every
+  // fragment id): one with every fragment id + 1 (the same fragments in other colours, the
+  // largest still grey), one with every node its own fragment (every triangle becomes corner
+  // tiles), one moved by R/4 along x. Drawn one after another on one page: the colours change
+  // where they must, the moved frame looks as on a fresh page and the last frame again as it did
+  // at first. A stale upload of the positions or the colours shows as pixels that differ.
+  const open = async () => {
+    const p = await browser.context.newPage();
+    p.on('pageerror', (e) => pageErrors.push(e.message));
+    await p.goto(`${BASE}/?fullres&run=${runId}`);
+    await p.waitForFunction(() => window.__shellfrag.state === 'completed' && window.__shellfrag.replay.frames > 1, null, { timeout: 30_000 });
+    await p.uncheck('#follow'); // the camera stays where the run left it
+    await p.evaluate(async () => {
+      const { framePositionsOffset } = await import('/protocol.js');
+      const { frames } = window.__shellfrag.replay;
+      const last = await (await fetch(`/api/runs/${window.__shellfrag.runId}/frames/${frames - 1}`)).arrayBuffer();
+      const dv = new DataView(last);
+      const n = dv.getUint32(4, true), nf = dv.getUint32(28, true);
+      if (nf !== n || (dv.getUint16(2, true) & 48) !== 16) throw new Error('the last stored frame is not a q16 key frame');
+      const withIds = (f) => {
+        const copy = last.slice(0);
+        new Uint32Array(copy, copy.byteLength - 4 * n, n).forEach((id, i, ids) => { ids[i] = f(id, i); });
+        return copy;
+      };
+      const relabelled = withIds((id) => id + 1), ownFragments = withIds((_, i) => i);
+      const moved = last.slice(0);
+      new Float32Array(moved, framePositionsOffset(moved), 1)[0] += 0.25 * window.__shellfrag.topology.radius;
+      const snaps = {};
+      const background = (d, k) => Math.abs(d[k] - 0xf3) + Math.abs(d[k + 1] - 0xf4) + Math.abs(d[k + 2] - 0xf6) <= 12;
+      window.__snap = (name, buf) => {
+        const img = window.__shellfrag.drawFrame({ last, relabelled, ownFragments, moved }[buf]);
+        snaps[name] = img;
+        let drawn = 0, sx = 0, sy = 0;
+        for (let k = 0, q = 0; k < img.data.length; k += 4, q++) {
+          if (background(img.data, k)) continue;
+          drawn++; sx += q % img.width; sy += Math.floor(q / img.width);
+        }
+        return { drawn, total: img.width * img.height, cx: sx / drawn, cy: sy / drawn };
+      };
+      // Pixels of `a` and `b` whose colour differs; of those drawn in both, how many and how
+      // many differ; of those drawn in colour (not the largest fragment's grey) in `a`, the same.
+      window.__diff = (a, b) => {
+        const x = snaps[a].data, y = snaps[b].data;
+        let differ = 0, both = 0, recoloured = 0, coloured = 0, colourChanged = 0;
+        for (let k = 0; k < x.length; k += 4) {
+          const d = x[k] !== y[k] || x[k + 1] !== y[k + 1] || x[k + 2] !== y[k + 2];
+          if (d) differ++;
+          if (background(x, k) || background(y, k)) continue;
+          both++;
+          if (d) recoloured++;
+          if (Math.max(x[k], x[k + 1], x[k + 2]) - Math.min(x[k], x[k + 1], x[k + 2]) > 30) { coloured++; if (d) colourChanged++; }
+        }
+        return { differ, both, recoloured, coloured, colourChanged };
+      };
+      // One byte per pixel (a digest of its colour), base64: small enough to compare pages.
+      window.__snapDigest = (name) => {
+        const d = snaps[name].data, out = new Uint8Array(d.length / 4);
+        for (let k = 0, q = 0; k < d.length; k += 4, q++) out[q] = (d[k] * 31 + d[k + 1] * 7 + d[k + 2]) & 255;
+        let s = '';
+        for (let q = 0; q < out.length; q += 8192) s += String.fromCharCode(...out.subarray(q, q + 8192));
+        return btoa(s);
+      };
+    });
+    return p;
+  };
+  const p1 = await open();
+  const p2 = await open();
+  try {
+    const snap = (p, name, buf) => p.evaluate(([a, b]) => window.__snap(a, b), [name, buf]);
+    const diff = (p, a, b) => p.evaluate(([x, y]) => window.__diff(x, y), [a, b]);
+    const first = await snap(p1, 'first', 'last');
+    assert.ok(first.drawn > 0.05 * first.total, `shell drawn: ${first.drawn} of ${first.total} pixels`);
+    // Other ids for the same fragments: every coloured pixel changes colour (the whole
+    // triangles' colours and the corner tiles').
+    await snap(p1, 'relabelled', 'relabelled');
+    const relabel = await diff(p1, 'first', 'relabelled');
+    assert.ok(relabel.coloured > 0.01 * first.drawn, `fragments drawn in colour: ${relabel.coloured} pixels`);
+    assert.ok(relabel.colourChanged > 0.8 * relabel.coloured, `recoloured: ${relabel.colourChanged} of ${relabel.coloured} coloured pixels`);
+    // Every node its own fragment: the same surface, in other colours.
+    const own = await snap(p1, 'own', 'ownFragments');
+    assert.ok(Math.abs(own.drawn - first.drawn) < 0.1 * first.drawn, `about the same pixels covered: ${own.drawn} against ${first.drawn}`);
+    const recolour = await diff(p1, 'first', 'own');
+    assert.ok(recolour.recoloured > 0.5 * recolour.both, `recoloured: ${recolour.recoloured} of ${recolour.both} pixels`);
+    // Moved by R/4: the picture moves (the camera stays).
+    const moved = await snap(p1, 'moved', 'moved');
+    const shift = Math.hypot(moved.cx - first.cx, moved.cy - first.cy);
+    assert.ok(shift > 0.02 * Math.sqrt(first.total), `the shell moved on screen: ${shift.toFixed(1)} pixels`);
+    // As a fresh page draws the same frame, pixel for pixel (nothing left from the frames before).
+    await snap(p2, 'moved', 'moved');
+    const [a, b] = (await Promise.all([p1, p2].map((p) => p.evaluate(() => window.__snapDigest('moved'))))).map((s) => Buffer.from(s, 'base64'));
+    assert.equal(a.length, b.length);
+    let differ = 0;
+    for (let q = 0; q < a.length; q++) if (a[q] !== b[q]) differ++;
+    assert.ok(differ <= 0.001 * first.total, `the moved frame after the others against a fresh page: ${differ} pixels differ`);
+    // And the last frame again as at first.
+    await snap(p1, 'again', 'last');
+    const back = await diff(p1, 'first', 'again');
+    assert.ok(back.differ <= 0.001 * first.total, `the last frame again: ${back.differ} pixels differ from the first time`);
+    assert.deepEqual(pageErrors, []);
+  } finally {
+    await p1.close();
+    await p2.close();
+  }
+});
+
 test('the advanced fields sit behind a closed disclosure and reach the config', { timeout: 30_000 }, async () => {
   await page.goto(`${BASE}/`);
   await page.waitForFunction(() => window.__shellfrag && window.__stats.rafCount > 2);
