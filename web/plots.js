@@ -10,7 +10,7 @@ const ENERGY_STROKES = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '
 const DEFAULT_ENERGIES = [
   { name: 'kinetic', label: 'kinetic' },
   { name: 'elastic', label: 'elastic' },
-  { name: 'work', label: 'pressure work' },
+  { name: 'work', label: 'load work' },
   { name: 'dissipated', label: 'dissipated' },
   { name: 'released', label: 'released (broken bonds)' },
 ];

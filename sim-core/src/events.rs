@@ -85,7 +85,7 @@ impl Scalars {
     pub const FIELDS: [ScalarField; N_SCALARS] = [
         field("kinetic", "kinetic", ScalarGroup::Energy),
         field("elastic", "elastic", ScalarGroup::Energy),
-        field("work", "pressure work", ScalarGroup::Energy),
+        field("work", "load work", ScalarGroup::Energy),
         field("dissipated", "dissipated", ScalarGroup::Energy),
         count("broken_bonds", "broken bonds"),
         count("n_fragments", "fragments"),
