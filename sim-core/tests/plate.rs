@@ -8,8 +8,8 @@ use common::on_threads;
 use sim_core::config::{BondModel, CrossSection, Loading, RunConfig};
 use sim_core::{RunControl, Simulation};
 
-/// The crack-forming model (beams) of configs/paper-plate.json at `nodes`, thrown at
-/// E0/E* = `energy_ratio`.
+/// The crack-forming beam model of configs/paper-plate.json (without its fragment damping,
+/// with bond damping 0.1 and the default time step) at `nodes`, thrown at E0/E* = `energy_ratio`.
 fn beam_throw(nodes: usize, energy_ratio: f64) -> RunConfig {
     RunConfig {
         nodes,
