@@ -4,7 +4,7 @@
 //   node tests/browser/screenshot.mjs http://127.0.0.1:3000 docs/img/viewer.png [nodes] [E0/E*] [loading]
 //
 // The form's other fields keep their defaults (the paper's impact config); `loading` is the
-// form's Loading (impact, default, or plate). docs/img/viewer.png is `... 10000 0.22`,
+// form's Loading (impact, default, or plate). docs/img/viewer.png is `... 10000 0.2`,
 // docs/img/plate_page.png `... 2000 2 plate`, each reduced to 256 colours with
 // `pngquant --quality 70-95 --speed 1` (Debian package pngquant).
 
