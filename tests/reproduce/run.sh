@@ -30,6 +30,22 @@ resumed() {
   echo "$log" | grep -q 'sweep: 0 runs done' && ! echo "$log" | grep -q 'sweep: [1-9]'
 }
 check "sweeps resume: a second run does no new simulation" resumed
+# The sharded part (the paper preset's N = 4 x 10^4 path): both shards of the quick preset's
+# impact_N3000, each into its own file, then the report analyses them.
+check "a shard runs only the sharded sweep, into its own file" bash -c "
+  '$BIN' reproduce --preset quick --out '$OUT' --shard 0/2 2>&1 | grep -q 'shard 0/2 of impact_N3000' &&
+  [ \"\$(tail -n +2 '$OUT/sweeps/impact_N3000.shard-0-of-2.csv' | wc -l)\" -eq 3 ] &&
+  [ ! -e '$OUT/sweeps/impact_N3000.shard-1-of-2.csv' ]"
+check "the report counts a partial sharded sweep (3 of 6 runs)" bash -c "
+  '$BIN' reproduce --preset quick --out '$OUT' >/dev/null 2>&1 &&
+  grep -Eq '^\| impact_N3000 \| impact \| 3000 \| 1.2,1.6,2.2 \| 2 \| 3 of 6 \| [0-9]+ \| 1 \|' '$OUT/report.md'"
+check "with both shards the report analyses N = 3000 (6 of 6 runs)" bash -c "
+  '$BIN' reproduce --preset quick --out '$OUT' --shard 1/2 >/dev/null 2>&1 &&
+  '$BIN' reproduce --preset quick --out '$OUT' --no-check >/dev/null 2>&1 &&
+  grep -Eq '^\| impact_N3000 \| impact \| 3000 \| 1.2,1.6,2.2 \| 2 \| 6 of 6 \| [0-9]+ \| 2 \|' '$OUT/report.md' &&
+  grep -q '^| impact N = 3000 | 6 | 2 |' '$OUT/report.md'"
+check "--shard names the field and the allowed form on bad input" bash -c "
+  ! '$BIN' reproduce --preset quick --out '$OUT' --shard 2/2 2>'$OUT/err' && grep -q 'shard' '$OUT/err' && grep -q '0 <= i < n' '$OUT/err'"
 check "analyze --check re-analyses the merged sweeps" \
   "$BIN" analyze --input "$OUT/sweeps/impact_N2000.csv" "$OUT/sweeps/pressure_N2000.csv" --out "$OUT/re" --bootstrap 20 --check --quiet
 echo "$pass passed, $fail failed"

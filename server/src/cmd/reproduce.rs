@@ -4,6 +4,7 @@
 use crate::error::CliError;
 use shellfrag_study::reproduce::presets::PresetName;
 use shellfrag_study::reproduce::{reproduce, ReproduceSpec};
+use shellfrag_study::sweep::Shard;
 use std::path::PathBuf;
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -11,7 +12,7 @@ pub enum PresetArg {
     /// Small and fast (< 3 minutes on 2 cores): the qualitative facts, asserted (CI).
     Quick,
     /// The crack-forming model of configs/paper-impact.json (beams) at N = 10^4 and 2 x 10^4:
-    /// exponents with a finite-size check (hours on 2 cores).
+    /// exponents with a finite-size check (hours on 2 cores); N = 4 x 10^4 through --shard.
     Paper,
 }
 
@@ -33,9 +34,21 @@ pub struct ReproduceArgs {
     /// Do not fail when a qualitative check fails (the report still marks it).
     #[arg(long)]
     pub no_check: bool,
+    /// Run only shard i of n (0 <= i < n) of the preset's sharded sweeps (paper: N = 4 x 10^4)
+    /// into OUT/sweeps/NAME.shard-i-of-n.csv, and nothing else; a run without --shard
+    /// analyses the shards present.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
 }
 
 pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
+    let shard = match &args.shard {
+        None => None,
+        Some(s) => Some(
+            s.parse::<Shard>()
+                .map_err(|e| CliError::bad_input(format!("--shard {e}")))?,
+        ),
+    };
     let spec = ReproduceSpec {
         preset: match args.preset {
             PresetArg::Quick => PresetName::Quick,
@@ -45,6 +58,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), CliError> {
         jobs: args.jobs,
         variants: !args.no_variants,
         check: !args.no_check,
+        shard,
     };
     Ok(reproduce(&spec)?)
 }

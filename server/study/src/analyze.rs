@@ -39,8 +39,14 @@ pub struct AnalysisOutput {
 impl AnalysisOutput {
     /// The qualitative checks that failed, as "name (N = n)".
     pub fn failed_checks(&self) -> Vec<String> {
+        self.failed_checks_except(&[])
+    }
+
+    /// The failed checks of every dataset but those of the given (kind, N).
+    pub fn failed_checks_except(&self, skip: &[(&str, usize)]) -> Vec<String> {
         self.datasets
             .iter()
+            .filter(|d| !skip.contains(&(d.kind.as_str(), d.n_nodes)))
             .flat_map(|d| {
                 d.checks
                     .iter()

@@ -2,14 +2,16 @@
 //! a few sensitivity sweeps, and `OUT/report.md`.
 //!
 //! Sweeps go to OUT/sweeps/*.csv and are resumable: running the same preset again after an
-//! interruption redoes only the missing runs.
+//! interruption redoes only the missing runs. A preset's sharded sweeps (the paper's
+//! N = 4 x 10^4) run only with `shard`, each shard into OUT/sweeps/NAME.shard-I-of-N.csv;
+//! every other invocation analyses the shard files present and reports what is missing.
 
 pub mod presets;
 mod referee;
 mod report;
 
 use crate::analysis::{Dataset, DatasetResult, Options};
-use crate::analyze::{run_analysis, summary_text, AnalysisSpec};
+use crate::analyze::{run_analysis, summary_text, AnalysisOutput, AnalysisSpec};
 use crate::error::StudyError;
 use crate::loads::parse_loads;
 use crate::sweep::{run_config, run_sweep, Shard, SweepSpec};
@@ -31,6 +33,119 @@ pub struct ReproduceSpec {
     pub variants: bool,
     /// Fail when a qualitative check fails (the report marks it either way).
     pub check: bool,
+    /// Run only this shard of the preset's sharded sweeps (and nothing else).
+    pub shard: Option<Shard>,
+}
+
+/// What is present of one sharded sweep.
+#[derive(Clone, Debug)]
+pub struct ShardedPart {
+    pub sweep: PresetSweep,
+    /// The shard files found.
+    pub files: Vec<PathBuf>,
+    pub runs: usize,
+    pub expected: usize,
+    pub cpu_s: f64,
+}
+
+/// The file of one shard of a sharded sweep.
+fn shard_csv(dir: &Path, name: &str, shard: Shard) -> PathBuf {
+    dir.join(format!(
+        "{name}.shard-{}-of-{}.csv",
+        shard.index, shard.count
+    ))
+}
+
+/// The sweep files of a sharded sweep present in `dir`: its shard files, and NAME.csv if the
+/// whole sweep was run in one file (sorted, so that the analysis reads them in one order).
+fn sharded_files(dir: &Path, name: &str) -> Result<Vec<PathBuf>, StudyError> {
+    let mut out = Vec::new();
+    let entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
+    for e in entries {
+        let path = e.map_err(|e| StudyError::io(dir, e))?.path();
+        let Some(f) = path.file_name().and_then(|f| f.to_str()) else {
+            continue;
+        };
+        let shard = f
+            .strip_prefix(name)
+            .and_then(|r| r.strip_prefix(".shard-"))
+            .is_some_and(|r| r.ends_with(".csv"));
+        if shard || f == format!("{name}.csv") {
+            out.push(path);
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// What is present of each sharded sweep of the preset in `dir`.
+fn sharded_parts(p: &Preset, dir: &Path) -> Result<Vec<ShardedPart>, StudyError> {
+    let mut parts = Vec::new();
+    for m in &p.sharded {
+        let files = sharded_files(dir, m.name)?;
+        let read = crate::sweep_file::read_runs(&files).map_err(StudyError::Input)?;
+        parts.push(ShardedPart {
+            sweep: m.clone(),
+            runs: read.runs.len(),
+            expected: parse_loads(m.loads).map_err(StudyError::Input)?.len()
+                * m.realizations as usize,
+            cpu_s: read
+                .runs
+                .iter()
+                .map(|r| r.cpu_s)
+                .filter(|c| c.is_finite())
+                .sum(),
+            files,
+        });
+    }
+    Ok(parts)
+}
+
+/// The failed qualitative checks that fail the command: a sharded sweep still missing runs is
+/// reported, but its checks do not count.
+fn failed_checks(out: &AnalysisOutput, sharded: &[ShardedPart]) -> Vec<String> {
+    let partial: Vec<(&str, usize)> = sharded
+        .iter()
+        .filter(|s| s.runs < s.expected)
+        .map(|s| (s.sweep.kind.name(), s.sweep.nodes))
+        .collect();
+    out.failed_checks_except(&partial)
+}
+
+/// Runs one shard of every sharded sweep of the preset.
+fn run_shard(
+    p: &Preset,
+    spec: &ReproduceSpec,
+    shard: Shard,
+    dir: &Path,
+    jobs: usize,
+) -> Result<(), StudyError> {
+    if p.sharded.is_empty() {
+        return Err(StudyError::Input(format!(
+            "--shard: the preset `{}` has no sharded sweeps",
+            p.name
+        )));
+    }
+    for m in &p.sharded {
+        eprintln!(
+            "reproduce: shard {}/{} of {} ({} × {} realizations, N = {})",
+            shard.index, shard.count, m.name, m.loads, m.realizations, m.nodes
+        );
+        let s = SweepSpec {
+            shard,
+            out: shard_csv(dir, m.name, shard),
+            ..sweep_spec(p, m, dir, jobs)?
+        };
+        run_sweep(&s)?;
+    }
+    eprintln!(
+        "reproduce: shard {}/{} done; `shellfrag reproduce --preset {} --out {}` analyses what is present",
+        shard.index,
+        shard.count,
+        p.name,
+        spec.out.display()
+    );
+    Ok(())
 }
 
 fn sweep_spec(
@@ -86,6 +201,9 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
     let jobs = spec
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if let Some(shard) = spec.shard {
+        return run_shard(&p, spec, shard, &sweeps, jobs);
+    }
     let mut inputs = Vec::new();
     let mut refined = Vec::new();
     let (mut ran, mut skipped) = (0usize, 0usize);
@@ -100,6 +218,8 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         inputs.push(s.out);
         refined.push(o.refined);
     }
+    let sharded = sharded_parts(&p, &sweeps)?;
+    inputs.extend(sharded.iter().flat_map(|s| s.files.iter().cloned()));
     let mut variant_inputs = Vec::new();
     if spec.variants {
         for v in &p.variants {
@@ -111,8 +231,9 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         }
     }
     let (out, results) = run_analysis(&analysis_spec(&p, inputs, spec.out.clone(), p.bootstrap))?;
-    let cpu_main = cpu_s(&results);
-    let mut cpu_all = cpu_main;
+    let cpu_sharded: f64 = sharded.iter().map(|s| s.cpu_s).sum();
+    let cpu_main = cpu_s(&results) - cpu_sharded;
+    let mut cpu_all = cpu_main + cpu_sharded;
     let mut variants = Vec::new();
     for (v, csv) in variant_inputs {
         let dir = spec.out.join("variants").join(v.spec.name);
@@ -125,16 +246,16 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         .map(|(d, _)| d.runs.len() + d.diverged)
         .sum::<usize>()
         + variants.iter().map(|(_, o)| o.n_runs).sum::<usize>();
-    let failed = out.failed_checks();
+    let failed = failed_checks(&out, &sharded);
     let wall = t0.elapsed().as_secs_f64();
-    let pictures = figure3_pictures(&p, &results, &spec.out)?;
+    let pictures = figure3_pictures(&p, &results, &sharded, &spec.out)?;
     let text = report::report(
         &p,
         &out,
         (&results, &pictures),
-        &refined,
+        (&refined, &sharded),
         &variants,
-        (wall, cpu_main, cpu_all),
+        (wall, cpu_main, cpu_all, cpu_sharded),
         (runs, ran, skipped),
         jobs,
         &failed,
@@ -152,19 +273,26 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// The Figure 3 picture of seed 1 at the load nearest each main dataset's x_c, as
+/// The Figure 3 picture of seed 1 at the load nearest each dataset's x_c, as
 /// figures/figure3_KIND_N.svg (kept if already drawn for that load: a run is deterministic).
+/// A sharded sweep gets one once all its runs are present.
 fn figure3_pictures(
     p: &Preset,
     results: &[(Dataset, DatasetResult)],
+    sharded: &[ShardedPart],
     out: &Path,
 ) -> Result<Vec<String>, StudyError> {
+    let complete = sharded
+        .iter()
+        .filter(|s| s.runs >= s.expected)
+        .map(|s| &s.sweep);
     let mut names = Vec::new();
     for (ds, r) in results {
         let (Some(x), Some(sweep)) = (
             &r.x_c,
             p.main
                 .iter()
+                .chain(complete.clone())
                 .find(|m| m.kind.name() == ds.kind && m.nodes == ds.n_nodes),
         ) else {
             continue;
@@ -197,7 +325,8 @@ mod tests {
     fn presets_parse() {
         for name in [PresetName::Quick, PresetName::Paper] {
             let p = preset(name);
-            for s in p.main.iter().chain(p.variants.iter().map(|v| &v.spec)) {
+            let sweeps = p.main.iter().chain(&p.sharded);
+            for s in sweeps.chain(p.variants.iter().map(|v| &v.spec)) {
                 let spec = sweep_spec(&p, s, Path::new("/tmp"), 1).unwrap();
                 run_config(&spec.base, s.kind, false, 1.0, 1).unwrap();
             }
@@ -209,7 +338,7 @@ mod tests {
     fn the_paper_preset_starts_from_configs_paper_impact_json() {
         let p = preset(PresetName::Paper);
         let file = RunConfig::from_json(include_str!("../../../../configs/paper-impact.json"));
-        for s in &p.main {
+        for s in p.main.iter().chain(&p.sharded) {
             let cfg = s.base_config(&p);
             assert_eq!(cfg.bond_model, sim_core::config::BondModel::Beam);
             assert_eq!(
@@ -220,6 +349,31 @@ mod tests {
                 file.clone().unwrap()
             );
         }
+    }
+
+    /// The analysis finds a sharded sweep's shard files (any shard count) and its whole-sweep
+    /// file, and nothing else of the directory.
+    #[test]
+    fn sharded_files_are_the_shards_and_the_whole_sweep() {
+        let dir = std::env::temp_dir().join(format!("sf-sharded-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let a = shard_csv(&dir, "impact_N40000", Shard { index: 0, count: 2 });
+        let b = shard_csv(&dir, "impact_N40000", Shard { index: 3, count: 4 });
+        for f in [
+            a.clone(),
+            b.clone(),
+            dir.join("impact_N40000.csv"),
+            dir.join("impact_N40000.shard-0-of-2.masses.jsonl"),
+            dir.join("impact_N40000.shard-0-of-2.sweep.json"),
+            dir.join("impact_N400000.shard-0-of-2.csv"),
+            dir.join("pressure_N40000.shard-0-of-2.csv"),
+        ] {
+            std::fs::write(f, "").unwrap();
+        }
+        let found = sharded_files(&dir, "impact_N40000").unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(a.file_name().unwrap(), "impact_N40000.shard-0-of-2.csv");
+        assert_eq!(found, vec![dir.join("impact_N40000.csv"), a, b]);
     }
 
     #[test]

@@ -11,7 +11,8 @@ pub enum PresetName {
     Quick,
     /// The crack-forming model of configs/paper-impact.json at N = 10^4 and 2 x 10^4, large
     /// enough for exponents, with a finite-size check (hours on 2 cores: a beam run at
-    /// N = 10^4 costs about 1 CPU minute, relaxed near 22 R/c, at 2 x 10^4 about 3).
+    /// N = 10^4 costs about 1 CPU minute, relaxed near 22 R/c, at 2 x 10^4 about 3), and
+    /// N = 4 x 10^4 through shards.
     Paper,
 }
 
@@ -145,6 +146,10 @@ pub struct Preset {
     /// Settings common to every sweep.
     pub base: Vec<Setting>,
     pub main: Vec<PresetSweep>,
+    /// Sweeps too large for one invocation: run only through `reproduce --shard i/n` (each
+    /// shard into its own file, on as many machines or sessions as there are shards); every
+    /// invocation without `--shard` analyses the shards present and reports what is missing.
+    pub sharded: Vec<PresetSweep>,
     pub variants: Vec<Variant>,
     pub bootstrap: usize,
     /// Fit windows in t = |x - x_c| / x_c above and (impact) below x_c.
@@ -223,6 +228,9 @@ fn quick() -> Preset {
                 2,
             ),
         ],
+        // Small enough for the CI to run both shards: it tests the path the paper preset's
+        // N = 4 x 10^4 part takes.
+        sharded: vec![spec("impact_N3000", Impact, "1.2,1.6,2.2", 2, 3000, &[])],
         variants: Vec::new(),
         bootstrap: 100,
         window_above: (0.02, 1.0),
@@ -236,18 +244,48 @@ fn paper() -> Preset {
         name: "paper",
         start: PAPER_CONFIG,
         base: Vec::new(),
+        // The 2 x 10^4 impact grid starts at an intact shell (0.10) and is 0.01 E* apart
+        // around its critical energy (E_c 0.154 in the first full run); it holds the loads the
+        // first run's refinement added (0.15, 0.16), so it refines no further.
         main: vec![
             refined(
                 spec("impact_N10000", Impact, "0.12:0.36:9", 4, 10_000, &[]),
                 2,
             ),
-            refined(
-                spec("impact_N20000", Impact, "0.14:0.32:7", 2, 20_000, &[]),
+            spec(
+                "impact_N20000",
+                Impact,
+                "0.10,0.12,0.13,0.14,0.15,0.16,0.17,0.2,0.23,0.26,0.29,0.32",
                 2,
+                20_000,
+                &[],
             ),
             refined(
                 spec("pressure_N10000", Pressure, "0.10:0.30:9", 4, 10_000, &[]),
                 2,
+            ),
+            refined(
+                spec("pressure_N20000", Pressure, "0.10:0.30:9", 2, 20_000, &[]),
+                2,
+            ),
+        ],
+        // About 3 times the CPU of a 2 x 10^4 run each (the kernel's N^1.5).
+        sharded: vec![
+            spec(
+                "impact_N40000",
+                Impact,
+                "0.10,0.12,0.13,0.14,0.15,0.16,0.18,0.22",
+                2,
+                40_000,
+                &[],
+            ),
+            spec(
+                "pressure_N40000",
+                Pressure,
+                "0.12,0.14,0.16,0.17,0.18,0.2,0.24",
+                2,
+                40_000,
+                &[],
             ),
         ],
         variants: vec![
