@@ -12,7 +12,7 @@ pub fn checks(ds: &Dataset, result: &DatasetResult) -> Vec<Check> {
     let fall = Fall::new(curves, &run_m_max);
     let mut out = Vec::new();
     if analysed_like_impact(&result.kind) {
-        out.push(mbar_peak_check(curves));
+        out.push(mbar_peak_check(&result.kind, curves));
         out.push(Check {
             name: format!("{}: M_max/M_tot falls continuously", result.kind),
             passed: fall.continuous(),
@@ -48,8 +48,8 @@ pub fn checks(ds: &Dataset, result: &DatasetResult) -> Vec<Check> {
     out
 }
 
-/// Impact: Mbar/M_tot peaks inside the load range, well above both ends.
-fn mbar_peak_check(curves: &Curves) -> Check {
+/// Impact (and plate): Mbar/M_tot peaks inside the load range, well above both ends.
+fn mbar_peak_check(kind: &str, curves: &Curves) -> Check {
     let mbar = &curves.mbar;
     let n = curves.loads.len();
     let peak = (0..n).max_by(|&a, &b| mbar[a].0.total_cmp(&mbar[b].0));
@@ -67,7 +67,7 @@ fn mbar_peak_check(curves: &Curves) -> Check {
         _ => (false, "fewer than 3 loads".into()),
     };
     Check {
-        name: "impact: Mbar has an interior maximum".into(),
+        name: format!("{kind}: Mbar has an interior maximum"),
         passed,
         detail,
     }
