@@ -9,13 +9,15 @@
 pub mod presets;
 mod referee;
 mod report;
+mod sharded;
 
 use crate::analysis::{Dataset, DatasetResult, Options};
-use crate::analyze::{run_analysis, summary_text, AnalysisOutput, AnalysisSpec};
+use crate::analyze::{run_analysis, summary_text, AnalysisSpec};
 use crate::error::StudyError;
 use crate::loads::parse_loads;
 use crate::sweep::{run_config, run_sweep, Shard, SweepSpec};
 use presets::{preset, Preset, PresetName, PresetSweep};
+use sharded::{failed_checks, shard_csv, sharded_parts, ShardedPart};
 use shellfrag_files::output::write_atomic;
 use sim_core::Simulation;
 use std::path::{Path, PathBuf};
@@ -35,81 +37,6 @@ pub struct ReproduceSpec {
     pub check: bool,
     /// Run only this shard of the preset's sharded sweeps (and nothing else).
     pub shard: Option<Shard>,
-}
-
-/// What is present of one sharded sweep.
-#[derive(Clone, Debug)]
-pub struct ShardedPart {
-    pub sweep: PresetSweep,
-    /// The shard files found.
-    pub files: Vec<PathBuf>,
-    pub runs: usize,
-    pub expected: usize,
-    pub cpu_s: f64,
-}
-
-/// The file of one shard of a sharded sweep.
-fn shard_csv(dir: &Path, name: &str, shard: Shard) -> PathBuf {
-    dir.join(format!(
-        "{name}.shard-{}-of-{}.csv",
-        shard.index, shard.count
-    ))
-}
-
-/// The sweep files of a sharded sweep present in `dir`: its shard files, and NAME.csv if the
-/// whole sweep was run in one file (sorted, so that the analysis reads them in one order).
-fn sharded_files(dir: &Path, name: &str) -> Result<Vec<PathBuf>, StudyError> {
-    let mut out = Vec::new();
-    let entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
-    for e in entries {
-        let path = e.map_err(|e| StudyError::io(dir, e))?.path();
-        let Some(f) = path.file_name().and_then(|f| f.to_str()) else {
-            continue;
-        };
-        let shard = f
-            .strip_prefix(name)
-            .and_then(|r| r.strip_prefix(".shard-"))
-            .is_some_and(|r| r.ends_with(".csv"));
-        if shard || f == format!("{name}.csv") {
-            out.push(path);
-        }
-    }
-    out.sort();
-    Ok(out)
-}
-
-/// What is present of each sharded sweep of the preset in `dir`.
-fn sharded_parts(p: &Preset, dir: &Path) -> Result<Vec<ShardedPart>, StudyError> {
-    let mut parts = Vec::new();
-    for m in &p.sharded {
-        let files = sharded_files(dir, m.name)?;
-        let read = crate::sweep_file::read_runs(&files).map_err(StudyError::Input)?;
-        parts.push(ShardedPart {
-            sweep: m.clone(),
-            runs: read.runs.len(),
-            expected: parse_loads(m.loads).map_err(StudyError::Input)?.len()
-                * m.realizations as usize,
-            cpu_s: read
-                .runs
-                .iter()
-                .map(|r| r.cpu_s)
-                .filter(|c| c.is_finite())
-                .sum(),
-            files,
-        });
-    }
-    Ok(parts)
-}
-
-/// The failed qualitative checks that fail the command: a sharded sweep still missing runs is
-/// reported, but its checks do not count.
-fn failed_checks(out: &AnalysisOutput, sharded: &[ShardedPart]) -> Vec<String> {
-    let partial: Vec<(&str, usize)> = sharded
-        .iter()
-        .filter(|s| s.runs < s.expected)
-        .map(|s| (s.sweep.kind.name(), s.sweep.nodes))
-        .collect();
-    out.failed_checks_except(&partial)
 }
 
 /// Runs one shard of every sharded sweep of the preset.
@@ -349,31 +276,6 @@ mod tests {
                 file.clone().unwrap()
             );
         }
-    }
-
-    /// The analysis finds a sharded sweep's shard files (any shard count) and its whole-sweep
-    /// file, and nothing else of the directory.
-    #[test]
-    fn sharded_files_are_the_shards_and_the_whole_sweep() {
-        let dir = std::env::temp_dir().join(format!("sf-sharded-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let a = shard_csv(&dir, "impact_N40000", Shard { index: 0, count: 2 });
-        let b = shard_csv(&dir, "impact_N40000", Shard { index: 3, count: 4 });
-        for f in [
-            a.clone(),
-            b.clone(),
-            dir.join("impact_N40000.csv"),
-            dir.join("impact_N40000.shard-0-of-2.masses.jsonl"),
-            dir.join("impact_N40000.shard-0-of-2.sweep.json"),
-            dir.join("impact_N400000.shard-0-of-2.csv"),
-            dir.join("pressure_N40000.shard-0-of-2.csv"),
-        ] {
-            std::fs::write(f, "").unwrap();
-        }
-        let found = sharded_files(&dir, "impact_N40000").unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
-        assert_eq!(a.file_name().unwrap(), "impact_N40000.shard-0-of-2.csv");
-        assert_eq!(found, vec![dir.join("impact_N40000.csv"), a, b]);
     }
 
     #[test]

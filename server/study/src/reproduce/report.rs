@@ -6,7 +6,7 @@ use crate::analysis::{Dataset, DatasetResult, Estimate, Side};
 use crate::analyze::AnalysisOutput;
 use crate::reproduce::presets::{Preset, Setting, Variant};
 use crate::reproduce::referee;
-use crate::reproduce::ShardedPart;
+use crate::reproduce::sharded::ShardedPart;
 use std::fmt::Write as _;
 
 fn joined(settings: &[Setting], sep: &str) -> String {
