@@ -33,7 +33,8 @@ check "sweeps resume: a second run does no new simulation" resumed
 # The sharded part (the paper preset's N = 4 x 10^4 path): both shards of the quick preset's
 # impact_N3000, each into its own file, then the report analyses them.
 check "a shard runs only the sharded sweep, into its own file" bash -c "
-  '$BIN' reproduce --preset quick --out '$OUT' --shard 0/2 2>&1 | grep -q 'shard 0/2 of impact_N3000' &&
+  '$BIN' reproduce --preset quick --out '$OUT' --shard 0/2 >'$OUT/shard0.log' 2>&1 &&
+  grep -q 'shard 0/2 of impact_N3000' '$OUT/shard0.log' &&
   [ \"\$(tail -n +2 '$OUT/sweeps/impact_N3000.shard-0-of-2.csv' | wc -l)\" -eq 3 ] &&
   [ ! -e '$OUT/sweeps/impact_N3000.shard-1-of-2.csv' ]"
 check "the report counts a partial sharded sweep (3 of 6 runs)" bash -c "
