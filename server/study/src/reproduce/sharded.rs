@@ -60,12 +60,13 @@ pub fn sharded_parts(p: &Preset, dir: &Path) -> Result<Vec<ShardedPart>, StudyEr
             runs: read.runs.len(),
             expected: parse_loads(m.loads).map_err(StudyError::Input)?.len()
                 * m.realizations as usize,
+            // Summing from 0.0: an empty f64 sum is -0.0, which the report would print as "-0".
             cpu_s: read
                 .runs
                 .iter()
                 .map(|r| r.cpu_s)
                 .filter(|c| c.is_finite())
-                .sum(),
+                .fold(0.0, |a, c| a + c),
             files,
         });
     }
