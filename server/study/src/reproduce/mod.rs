@@ -158,9 +158,10 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         }
     }
     let (out, results) = run_analysis(&analysis_spec(&p, inputs, spec.out.clone(), p.bootstrap))?;
-    let cpu_sharded: f64 = sharded.iter().map(|s| s.cpu_s).sum();
-    let cpu_main = cpu_s(&results) - cpu_sharded;
-    let mut cpu_all = cpu_main + cpu_sharded;
+    // The analysed runs are the main sweeps' and the sharded ones'.
+    let cpu_sharded = sharded.iter().fold(0.0, |a, s| a + s.cpu_s);
+    let mut cpu_all = cpu_s(&results);
+    let cpu_main = cpu_all - cpu_sharded;
     let mut variants = Vec::new();
     for (v, csv) in variant_inputs {
         let dir = spec.out.join("variants").join(v.spec.name);
