@@ -138,6 +138,16 @@ pub struct Curves {
 }
 
 impl Dataset {
+    /// CPU seconds recorded in its rows (what the runs cost, whatever the machine's load);
+    /// summed from 0.0, because an empty f64 sum is -0.0.
+    pub fn cpu_s(&self) -> f64 {
+        self.runs
+            .iter()
+            .map(|r| r.cpu_s)
+            .filter(|c| c.is_finite())
+            .fold(0.0, |a, c| a + c)
+    }
+
     /// Means over realizations with multiplicities `weights` (one per seed).
     pub fn curves(&self, weights: &[f64]) -> Curves {
         let mut curves = Curves {

@@ -17,7 +17,7 @@ use crate::error::StudyError;
 use crate::loads::parse_loads;
 use crate::sweep::{run_config, run_sweep, Shard, SweepSpec};
 use presets::{preset, Preset, PresetName, PresetSweep};
-use sharded::{failed_checks, shard_csv, sharded_parts, ShardedPart};
+use sharded::{failed_checks, shard_csv, sharded_files, sharded_parts, ShardedPart};
 use shellfrag_files::output::write_atomic;
 use sim_core::Simulation;
 use std::path::{Path, PathBuf};
@@ -110,13 +110,9 @@ fn analysis_spec(p: &Preset, inputs: Vec<PathBuf>, out: PathBuf, bootstrap: usiz
     }
 }
 
-/// CPU seconds recorded in the rows (what the runs cost, whatever the machine's load).
+/// CPU seconds recorded in the rows of every dataset.
 fn cpu_s(results: &[(Dataset, DatasetResult)]) -> f64 {
-    results
-        .iter()
-        .flat_map(|(d, _)| d.runs.iter().map(|r| r.cpu_s))
-        .filter(|x| x.is_finite())
-        .sum()
+    results.iter().fold(0.0, |a, (d, _)| a + d.cpu_s())
 }
 
 /// Runs the preset's sweeps, analyses them and writes the report.
@@ -145,8 +141,8 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         inputs.push(s.out);
         refined.push(o.refined);
     }
-    let sharded = sharded_parts(&p, &sweeps)?;
-    inputs.extend(sharded.iter().flat_map(|s| s.files.iter().cloned()));
+    let shard_files = sharded_files(&p, &sweeps)?;
+    inputs.extend(shard_files.iter().flatten().cloned());
     let mut variant_inputs = Vec::new();
     if spec.variants {
         for v in &p.variants {
@@ -158,6 +154,7 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         }
     }
     let (out, results) = run_analysis(&analysis_spec(&p, inputs, spec.out.clone(), p.bootstrap))?;
+    let sharded = sharded_parts(&p, shard_files, &results)?;
     // The analysed runs are the main sweeps' and the sharded ones'.
     let cpu_sharded = sharded.iter().fold(0.0, |a, s| a + s.cpu_s);
     let mut cpu_all = cpu_s(&results);

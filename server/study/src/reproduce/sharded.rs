@@ -1,6 +1,7 @@
 //! The sharded sweeps of a preset: their shard files, what is present of them, and which of
 //! their checks count.
 
+use crate::analysis::{Dataset, DatasetResult};
 use crate::analyze::AnalysisOutput;
 use crate::error::StudyError;
 use crate::loads::parse_loads;
@@ -8,14 +9,16 @@ use crate::reproduce::presets::{Preset, PresetSweep};
 use crate::sweep::Shard;
 use std::path::{Path, PathBuf};
 
-/// What is present of one sharded sweep.
+/// What the analysis found of one sharded sweep.
 #[derive(Clone, Debug)]
 pub struct ShardedPart {
     pub sweep: PresetSweep,
     /// The shard files found.
     pub files: Vec<PathBuf>,
+    /// Its runs present (diverged ones included).
     pub runs: usize,
     pub expected: usize,
+    /// CPU time of its analysed runs.
     pub cpu_s: f64,
 }
 
@@ -29,7 +32,7 @@ pub fn shard_csv(dir: &Path, name: &str, shard: Shard) -> PathBuf {
 
 /// The sweep files of a sharded sweep present in `dir`: its shard files, and NAME.csv if the
 /// whole sweep was run in one file (sorted, so that the analysis reads them in one order).
-pub fn sharded_files(dir: &Path, name: &str) -> Result<Vec<PathBuf>, StudyError> {
+fn files_of(dir: &Path, name: &str) -> Result<Vec<PathBuf>, StudyError> {
     let mut out = Vec::new();
     let entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
     for e in entries {
@@ -49,28 +52,36 @@ pub fn sharded_files(dir: &Path, name: &str) -> Result<Vec<PathBuf>, StudyError>
     Ok(out)
 }
 
-/// What is present of each sharded sweep of the preset in `dir`.
-pub fn sharded_parts(p: &Preset, dir: &Path) -> Result<Vec<ShardedPart>, StudyError> {
-    let mut parts = Vec::new();
-    for m in &p.sharded {
-        let files = sharded_files(dir, m.name)?;
-        let read = crate::sweep_file::read_runs(&files).map_err(StudyError::Input)?;
-        parts.push(ShardedPart {
-            sweep: m.clone(),
-            runs: read.runs.len(),
-            expected: parse_loads(m.loads).map_err(StudyError::Input)?.len()
-                * m.realizations as usize,
-            // Summing from 0.0: an empty f64 sum is -0.0, which the report would print as "-0".
-            cpu_s: read
-                .runs
+/// The files present in `dir` of each sharded sweep of the preset, in its order.
+pub fn sharded_files(p: &Preset, dir: &Path) -> Result<Vec<Vec<PathBuf>>, StudyError> {
+    p.sharded.iter().map(|m| files_of(dir, m.name)).collect()
+}
+
+/// What the analysis found of each sharded sweep, from the files of [`sharded_files`]: its
+/// dataset is the one of its kind and N.
+pub fn sharded_parts(
+    p: &Preset,
+    files: Vec<Vec<PathBuf>>,
+    results: &[(Dataset, DatasetResult)],
+) -> Result<Vec<ShardedPart>, StudyError> {
+    p.sharded
+        .iter()
+        .zip(files)
+        .map(|(m, files)| {
+            let ds = results
                 .iter()
-                .map(|r| r.cpu_s)
-                .filter(|c| c.is_finite())
-                .fold(0.0, |a, c| a + c),
-            files,
-        });
-    }
-    Ok(parts)
+                .map(|(d, _)| d)
+                .find(|d| d.kind == m.kind.name() && d.n_nodes == m.nodes);
+            Ok(ShardedPart {
+                sweep: m.clone(),
+                files,
+                runs: ds.map_or(0, |d| d.runs.len() + d.diverged),
+                expected: parse_loads(m.loads).map_err(StudyError::Input)?.len()
+                    * m.realizations as usize,
+                cpu_s: ds.map_or(0.0, Dataset::cpu_s),
+            })
+        })
+        .collect()
 }
 
 /// The failed qualitative checks that fail the command: a sharded sweep still missing runs is
@@ -107,7 +118,7 @@ mod tests {
         ] {
             std::fs::write(f, "").unwrap();
         }
-        let found = sharded_files(&dir, "impact_N40000").unwrap();
+        let found = files_of(&dir, "impact_N40000").unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
         assert_eq!(a.file_name().unwrap(), "impact_N40000.shard-0-of-2.csv");
         assert_eq!(found, vec![dir.join("impact_N40000.csv"), a, b]);
