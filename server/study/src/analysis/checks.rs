@@ -8,8 +8,7 @@ use crate::loads::analysed_like_impact;
 /// The qualitative facts of the paper as pass/fail checks.
 pub fn checks(ds: &Dataset, result: &DatasetResult) -> Vec<Check> {
     let curves = &result.curves;
-    let run_m_max: Vec<f64> = ds.runs.iter().map(|r| r.m_max).collect();
-    let fall = Fall::new(curves, &run_m_max);
+    let fall = Fall::new(curves, &ds.m_max_table());
     let mut out = Vec::new();
     if analysed_like_impact(&result.kind) {
         out.push(mbar_peak_check(&result.kind, curves));

@@ -23,6 +23,16 @@ pub struct Dataset {
     pub counts: Vec<Vec<u64>>,
 }
 
+impl Dataset {
+    /// M_max/M_tot of every run as `[load][seed]` (None: no run there).
+    pub fn m_max_table(&self) -> Vec<Vec<Option<f64>>> {
+        self.cell
+            .iter()
+            .map(|row| row.iter().map(|i| i.map(|i| self.runs[i].m_max)).collect())
+            .collect()
+    }
+}
+
 /// Groups runs by (kind, N); diverged runs are left out (and counted).
 pub fn datasets(runs: &[SweepRun], opts: &Options) -> Vec<Dataset> {
     let mut groups: BTreeMap<(String, usize), Vec<SweepRun>> = BTreeMap::new();

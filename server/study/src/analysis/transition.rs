@@ -4,6 +4,12 @@
 //! steep but continuous fall spreads over more and more steps as the grid is refined where it
 //! falls (the sweep's `--refine`). Both checks use the same two numbers, so the impact check is
 //! judged by the yardstick that the pressure jump passes, not by a threshold of its own.
+//!
+//! A jump is a property of one realization: realizations whose thresholds scatter by more than
+//! the grid spacing average to a mean curve that falls over several steps, and more seeds make
+//! it smoother still. So "abrupt" asks that every realization falls in one step; "continuous"
+//! asks it of the mean, where a mixture of scattered jumps is caught by the lack of runs in
+//! intermediate states.
 
 use crate::analysis::dataset::Curves;
 
@@ -36,10 +42,37 @@ pub struct Fall {
     pub step_fraction: f64,
     /// Fraction of runs with 0.2 < M_max/M_tot < 0.8.
     pub intermediate: f64,
+    /// Per realization (seed), its own largest drop between neighbouring loads over its own
+    /// fall; None for a realization with fewer than two runs or a fall of less than a half.
+    pub realization_step_fractions: Vec<Option<f64>>,
+}
+
+/// A realization's largest drop between neighbouring loads over its fall (first - last), given
+/// its M_max/M_tot in load order; None unless it has two runs and falls by at least a half.
+fn realization_step_fraction(m_max: &[f64]) -> Option<f64> {
+    let (&first, &last) = (m_max.first()?, m_max.last()?);
+    let fall = first - last;
+    let step = m_max
+        .windows(2)
+        .map(|w| w[0] - w[1])
+        .fold(f64::NAN, f64::max);
+    (m_max.len() >= 2 && fall >= 0.5).then_some(step / fall)
 }
 
 impl Fall {
-    pub fn new(c: &Curves, run_m_max: &[f64]) -> Fall {
+    /// From the mean curve and M_max/M_tot of every run as `runs[load][seed]` (None: no run).
+    pub fn new(c: &Curves, runs: &[Vec<Option<f64>>]) -> Fall {
+        let run_m_max: Vec<f64> = runs.iter().flatten().flatten().copied().collect();
+        let seeds = runs.iter().map(Vec::len).max().unwrap_or(0);
+        let realization_step_fractions = (0..seeds)
+            .map(|s| {
+                let curve: Vec<f64> = runs
+                    .iter()
+                    .filter_map(|row| row.get(s).copied().flatten())
+                    .collect();
+                realization_step_fraction(&curve)
+            })
+            .collect();
         let first = c.m_max.first().map_or(f64::NAN, |v| v.0);
         let last = c.m_max.last().map_or(f64::NAN, |v| v.0);
         let (step, step_loads) = match largest_drop(c) {
@@ -54,6 +87,20 @@ impl Fall {
             step_loads,
             step_fraction: step / (first - last),
             intermediate: mid as f64 / run_m_max.len().max(1) as f64,
+            realization_step_fractions,
+        }
+    }
+
+    /// The smallest and largest step fraction of a single realization (NaN if a realization
+    /// has no fall to measure).
+    pub fn realization_step_range(&self) -> (f64, f64) {
+        let all: Option<Vec<f64>> = self.realization_step_fractions.iter().copied().collect();
+        match all {
+            Some(v) if !v.is_empty() => (
+                v.iter().copied().fold(f64::INFINITY, f64::min),
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+            _ => (f64::NAN, f64::NAN),
         }
     }
 
@@ -66,24 +113,26 @@ impl Fall {
             && self.intermediate >= MIN_INTERMEDIATE
     }
 
-    /// From intact to shattered, one step carrying at least MAX_STEP_FRACTION of the fall and
-    /// (almost) no run in between.
+    /// From intact to shattered, every realization falling in one step that carries at least
+    /// MAX_STEP_FRACTION of its fall, and (almost) no run in between.
     pub fn abrupt(&self) -> bool {
         self.first >= 0.9
             && self.last <= 0.1
-            && self.step_fraction >= MAX_STEP_FRACTION
+            && self.realization_step_range().0 >= MAX_STEP_FRACTION
             && self.intermediate < MIN_INTERMEDIATE
     }
 
     pub fn describe(&self) -> String {
         format!(
-            "mean M_max/M_tot from {:.3} to {:.3}; largest step between neighbouring loads {:.3} ({} -> {}), {:.2} of the total fall (continuous: < {MAX_STEP_FRACTION}); {:.1} % of runs have 0.2 < M_max/M_tot < 0.8 (continuous: >= {:.0} %)",
+            "mean M_max/M_tot from {:.3} to {:.3}; largest step between neighbouring loads {:.3} ({} -> {}), {:.2} of the total fall (continuous: < {MAX_STEP_FRACTION}); a single realization's largest step is {:.2} to {:.2} of its fall (abrupt: all >= {MAX_STEP_FRACTION}); {:.1} % of runs have 0.2 < M_max/M_tot < 0.8 (continuous: >= {:.0} %)",
             self.first,
             self.last,
             self.step,
             self.step_loads.0,
             self.step_loads.1,
             self.step_fraction,
+            self.realization_step_range().0,
+            self.realization_step_range().1,
             100.0 * self.intermediate,
             100.0 * MIN_INTERMEDIATE
         )
@@ -95,13 +144,17 @@ mod tests {
     use super::*;
 
     /// Curves and per-run values of M_max/M_tot(load, seed) on a grid of loads.
-    fn sample(loads: &[f64], seeds: usize, f: impl Fn(f64, usize) -> f64) -> (Curves, Vec<f64>) {
+    fn sample(
+        loads: &[f64],
+        seeds: usize,
+        f: impl Fn(f64, usize) -> f64,
+    ) -> (Curves, Vec<Vec<Option<f64>>>) {
         let mut runs = Vec::new();
         let mut m_max = Vec::new();
         for &x in loads {
             let v: Vec<f64> = (0..seeds).map(|s| f(x, s)).collect();
             m_max.push((v.iter().sum::<f64>() / seeds as f64, 0.0));
-            runs.extend(v);
+            runs.push(v.into_iter().map(Some).collect());
         }
         let n = loads.len();
         let c = Curves {
@@ -155,5 +208,52 @@ mod tests {
             assert!(f.abrupt(), "h = {h}: {}", f.describe());
             assert!(f.step_fraction > 0.7, "h = {h}: {}", f.describe());
         }
+    }
+
+    /// Every run jumps from 1 to a few per cent, but the threshold scatters from seed to seed
+    /// over several grid steps, as between the seeds of a finite shell.
+    fn scattered_jump(x: f64, s: usize) -> f64 {
+        if x < 2.0031 + 0.07 * s as f64 {
+            1.0
+        } else {
+            0.02
+        }
+    }
+
+    #[test]
+    fn scattered_jumps_are_abrupt_though_their_mean_is_not_one_step() {
+        let (c, r) = sample(&grid(1.5, 2.5, 0.02), 4, scattered_jump);
+        let f = Fall::new(&c, &r);
+        assert!(f.step_fraction < 0.3, "{}", f.describe());
+        assert_eq!(f.realization_step_range(), (1.0, 1.0));
+        assert!(f.abrupt(), "{}", f.describe());
+        assert!(!f.continuous(), "{}", f.describe());
+    }
+
+    #[test]
+    fn a_realization_without_a_fall_is_not_abrupt() {
+        // Seed 1 never breaks on this grid: its fall cannot be measured, so nothing is abrupt.
+        let (c, r) = sample(&grid(1.5, 2.5, 0.05), 2, |x, s| {
+            if s == 0 {
+                jump(x, s)
+            } else {
+                1.0
+            }
+        });
+        let f = Fall::new(&c, &r);
+        assert_eq!(f.realization_step_fractions[1], None);
+        assert!(!f.abrupt(), "{}", f.describe());
+    }
+
+    #[test]
+    fn missing_runs_are_skipped_in_a_realization() {
+        let (c, mut r) = sample(&grid(1.5, 2.5, 0.1), 2, jump);
+        r[3][1] = None;
+        let f = Fall::new(&c, &r);
+        assert_eq!(f.realization_step_fractions.len(), 2);
+        assert!(f
+            .realization_step_fractions
+            .iter()
+            .all(|s| s.is_some_and(|v| v > 0.99)));
     }
 }

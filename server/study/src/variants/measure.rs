@@ -91,8 +91,7 @@ pub fn measure(csv: &Path) -> Result<Measured, StudyError> {
             load_means(l, &at)
         })
         .collect();
-    let run_m_max: Vec<f64> = ds.runs.iter().map(|r| r.m_max).collect();
-    let fall = Fall::new(&result.curves, &run_m_max);
+    let fall = Fall::new(&result.curves, &ds.m_max_table());
     let fitted = result
         .x_c
         .as_ref()
