@@ -6,6 +6,7 @@
 //!   [`refine`]: the loads added where M_max/M_tot drops most;
 //! - [`analysis`]: critical points, exponents, F(m) and its collapse with bootstrap errors;
 //!   [`analyze`]: an analysis written to files; [`stats`] and [`svg`]: its tools;
+//!   [`stop_time`]: a run's fragments at earlier times, from its log of broken bonds;
 //! - [`reproduce`]: the paper's presets and the report; [`variants`]: the model-variant study.
 //!
 //! Every entry point takes a typed spec ([`sweep::SweepSpec`], [`analyze::AnalysisSpec`],
@@ -18,6 +19,7 @@ pub mod loads;
 pub mod refine;
 pub mod reproduce;
 pub mod stats;
+pub mod stop_time;
 pub mod svg;
 pub mod sweep;
 pub mod sweep_file;
