@@ -143,7 +143,7 @@ fn qualitative_rows(s: &mut String, out: &AnalysisOutput) {
             if let Some((j, _)) = largest_drop(c) {
                 let _ = writeln!(
                     s,
-                    "| pressure: transition (N = {}) | M_max/M_tot jumps from {:.3} to {:.3} between P0/P* = {} and {} | | abrupt at P_c (finite jump of M_max/M_tot) |",
+                    "| pressure: transition (N = {}) | the mean M_max/M_tot drops most, from {:.3} to {:.3}, between P0/P* = {} and {} (how each realization jumps: the checks below) | | abrupt at P_c (finite jump of M_max/M_tot) |",
                     d.n_nodes, c.m_max[j - 1].0, c.m_max[j].0, c.loads[j - 1], c.loads[j]
                 );
             }
