@@ -7,19 +7,17 @@
 //!
 //! `cargo run --release -p shellfrag-study --example tau_over_time -- CONFIG KIND LOADS SEEDS TIMES`
 //! e.g. `configs/paper-pressure.json pressure 0.2,0.275 1,2,3,4 2,5,10,15,20,30` (times in R/c;
-//! the load is `pressure_ratio` or `energy_ratio`). Prints one table row per load and time.
+//! the load is put into the config as a sweep does: P0/P* or E0/E*, the base loading's other
+//! fields kept). LOADS and TIMES take the sweep's forms (`a,b,c` or `a:b:n`). Prints one table
+//! row per load and time.
 use shellfrag_study::analysis::dataset::datasets;
 use shellfrag_study::analysis::mass_distribution::fit_tau;
 use shellfrag_study::analysis::Options;
+use shellfrag_study::loads::{parse_loads, LoadKind};
 use shellfrag_study::stop_time::fragments_over_time;
+use shellfrag_study::sweep::run_config;
 use shellfrag_study::sweep_file::SweepRun;
 use sim_core::{RunConfig, Simulation};
-
-fn list(s: &str) -> Vec<f64> {
-    s.split(',')
-        .map(|v| v.trim().parse().expect("a comma-separated list of numbers"))
-        .collect()
-}
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -28,22 +26,28 @@ fn main() {
         std::process::exit(2);
     }
     let text = std::fs::read_to_string(&a[1]).expect("config file");
-    let kind = a[2].as_str();
-    let (loads, seeds, times) = (list(&a[3]), list(&a[4]), list(&a[5]));
+    let base = RunConfig::from_json(&text).expect("config");
+    let kind: LoadKind = a[2].parse().expect("KIND");
+    let (loads, times) = (
+        parse_loads(&a[3]).expect("LOADS"),
+        parse_loads(&a[5]).expect("TIMES"),
+    );
+    let seeds: Vec<u64> = a[4]
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse()
+                .expect("SEEDS: a comma-separated list of integers")
+        })
+        .collect();
     let opts = Options::default();
     println!("| load | stop time (R/c) | runs | M_max/M_tot | fragments | tau | R^2 | decades |");
     println!("|---|---|---|---|---|---|---|---|");
     for &load in &loads {
-        let mut json: serde_json::Value = serde_json::from_str(&text).expect("config JSON");
-        json["loading"] = match kind {
-            "pressure" => serde_json::json!({"kind": "pressure", "pressure_ratio": load}),
-            _ => serde_json::json!({"kind": kind, "energy_ratio": load}),
-        };
         let runs: Vec<SweepRun> = seeds
             .iter()
             .flat_map(|&s| {
-                json["seed"] = serde_json::json!(s as u64);
-                let cfg = RunConfig::from_json(&json.to_string()).expect("config");
+                let cfg = run_config(&base, kind, false, load, s).expect("config");
                 let mut sim = Simulation::new(&cfg).expect("setup");
                 let summary = sim.run(&mut [], &Default::default());
                 eprintln!(
@@ -53,7 +57,7 @@ fn main() {
                     summary.broken_bonds,
                     summary.wall_s
                 );
-                fragments_over_time(&sim, &summary, kind, s as u64, &times)
+                fragments_over_time(&sim, &summary, kind.name(), s, &times)
             })
             .collect();
         let ds = datasets(&runs, &opts).remove(0);

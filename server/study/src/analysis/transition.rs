@@ -24,8 +24,14 @@ pub const MIN_INTERMEDIATE: f64 = 0.05;
 /// The largest drop of the mean M_max/M_tot between neighbouring loads: (j, drop) for the step
 /// from load j - 1 to load j.
 pub fn largest_drop(c: &Curves) -> Option<(usize, f64)> {
-    (1..c.loads.len())
-        .map(|j| (j, c.m_max[j - 1].0 - c.m_max[j].0))
+    let mean: Vec<f64> = c.m_max.iter().map(|v| v.0).collect();
+    largest_drop_of(&mean)
+}
+
+/// The largest drop between neighbouring values: (j, drop) for the step from j - 1 to j.
+fn largest_drop_of(m_max: &[f64]) -> Option<(usize, f64)> {
+    (1..m_max.len())
+        .map(|j| (j, m_max[j - 1] - m_max[j]))
         .filter(|(_, d)| d.is_finite())
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
@@ -50,13 +56,9 @@ pub struct Fall {
 /// A realization's largest drop between neighbouring loads over its fall (first - last), given
 /// its M_max/M_tot in load order; None unless it has two runs and falls by at least a half.
 fn realization_step_fraction(m_max: &[f64]) -> Option<f64> {
-    let (&first, &last) = (m_max.first()?, m_max.last()?);
-    let fall = first - last;
-    let step = m_max
-        .windows(2)
-        .map(|w| w[0] - w[1])
-        .fold(f64::NAN, f64::max);
-    (m_max.len() >= 2 && fall >= 0.5).then_some(step / fall)
+    let fall = m_max.first()? - m_max.last()?;
+    let (_, step) = largest_drop_of(m_max)?;
+    (fall >= 0.5).then_some(step / fall)
 }
 
 impl Fall {
