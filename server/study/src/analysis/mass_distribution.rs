@@ -29,7 +29,18 @@ pub fn fit_tau(
     opts: &Options,
 ) -> Option<TauFit> {
     let m_lo = opts.m_lo_nodes / ds.n_nodes as f64;
-    let m_hi = mbar.max(10.0 * m_lo);
+    fit_tau_between(ds, load_index, weights, (m_lo, mbar.max(10.0 * m_lo)))
+}
+
+/// Fits F(m) ~ m^-tau on the bins with counts whose centres lie in `m_range` (m / M_tot): the
+/// fit of [`fit_tau`] in a window of the caller's choice, e.g. one fixed in node masses for
+/// every N.
+pub fn fit_tau_between(
+    ds: &Dataset,
+    load_index: usize,
+    weights: &[f64],
+    (m_lo, m_hi): (f64, f64),
+) -> Option<TauFit> {
     let density = ds.mass_density(load_index, weights);
     let log_points: Vec<(f64, f64)> = density
         .iter()

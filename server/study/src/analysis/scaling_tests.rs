@@ -163,3 +163,37 @@ fn the_collapse_recovers_tau_and_delta_together() {
     )
     .is_none());
 }
+
+/// The power-law fit in a window of one's choice: far below the cut-off it finds the law's
+/// tau; a window at the cut-off sees ln F = -tau ln m - m/s*, so its slope is tau plus the
+/// slope of m/s* against ln m over the window's bins (least squares, computed here).
+#[test]
+fn a_fixed_mass_window_sees_the_local_slope() {
+    use crate::analysis::mass_distribution::fit_tau_between;
+    let ds = synthetic(8);
+    let node = 1.0 / N as f64;
+    let s_star = 800.0;
+    let window = |lo: f64, hi: f64| (lo * node, hi * node);
+    let fit = |w: &[f64], lo: f64, hi: f64| fit_tau_between(&ds, 3, w, window(lo, hi)).unwrap();
+    let bend = |lo: f64, hi: f64| {
+        let pts: Vec<(f64, f64)> = ds
+            .mass_density(3, &[1.0; 8])
+            .iter()
+            .filter(|(m, f, _)| *m >= lo * node && *m <= hi * node && *f > 0.0)
+            .map(|(m, _, _)| (m.ln(), m / node / s_star))
+            .collect();
+        crate::stats::fit_line(&pts).unwrap().slope
+    };
+    for (lo, hi) in [(2.0, 40.0), (200.0, 2000.0)] {
+        let want = TAU + bend(lo, hi);
+        let got = with_error(&ds, |w| fit(w, lo, hi).tau);
+        assert!(got.1 > 0.0 && got.1 < 0.3, "error {}", got.1);
+        assert!(
+            (got.0 - want).abs() < 3.0 * got.1,
+            "tau in {lo} .. {hi} node masses = {:.3} +- {:.3}, want {want:.3}",
+            got.0,
+            got.1
+        );
+    }
+    assert!(bend(200.0, 2000.0) > 1.0, "the window at the cut-off bends");
+}
