@@ -8,7 +8,7 @@
 //! `cargo run --release -p shellfrag-study --example tau_mass_window -- KIND WINDOWS CSV...`
 //! e.g. `impact 2-20,20-200,200-2000,2-2000 out/sweeps/impact_N*.csv` (windows in node masses
 //! M_tot / N, as `lo-hi`). Prints one markdown table row per size and load whose mean
-//! M_max/M_tot is below 0.95: M_max/M_tot, Mbar in node masses, then tau +- its error (bins)
+//! M_max/M_tot is below 0.95: M_max/M_tot, Mbar in node masses, then tau +- its error (bins, R^2)
 //! per window.
 use shellfrag_study::analysis::dataset::datasets;
 use shellfrag_study::analysis::mass_distribution::fit_tau_between;
@@ -78,7 +78,13 @@ fn main() {
                         .iter()
                         .map(|w| fit_tau_between(ds, i, w, range).map_or(f64::NAN, |f| f.tau))
                         .collect();
-                    format!("{:.2} ± {:.2} ({})", fit.tau, std_dev(&taus), fit.n_bins)
+                    format!(
+                        "{:.2} ± {:.2} ({}, {:.2})",
+                        fit.tau,
+                        std_dev(&taus),
+                        fit.n_bins,
+                        fit.r2
+                    )
                 })
                 .collect();
             println!(
