@@ -172,8 +172,9 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
         .sum::<usize>()
         + variants.iter().map(|(_, o)| o.n_runs).sum::<usize>();
     let failed = failed_checks(&out, &sharded);
-    let wall = t0.elapsed().as_secs_f64();
     let pictures = figure3_pictures(&p, &results, &sharded, &spec.out)?;
+    // Everything this invocation did: its sweeps, the analysis and the Figure 3 runs.
+    let wall = t0.elapsed().as_secs_f64();
     let text = report::report(
         &p,
         &out,
