@@ -124,17 +124,44 @@ impl Fall {
             && self.intermediate < MIN_INTERMEDIATE
     }
 
+    /// The realizations' step fractions as a range, and how many could not be measured.
+    fn realization_steps_text(&self) -> String {
+        let measured: Vec<f64> = self
+            .realization_step_fractions
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        let range = if measured.is_empty() {
+            "not measured".to_string()
+        } else {
+            format!(
+                "{:.2} to {:.2} of its fall",
+                measured.iter().copied().fold(f64::INFINITY, f64::min),
+                measured.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            )
+        };
+        let (n, missing) = (
+            self.realization_step_fractions.len(),
+            self.realization_step_fractions.len() - measured.len(),
+        );
+        if missing == 0 {
+            range
+        } else {
+            format!("{range}, not measured in {missing} of {n} realizations (fewer than two runs, or a fall of less than a half)")
+        }
+    }
+
     pub fn describe(&self) -> String {
         format!(
-            "mean M_max/M_tot from {:.3} to {:.3}; largest step between neighbouring loads {:.3} ({} -> {}), {:.2} of the total fall (continuous: < {MAX_STEP_FRACTION}); a single realization's largest step is {:.2} to {:.2} of its fall (abrupt: all >= {MAX_STEP_FRACTION}); {:.1} % of runs have 0.2 < M_max/M_tot < 0.8 (continuous: >= {:.0} %)",
+            "mean M_max/M_tot from {:.3} to {:.3}; largest step between neighbouring loads {:.3} ({} -> {}), {:.2} of the total fall (continuous: < {MAX_STEP_FRACTION}); a single realization's largest step is {} (abrupt: all >= {MAX_STEP_FRACTION}); {:.1} % of runs have 0.2 < M_max/M_tot < 0.8 (continuous: >= {:.0} %)",
             self.first,
             self.last,
             self.step,
             self.step_loads.0,
             self.step_loads.1,
             self.step_fraction,
-            self.realization_step_range().0,
-            self.realization_step_range().1,
+            self.realization_steps_text(),
             100.0 * self.intermediate,
             100.0 * MIN_INTERMEDIATE
         )
@@ -245,6 +272,12 @@ mod tests {
         let f = Fall::new(&c, &r);
         assert_eq!(f.realization_step_fractions[1], None);
         assert!(!f.abrupt(), "{}", f.describe());
+        assert!(
+            f.describe()
+                .contains("is 1.00 to 1.00 of its fall, not measured in 1 of 2 realizations"),
+            "{}",
+            f.describe()
+        );
     }
 
     #[test]
