@@ -199,7 +199,8 @@ pub fn reproduce(spec: &ReproduceSpec) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// The Figure 3 picture of seed 1 at the load nearest each dataset's x_c, as
+/// The Figure 3 picture of seed 1 at the broken load nearest each dataset's x_c
+/// ([`referee::critical_load`]), as
 /// figures/figure3_KIND_N.svg (kept if already drawn for that load: a run is deterministic).
 /// A sharded sweep gets one once all its runs are present.
 fn figure3_pictures(
@@ -223,7 +224,8 @@ fn figure3_pictures(
         ) else {
             continue;
         };
-        let Some(li) = referee::nearest(&ds.loads, x.value) else {
+        let m_max: Vec<f64> = r.curves.m_max.iter().map(|m| m.0).collect();
+        let Some(li) = referee::critical_load(&ds.loads, &m_max, x.value) else {
             continue;
         };
         let name = format!("figures/figure3_{}_{}.svg", ds.kind, ds.n_nodes);

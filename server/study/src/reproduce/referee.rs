@@ -121,15 +121,17 @@ pub fn window_table(s: &mut String, out: &AnalysisOutput) {
     }
 }
 
-/// Means over the realizations at the load nearest x_c of the sweep file's crack columns.
+/// Means over the realizations at the broken load nearest x_c ([`critical_load`]) of the sweep
+/// file's crack columns.
 pub fn crack_table(s: &mut String, results: &[(Dataset, DatasetResult)]) {
-    let _ = writeln!(s, "| kind (N) | load nearest x_c | runs | broken fraction | boundary fraction | crack clusters | time to half / 90 % of breaks (R/c) |");
+    let _ = writeln!(s, "| kind (N) | broken load nearest x_c | runs | broken fraction | boundary fraction | crack clusters | time to half / 90 % of breaks (R/c) |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for (ds, r) in results {
         let Some(x) = &r.x_c else {
             continue;
         };
-        let Some(li) = nearest(&ds.loads, x.value) else {
+        let m_max: Vec<f64> = r.curves.m_max.iter().map(|m| m.0).collect();
+        let Some(li) = critical_load(&ds.loads, &m_max, x.value) else {
             continue;
         };
         let runs: Vec<_> = ds.cell[li].iter().flatten().map(|&i| &ds.runs[i]).collect();
@@ -184,9 +186,17 @@ pub fn cpu_table(s: &mut String, results: &[(Dataset, DatasetResult)]) {
     }
 }
 
-/// The index of the load nearest `x`.
-pub fn nearest(loads: &[f64], x: f64) -> Option<usize> {
-    (0..loads.len()).min_by(|&a, &b| (loads[a] - x).abs().total_cmp(&(loads[b] - x).abs()))
+/// Mean M_max/M_tot below which a load counts as broken for [`critical_load`].
+const BROKEN: f64 = 0.9;
+
+/// The load whose cracks and Figure 3 picture stand for the critical point x: the one nearest x
+/// where the mean M_max/M_tot (`m_max`, per load) is below 0.9. At a jump the load nearest x may
+/// lie just below it, on an intact shell with nothing to show (N = 4 x 10^4 under pressure:
+/// x_c = 0.139, intact at 0.14, shattered from 0.16).
+pub fn critical_load(loads: &[f64], m_max: &[f64], x: f64) -> Option<usize> {
+    (0..loads.len())
+        .filter(|&i| m_max[i] < BROKEN)
+        .min_by(|&a, &b| (loads[a] - x).abs().total_cmp(&(loads[b] - x).abs()))
 }
 
 #[cfg(test)]
@@ -209,7 +219,19 @@ mod tests {
         assert!(two_se_check(&e(0.8, f64::NAN), (0.66, 0.02)).starts_with("—"));
         assert_eq!(paper("impact", "alpha"), Some((0.66, 0.02)));
         assert_eq!(paper("pressure", "tau_cutoff"), Some((1.55, 0.03)));
-        assert_eq!(nearest(&[1.0, 2.0, 3.0], 2.4), Some(1));
+    }
+
+    #[test]
+    fn the_critical_load_is_a_broken_one() {
+        let loads = [0.12, 0.14, 0.16, 0.17];
+        // A jump between 0.14 and 0.16 with x_c fitted just below 0.14.
+        assert_eq!(
+            critical_load(&loads, &[1.0, 1.0, 0.05, 0.04], 0.139),
+            Some(2)
+        );
+        // A continuous fall: the nearest load, broken or partly broken.
+        assert_eq!(critical_load(&loads, &[1.0, 0.6, 0.3, 0.2], 0.139), Some(1));
+        assert_eq!(critical_load(&loads, &[1.0; 4], 0.139), None);
     }
 }
 
