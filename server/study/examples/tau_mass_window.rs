@@ -122,13 +122,7 @@ fn main() {
         let node = 1.0 / ds.n_nodes as f64;
         let mut rng = SplitMix(opts.seed);
         let resamples: Vec<Vec<f64>> = (0..opts.bootstrap)
-            .map(|_| {
-                let mut w = vec![0.0; n_seeds];
-                for _ in 0..n_seeds {
-                    w[rng.below(n_seeds)] += 1.0;
-                }
-                w
-            })
+            .map(|_| rng.resample_weights(n_seeds))
             .collect();
         for (i, &load) in ds.loads.iter().enumerate() {
             if curves.m_max[i].0 >= 0.95 {

@@ -69,6 +69,15 @@ impl SplitMix {
     pub fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
+    /// One bootstrap resample of n realizations: how many times each is drawn (n draws with
+    /// replacement), as the weights the fits take.
+    pub fn resample_weights(&mut self, n: usize) -> Vec<f64> {
+        let mut weights = vec![0.0; n];
+        for _ in 0..n {
+            weights[self.below(n)] += 1.0;
+        }
+        weights
+    }
 }
 
 /// Standard deviation of the finite values (NaN if fewer than 2).

@@ -199,10 +199,7 @@ fn resample(ds: &Dataset, opts: &Options, loads: &MassLoads, rounds: usize) -> R
         tau_difference: Vec::new(),
     };
     for _ in 0..rounds {
-        let mut weights = vec![0.0; n_seeds];
-        for _ in 0..n_seeds {
-            weights[rng.below(n_seeds)] += 1.0;
-        }
+        let weights = rng.resample_weights(n_seeds);
         let curves = ds.curves(&weights);
         match critical_fit(&ds.kind, &curves, opts) {
             Some(fit) => {

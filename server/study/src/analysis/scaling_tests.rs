@@ -79,15 +79,7 @@ fn synthetic(seeds: u64) -> Dataset {
 fn with_error(ds: &Dataset, fit: impl Fn(&[f64]) -> f64) -> (f64, f64) {
     let n = ds.seeds.len();
     let mut rng = SplitMix(5);
-    let resampled: Vec<f64> = (0..100)
-        .map(|_| {
-            let mut w = vec![0.0; n];
-            for _ in 0..n {
-                w[rng.below(n)] += 1.0;
-            }
-            fit(&w)
-        })
-        .collect();
+    let resampled: Vec<f64> = (0..100).map(|_| fit(&rng.resample_weights(n))).collect();
     (fit(&vec![1.0; n]), std_dev(&resampled))
 }
 

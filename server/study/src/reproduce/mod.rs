@@ -224,8 +224,7 @@ fn figure3_pictures(
         ) else {
             continue;
         };
-        let m_max: Vec<f64> = r.curves.m_max.iter().map(|m| m.0).collect();
-        let Some(li) = referee::critical_load(&ds.loads, &m_max, x.value) else {
+        let Some(li) = referee::critical_load(&r.curves, x.value) else {
             continue;
         };
         let name = format!("figures/figure3_{}_{}.svg", ds.kind, ds.n_nodes);

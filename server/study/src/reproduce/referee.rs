@@ -2,6 +2,7 @@
 //! two-combined-standard-error check, both taus and both deltas, how the exponents move with
 //! the fit window, the crack diagnostics and the CPU time per part.
 
+use crate::analysis::dataset::Curves;
 use crate::analysis::windows::{exponents_of, WINDOW_ENDS};
 use crate::analysis::{Dataset, DatasetResult, Estimate};
 use crate::analyze::AnalysisOutput;
@@ -130,8 +131,7 @@ pub fn crack_table(s: &mut String, results: &[(Dataset, DatasetResult)]) {
         let Some(x) = &r.x_c else {
             continue;
         };
-        let m_max: Vec<f64> = r.curves.m_max.iter().map(|m| m.0).collect();
-        let Some(li) = critical_load(&ds.loads, &m_max, x.value) else {
+        let Some(li) = critical_load(&r.curves, x.value) else {
             continue;
         };
         let runs: Vec<_> = ds.cell[li].iter().flatten().map(|&i| &ds.runs[i]).collect();
@@ -189,13 +189,14 @@ pub fn cpu_table(s: &mut String, results: &[(Dataset, DatasetResult)]) {
 /// Mean M_max/M_tot below which a load counts as broken for [`critical_load`].
 const BROKEN: f64 = 0.9;
 
-/// The load whose cracks and Figure 3 picture stand for the critical point x: the one nearest x
-/// where the mean M_max/M_tot (`m_max`, per load) is below 0.9. At a jump the load nearest x may
+/// The load whose cracks and Figure 3 picture stand for the critical point x: the one of
+/// `curves` nearest x where the mean M_max/M_tot is below 0.9. At a jump the load nearest x may
 /// lie just below it, on an intact shell with nothing to show (N = 4 x 10^4 under pressure:
 /// x_c = 0.139, intact at 0.14, shattered from 0.16).
-pub fn critical_load(loads: &[f64], m_max: &[f64], x: f64) -> Option<usize> {
+pub fn critical_load(curves: &Curves, x: f64) -> Option<usize> {
+    let loads = &curves.loads;
     (0..loads.len())
-        .filter(|&i| m_max[i] < BROKEN)
+        .filter(|&i| curves.m_max[i].0 < BROKEN)
         .min_by(|&a, &b| (loads[a] - x).abs().total_cmp(&(loads[b] - x).abs()))
 }
 
@@ -223,15 +224,21 @@ mod tests {
 
     #[test]
     fn the_critical_load_is_a_broken_one() {
-        let loads = [0.12, 0.14, 0.16, 0.17];
+        let curves = |m_max: [f64; 4]| Curves {
+            loads: vec![0.12, 0.14, 0.16, 0.17],
+            realizations: vec![2.0; 4],
+            m_max: m_max.iter().map(|&m| (m, 0.0)).collect(),
+            mbar: vec![(0.0, 0.0); 4],
+            n_fragments: vec![(1.0, 0.0); 4],
+        };
         // A jump between 0.14 and 0.16 with x_c fitted just below 0.14.
         assert_eq!(
-            critical_load(&loads, &[1.0, 1.0, 0.05, 0.04], 0.139),
+            critical_load(&curves([1.0, 1.0, 0.05, 0.04]), 0.139),
             Some(2)
         );
         // A continuous fall: the nearest load, broken or partly broken.
-        assert_eq!(critical_load(&loads, &[1.0, 0.6, 0.3, 0.2], 0.139), Some(1));
-        assert_eq!(critical_load(&loads, &[1.0; 4], 0.139), None);
+        assert_eq!(critical_load(&curves([1.0, 0.6, 0.3, 0.2]), 0.139), Some(1));
+        assert_eq!(critical_load(&curves([1.0; 4]), 0.139), None);
     }
 }
 
