@@ -1,7 +1,8 @@
 // The "New run" form: the RunConfig it sends (POST /api/runs) and the server's errors shown
 // next to the inputs they name. The advanced fields sit behind a <details> disclosure; their
 // defaults are the paper's impact config (configs/paper-impact.json). The plate's own fields
-// (gap, contact stiffness, friction) show only for the plate loading.
+// (gap, contact stiffness, friction) show only for the plate loading; venting and the gas leak
+// apply to pressure only.
 
 const $ = (id) => document.getElementById(id);
 
@@ -29,7 +30,12 @@ const PLATE_FIELDS = { gap: 'f-gap', contact_stiffness: 'f-contact-stiffness', f
 function buildLoading() {
   const kind = $('f-kind').value;
   const strength = numberOrRaw($('f-strength').value);
-  if (kind === 'pressure') return { kind, pressure_ratio: strength, vent: $('f-vent').checked };
+  if (kind === 'pressure') {
+    const loading = { kind, pressure_ratio: strength, vent: $('f-vent').checked, leak_speed: numberOrRaw($('f-leak-speed').value) };
+    // A sealed gas (0, the default) is left out, as the server writes it.
+    if (loading.leak_speed === undefined || loading.leak_speed === 0) delete loading.leak_speed;
+    return loading;
+  }
   const loading = { kind, [$('f-strength-as').value]: strength };
   if (kind === 'plate') for (const [field, id] of Object.entries(PLATE_FIELDS)) loading[field] = numberOrRaw($(id).value);
   for (const k of Object.keys(loading)) if (loading[k] === undefined) delete loading[k];
@@ -86,4 +92,5 @@ export function updateStrengthLabel() {
   $('f-strength-as-field').hidden = pressure;
   $('plate-fields').hidden = kind !== 'plate';
   $('f-vent').disabled = !pressure;
+  $('f-leak-speed').disabled = !pressure;
 }

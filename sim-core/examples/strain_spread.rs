@@ -21,6 +21,7 @@ fn main() {
         pressure_ratio: None,
         pressure_split: split,
         vent: false,
+        leak_speed: 0.0,
     };
     cfg.damping = 1.0;
     cfg.rotational_damping = 1.0;

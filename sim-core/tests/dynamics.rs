@@ -76,6 +76,7 @@ fn static_pressure_gives_the_membrane_strain_uniformly() {
         pressure_ratio: None,
         pressure_split: Default::default(),
         vent: false,
+        leak_speed: 0.0,
     };
     cfg.damping = 1.0;
     let mut sim = Simulation::new(&cfg).unwrap();
@@ -346,6 +347,136 @@ fn thread_count_does_not_matter_with_pressure_dashpots_venting_and_gear() {
             .zip(&x2)
             .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
     }
+}
+
+fn leaking(mut cfg: RunConfig, speed: f64) -> RunConfig {
+    if let Loading::Pressure { leak_speed, .. } = &mut cfg.loading {
+        *leak_speed = speed;
+    }
+    cfg
+}
+
+/// The leak law on the load alone: P(t) = P0 exp(-u c A_open t / V0), A_open the initial area
+/// of the triangles with a broken edge, each counted once.
+#[test]
+fn a_leaking_gas_loses_pressure_at_the_orifice_rate() {
+    use sim_core::load::{enclosed_volume, Load, Pressure, TriangleTable};
+    let mesh = Mesh::generate(2000, 1.0, Default::default(), 0.5, 3).unwrap();
+    let volume = enclosed_volume(&mesh);
+    let sphere = 4.0 / 3.0 * std::f64::consts::PI;
+    assert!(
+        volume < sphere && volume > 0.99 * sphere,
+        "volume {volume} against {sphere}"
+    );
+    let table = TriangleTable::new(&mesh, Default::default(), &vec![0.02; mesh.bonds.len()]);
+    let (p0, speed) = (3.0e5, 40.0);
+    let mut load = Pressure::new(p0, table, false).leaking(speed, volume);
+    let dt = 1e-3;
+    for _ in 0..10 {
+        load.elapse(dt);
+    }
+    assert_eq!(load.pressure, p0, "a closed shell keeps its gas");
+    // The three edges of triangle 0 and one more bond: triangle 0 counts once.
+    let t0 = mesh.triangles[0];
+    let edge = |a: u32, b: u32| {
+        mesh.bonds
+            .iter()
+            .position(|&[i, j]| (i, j) == (a.min(b), a.max(b)))
+            .expect("an edge")
+    };
+    let broken = [
+        edge(t0[0], t0[1]),
+        edge(t0[1], t0[2]),
+        edge(t0[2], t0[0]),
+        100,
+    ];
+    let mut opened = std::collections::BTreeSet::new();
+    for &b in &broken {
+        load.bond_broken(b, &mesh);
+        opened.extend(mesh.bond_triangles[b].iter().copied());
+    }
+    assert_eq!(opened.len(), 6);
+    let area: f64 = opened
+        .iter()
+        .map(|&t| {
+            let [a, b, c] = mesh.triangles[t as usize].map(|i| mesh.positions[i as usize]);
+            let (u, w) = (
+                glam::DVec3::from_array(b) - glam::DVec3::from_array(a),
+                glam::DVec3::from_array(c) - glam::DVec3::from_array(a),
+            );
+            0.5 * u.cross(w).length()
+        })
+        .sum();
+    assert!((load.open_area - area).abs() < 1e-12 * area);
+    let steps = 500;
+    for _ in 0..steps {
+        load.elapse(dt);
+    }
+    let expected = p0 * (-speed * area / volume * steps as f64 * dt).exp();
+    assert!(
+        (load.pressure - expected).abs() < 1e-10 * expected,
+        "{} against {expected}",
+        load.pressure
+    );
+    assert!(load.pressure < 0.9 * p0, "the test must see a decay");
+}
+
+/// `leak_speed` outside 0 ..= 1000 is named with its range; a sealed gas (0) is left out when
+/// a config is written, so configs and sweep records from before the field read the same.
+#[test]
+fn leak_speed_is_checked_and_left_out_when_zero() {
+    for bad in ["-1", "2000", "-0.001"] {
+        let text = format!(
+            r#"{{"loading":{{"kind":"pressure","pressure_ratio":0.2,"leak_speed":{bad}}}}}"#
+        );
+        let e = RunConfig::from_json(&text).unwrap_err();
+        assert_eq!(e.field, "loading.leak_speed", "{bad}: {e}");
+        assert!(e.message.contains("[0, 1000]"), "{bad}: {e}");
+    }
+    let sealed = serde_json::to_string(&pressure(100, 0.2).loading).unwrap();
+    assert!(!sealed.contains("leak_speed"), "{sealed}");
+    let leaking = serde_json::to_value(&leaking(pressure(100, 0.2), 0.5).loading).unwrap();
+    assert_eq!(leaking["leak_speed"], 0.5);
+}
+
+/// A whole run: a gas that leaks fast stops pushing once the shell tears, and the ledger still
+/// closes; on a shell that does not tear the leak changes nothing, bit for bit.
+#[test]
+fn a_leaking_pressure_vessel_stops_being_pushed() {
+    let run = |cfg: &RunConfig| {
+        let mut sim = Simulation::new(cfg).unwrap();
+        let s = sim.run(&mut [], &RunControl::default());
+        let work = sim.last_scalars().work;
+        (s, work, sim.pressure().unwrap(), sim.positions().to_vec())
+    };
+    let mut cfg = pressure(3000, 0.6);
+    cfg.max_time = 6.0;
+    let (sealed, sealed_work, p_sealed, _) = run(&cfg);
+    let (leak, leak_work, p_leak, _) = run(&leaking(cfg.clone(), 1000.0));
+    let p0 = cfg.pressure();
+    assert_eq!(p_sealed, p0);
+    assert!(p_leak < 1e-6 * p0, "pressure left {p_leak} of {p0}");
+    assert!(
+        leak_work < 0.5 * sealed_work,
+        "work {leak_work} leaking against {sealed_work} sealed"
+    );
+    assert!(leak.broken_bonds > 0 && leak.broken_bonds < sealed.broken_bonds);
+    assert!(
+        leak.energy.relative_residual < 1e-3,
+        "residual {:e}",
+        leak.energy.relative_residual
+    );
+    let mut gentle = pressure(2000, 0.05);
+    gentle.max_time = 2.0;
+    let (s0, _, p_gentle, x0) = run(&gentle);
+    let (s1, _, p_gentle_leak, x1) = run(&leaking(gentle.clone(), 1000.0));
+    assert_eq!(s0.broken_bonds, 0);
+    assert_eq!(p_gentle, p_gentle_leak);
+    assert!(x0
+        .iter()
+        .zip(&x1)
+        .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+    assert_eq!(s1.broken_bonds, 0);
 }
 
 #[test]

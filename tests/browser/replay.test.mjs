@@ -253,7 +253,7 @@ test('each frame drawn shows its positions and fragment colours, as a fresh page
 test('the advanced fields sit behind a closed disclosure and reach the config', { timeout: 30_000 }, async () => {
   await page.goto(`${BASE}/`);
   await page.waitForFunction(() => window.__shellfrag && window.__stats.rafCount > 2);
-  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rot-damping', '#f-frag-damping', '#f-frag-damping-start', '#f-dt-fraction', '#f-relax-fraction', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-vent'];
+  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rot-damping', '#f-frag-damping', '#f-frag-damping-start', '#f-dt-fraction', '#f-relax-fraction', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-vent', '#f-leak-speed'];
   assert.equal(await page.evaluate(() => document.getElementById('advanced').open), false, 'closed by default');
   for (const sel of advanced) {
     assert.ok(await page.evaluate((s) => !!document.querySelector(`details#advanced ${s}`), sel), `${sel} inside the disclosure`);
@@ -277,11 +277,17 @@ test('the advanced fields sit behind a closed disclosure and reach the config', 
   await page.selectOption('#f-bond-model', 'spring');
   await page.selectOption('#f-kind', 'pressure');
   await page.check('#f-vent');
+  await page.fill('#f-leak-speed', '2000');
+  // Out of range: the server names the field, and the form shows it there.
+  await page.click('#start');
+  await page.waitForFunction(() => document.querySelector('[data-field="loading.leak_speed"] .field-error').textContent.includes('1000'), null, { timeout: 10_000 });
+  await page.fill('#f-leak-speed', '0.5');
   const changed = await page.evaluate(() => window.__shellfragBuildConfig());
   assert.equal(changed.max_time, 7);
   assert.equal(changed.integrator, 'gear');
   assert.equal(changed.bond_model, 'spring');
   assert.equal(changed.loading.vent, true);
+  assert.equal(changed.loading.leak_speed, 0.5);
   // The server takes it (the form's config is valid as sent).
   const posted = await api('/api/runs', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ ...changed, nodes: 200, max_time: 0.1 }) });
   assert.equal(posted.status, 201, JSON.stringify(posted.body));

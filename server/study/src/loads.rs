@@ -23,8 +23,8 @@ impl LoadKind {
     }
 
     /// The loading of a run of this kind at `load` (natural units unless `raw`); a pressure
-    /// loading keeps the `pressure_split` and `vent` of a pressure `base`, a plate loading the
-    /// gap, stiffness and friction of a plate `base`.
+    /// loading keeps the `pressure_split`, `vent` and `leak_speed` of a pressure `base`, a
+    /// plate loading the gap, stiffness and friction of a plate `base`.
     pub fn loading(self, base: &Loading, raw: bool, load: f64) -> Loading {
         match (self, raw) {
             (LoadKind::Impact, false) => Loading::impact(load),
@@ -34,24 +34,22 @@ impl LoadKind {
             },
             (LoadKind::Plate, raw) => plate_loading(base, raw, load),
             (LoadKind::Pressure, _) => {
-                let (pressure_split, vent) = match base {
-                    Loading::Pressure {
-                        pressure_split,
-                        vent,
-                        ..
-                    } => (*pressure_split, *vent),
-                    Loading::Impact { .. } | Loading::Plate { .. } => Default::default(),
+                let mut loading = match base {
+                    Loading::Pressure { .. } => base.clone(),
+                    Loading::Impact { .. } | Loading::Plate { .. } => Loading::pressure(0.0),
                 };
-                let (pressure, pressure_ratio) = match raw {
-                    true => (Some(load), None),
-                    false => (None, Some(load)),
-                };
-                Loading::Pressure {
+                if let Loading::Pressure {
                     pressure,
                     pressure_ratio,
-                    pressure_split,
-                    vent,
+                    ..
+                } = &mut loading
+                {
+                    (*pressure, *pressure_ratio) = match raw {
+                        true => (Some(load), None),
+                        false => (None, Some(load)),
+                    };
                 }
+                loading
             }
         }
     }

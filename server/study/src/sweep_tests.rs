@@ -73,13 +73,14 @@ fn shards_and_the_grid() {
 }
 
 #[test]
-fn a_pressure_sweep_keeps_the_base_split_and_vent() {
+fn a_pressure_sweep_keeps_the_base_split_vent_and_leak() {
     let base = RunConfig {
         loading: Loading::Pressure {
             pressure: None,
             pressure_ratio: None,
             pressure_split: sim_core::PressureSplit::Barycentric,
             vent: true,
+            leak_speed: 0.5,
         },
         ..RunConfig::default()
     };
@@ -91,6 +92,7 @@ fn a_pressure_sweep_keeps_the_base_split_and_vent() {
             pressure_ratio: Some(0.5),
             pressure_split: sim_core::PressureSplit::Barycentric,
             vent: true,
+            leak_speed: 0.5,
         }
     );
     assert_eq!((c.seed, c.record), (3, false));

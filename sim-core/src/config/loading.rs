@@ -31,6 +31,11 @@ pub enum Loading {
         /// Triangles with a broken edge stop carrying pressure (extension).
         #[serde(default)]
         vent: bool,
+        /// Speed u of the gas leaking through the torn triangles, in units of the wave speed c
+        /// (extension): dP/dt = -u c A_open P / V0. 0 (the default, left out when written):
+        /// a sealed gas, P0 for the whole run.
+        #[serde(default, skip_serializing_if = "is_zero")]
+        leak_speed: f64,
     },
     /// The whole shell moves at v0 toward a rigid plane below it (the eggs' experiment).
     Plate {
@@ -63,6 +68,13 @@ fn default_contact_stiffness() -> f64 {
     1.0
 }
 
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+/// Largest leak speed: at u = 1000 the gas is gone within a few steps of the first tear.
+pub const MAX_LEAK_SPEED: f64 = 1000.0;
+
 impl Loading {
     /// Impact with the energy E0 = `energy_ratio` E*.
     pub fn impact(energy_ratio: f64) -> Loading {
@@ -79,6 +91,7 @@ impl Loading {
             pressure_ratio: Some(ratio),
             pressure_split: PressureSplit::default(),
             vent: false,
+            leak_speed: 0.0,
         }
     }
 
@@ -119,19 +132,32 @@ impl Loading {
     /// Range checks of the load's fields, naming the field (`loading.X`) and the allowed range.
     pub(super) fn validate(&self) -> Result<(), ConfigError> {
         match self {
-            Loading::Impact { velocity, energy_ratio } => {
-                speed_or_energy("impact", "radial velocity", *velocity, *energy_ratio)
-            }
+            Loading::Impact {
+                velocity,
+                energy_ratio,
+            } => speed_or_energy("impact", "radial velocity", *velocity, *energy_ratio),
             Loading::Pressure {
-                pressure, pressure_ratio, ..
-            } => match (pressure, pressure_ratio) {
-                (Some(p), None) => check("loading.pressure", *p, 0.0, 1e15, false),
-                (None, Some(r)) => check("loading.pressure_ratio", *r, 0.0, 1e5, false),
-                _ => Err(err(
-                    "loading",
-                    "pressure needs exactly one of `pressure` (Pa, >= 0) or `pressure_ratio` (P0/P*, 0 ..= 1e5)".into(),
-                )),
-            },
+                pressure,
+                pressure_ratio,
+                leak_speed,
+                ..
+            } => {
+                check(
+                    "loading.leak_speed",
+                    *leak_speed,
+                    0.0,
+                    MAX_LEAK_SPEED,
+                    false,
+                )?;
+                match (pressure, pressure_ratio) {
+                    (Some(p), None) => check("loading.pressure", *p, 0.0, 1e15, false),
+                    (None, Some(r)) => check("loading.pressure_ratio", *r, 0.0, 1e5, false),
+                    _ => Err(err(
+                        "loading",
+                        "pressure needs exactly one of `pressure` (Pa, >= 0) or `pressure_ratio` (P0/P*, 0 ..= 1e5)".into(),
+                    )),
+                }
+            }
             Loading::Plate {
                 velocity,
                 energy_ratio,

@@ -27,7 +27,9 @@ pub fn apply_override(config: &mut serde_json::Value, assignment: &str) -> Resul
             if *part == "loading" {
                 let kind = match leaf {
                     "velocity" | "energy_ratio" => Some("impact"),
-                    "pressure" | "pressure_ratio" | "pressure_split" | "vent" => Some("pressure"),
+                    "pressure" | "pressure_ratio" | "pressure_split" | "vent" | "leak_speed" => {
+                        Some("pressure")
+                    }
                     "gap" | "contact_stiffness" | "friction" => Some("plate"),
                     _ => None,
                 };

@@ -19,7 +19,7 @@ use crate::geometry::Mesh;
 
 pub use impact::Impact;
 pub use plate::Plate;
-pub use pressure::{Pressure, TriangleTable};
+pub use pressure::{enclosed_volume, Pressure, TriangleTable};
 
 /// A load on the shell.
 pub trait Load: Send + Sync {
@@ -43,9 +43,15 @@ pub trait Load: Send + Sync {
 
     /// Bond `bond` just broke.
     fn bond_broken(&mut self, _bond: usize, _mesh: &Mesh) {}
+
+    /// Time `dt` has passed (after the step's breaks): a load with a state of its own advances
+    /// it (the pressure of a leaking gas falls).
+    fn elapse(&mut self, _dt: f64) {}
 }
 
-/// The loads a run can have (the configuration's `loading`).
+/// The loads a run can have (the configuration's `loading`). A run holds one, so the size of
+/// its largest variant (the pressure's triangle table) does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum AnyLoad {
     Impact(Impact),
@@ -61,12 +67,19 @@ impl AnyLoad {
             Loading::Pressure {
                 pressure_split,
                 vent,
+                leak_speed,
                 ..
-            } => AnyLoad::Pressure(Pressure::new(
-                cfg.pressure(),
-                TriangleTable::new(mesh, pressure_split, breaking_strain),
-                vent,
-            )),
+            } => AnyLoad::Pressure(
+                Pressure::new(
+                    cfg.pressure(),
+                    TriangleTable::new(mesh, pressure_split, breaking_strain),
+                    vent,
+                )
+                .leaking(
+                    leak_speed * cfg.natural_units().wave_speed,
+                    pressure::enclosed_volume(mesh),
+                ),
+            ),
             Loading::Plate {
                 gap,
                 contact_stiffness,
@@ -120,6 +133,23 @@ impl AnyLoad {
             AnyLoad::Impact(l) => l.bond_broken(bond, mesh),
             AnyLoad::Pressure(l) => l.bond_broken(bond, mesh),
             AnyLoad::Plate(l) => l.bond_broken(bond, mesh),
+        }
+    }
+
+    /// Time `dt` has passed.
+    pub fn elapse(&mut self, dt: f64) {
+        match self {
+            AnyLoad::Impact(l) => l.elapse(dt),
+            AnyLoad::Pressure(l) => l.elapse(dt),
+            AnyLoad::Plate(l) => l.elapse(dt),
+        }
+    }
+
+    /// The pressure now, for a pressure loading.
+    pub fn pressure(&self) -> Option<f64> {
+        match self {
+            AnyLoad::Pressure(p) => Some(p.pressure),
+            _ => None,
         }
     }
 

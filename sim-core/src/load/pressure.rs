@@ -15,30 +15,67 @@
 //! capped triangle no longer closes it, which stands for the gas escaping through the gap
 //! (the gas itself, and the momentum it carries, are not modelled). `vent` removes torn
 //! triangles altogether.
+//!
+//! Leaking gas (`leak_speed` u > 0): the gas escapes through the torn triangles, so the pressure
+//! falls as dP/dt = -u c A_open P / V0, with A_open the initial area of the triangles that have
+//! a broken edge and V0 the initial enclosed volume (an orifice's outflow, proportional to its
+//! area and to the pressure, in a vessel of fixed volume). Between two steps A_open is fixed,
+//! so each step multiplies P by exp(-u c A_open dt / V0) exactly. With u = 0 (the default) the
+//! gas is sealed and P0 acts for the whole run, as in the paper.
 
 use super::Load;
 use crate::config::PressureSplit;
 use crate::geometry::voronoi::V3;
 use crate::geometry::Mesh;
 
-/// A fixed internal pressure P0 on the current surface.
+/// An internal pressure on the current surface: P0, or falling from P0 as the gas leaks.
 #[derive(Clone, Debug)]
 pub struct Pressure {
-    /// P0 (Pa).
+    /// The pressure now (Pa): P0 at the start.
     pub pressure: f64,
     pub triangles: TriangleTable,
     /// Torn triangles stop carrying pressure (instead of carrying it on a capped area).
     pub vent: bool,
+    /// u c / V0 (1/(m^2 s)): the pressure's decay rate per unit of open area. 0: sealed.
+    pub leak_rate: f64,
+    /// A_open (m^2): the initial area of the triangles with a broken edge.
+    pub open_area: f64,
 }
 
 impl Pressure {
+    /// A sealed gas at `pressure` (Pa).
     pub fn new(pressure: f64, triangles: TriangleTable, vent: bool) -> Pressure {
         Pressure {
             pressure,
             triangles,
             vent,
+            leak_rate: 0.0,
+            open_area: 0.0,
         }
     }
+
+    /// The gas leaks at `speed` (m/s) out of the `volume` (m^3) the shell encloses at rest.
+    pub fn leaking(mut self, speed: f64, volume: f64) -> Pressure {
+        self.leak_rate = speed / volume;
+        self
+    }
+}
+
+/// The volume a closed triangulated surface encloses (its triangles counter-clockwise seen
+/// from outside): the sum of the signed tetrahedra from the origin.
+pub fn enclosed_volume(mesh: &Mesh) -> f64 {
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            let bc = [
+                b[1] * c[2] - b[2] * c[1],
+                b[2] * c[0] - b[0] * c[2],
+                b[0] * c[1] - b[1] * c[0],
+            ];
+            (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0
+        })
+        .sum()
 }
 
 impl Load for Pressure {
@@ -76,9 +113,12 @@ impl Load for Pressure {
         [fp[0] * p, fp[1] * p, fp[2] * p]
     }
 
-    /// The two triangles of the bond tear (or vent) at each of their corners.
+    /// The two triangles of the bond tear (or vent) at each of their corners; the first tear
+    /// of a triangle opens its area to the leak.
     fn bond_broken(&mut self, bond: usize, mesh: &Mesh) {
         for &t in &mesh.bond_triangles[bond] {
+            // (+= 0 for a triangle already open.)
+            self.open_area += std::mem::take(&mut self.triangles.closed_area[t as usize]);
             for &c in &mesh.triangles[t as usize] {
                 if self.vent {
                     self.triangles.remove(c, t);
@@ -86,6 +126,13 @@ impl Load for Pressure {
                     self.triangles.tear(c, t);
                 }
             }
+        }
+    }
+
+    /// The gas leaks for `dt` through the open area.
+    fn elapse(&mut self, dt: f64) {
+        if self.leak_rate > 0.0 && self.open_area > 0.0 {
+            self.pressure *= (-self.leak_rate * self.open_area * dt).exp();
         }
     }
 }
@@ -107,6 +154,8 @@ pub struct TriangleTable {
     /// The torn-element cap of each triangle.
     torn_cap2: Vec<f64>,
     pub triangle: Vec<u32>,
+    /// Each triangle's rest area (m^2) while all its edges are intact, 0 once one broke.
+    pub closed_area: Vec<f64>,
 }
 
 impl TriangleTable {
@@ -138,6 +187,7 @@ impl TriangleTable {
             cap2: vec![f64::INFINITY; m],
             torn_cap2: vec![0.0; mesh.triangles.len()],
             triangle: vec![0; m],
+            closed_area: vec![0.0; mesh.triangles.len()],
         };
         let mut fill: Vec<u32> = tt.start[..n].to_vec();
         for (ti, t) in mesh.triangles.iter().enumerate() {
@@ -161,7 +211,9 @@ impl TriangleTable {
                     u[0] * w[1] - u[1] * w[0],
                 ];
                 let grow = 2.0 * (1.0 + tri_eps[ti]).powi(2);
-                tt.torn_cap2[ti] = (cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) * grow * grow;
+                let cr2 = cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2];
+                tt.torn_cap2[ti] = cr2 * grow * grow;
+                tt.closed_area[ti] = 0.5 * cr2.sqrt();
                 tt.triangle[e] = ti as u32;
             }
         }

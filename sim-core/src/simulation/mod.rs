@@ -228,6 +228,12 @@ impl Simulation {
         self.skips = skips;
     }
 
+    /// The internal pressure now (Pa), for a pressure loading: P0, or less once a leaking gas
+    /// has found torn triangles.
+    pub fn pressure(&self) -> Option<f64> {
+        self.load.pressure()
+    }
+
     /// Energy-ledger residual at the last diagnostic step (J).
     pub fn residual(&self) -> f64 {
         self.ledger.residual

@@ -9,6 +9,7 @@
 //!    time has come, a series row.
 //! 5. `damp`: with `fragment_damping`, the drag on each node's motion relative to its
 //!    fragment's rigid motion ([`crate::dynamics::fragment_damping`]).
+//! 6. `load`: the load's own state moves on by dt (a leaking gas's pressure falls).
 
 use super::Simulation;
 use crate::cracks::BrokenBond;
@@ -58,6 +59,7 @@ impl Simulation {
         self.account(plan, &sums);
         self.ledger.add(sums.work, sums.dissipated);
         self.damp_fragments();
+        self.load.elapse(self.dt);
         self.step += 1;
         sums.broken
     }

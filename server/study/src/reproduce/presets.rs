@@ -82,6 +82,7 @@ impl Setting {
                         pressure_ratio: None,
                         pressure_split: Default::default(),
                         vent: v,
+                        leak_speed: 0.0,
                     }
                 }
             },
