@@ -62,6 +62,10 @@ pub struct AppliedLoad {
     pub energy_ratio: f64,
     pub pressure: f64,
     pub pressure_ratio: f64,
+    /// The pressure at the end of the run in units of P*: `pressure_ratio` for a sealed gas,
+    /// less once a leaking one found torn triangles (0 for impact and plate).
+    #[serde(default)]
+    pub final_pressure_ratio: f64,
 }
 
 /// Everything summary.json holds.

@@ -447,7 +447,10 @@ fn a_leaking_pressure_vessel_stops_being_pushed() {
         let mut sim = Simulation::new(cfg).unwrap();
         let s = sim.run(&mut [], &RunControl::default());
         let work = sim.last_scalars().work;
-        (s, work, sim.pressure().unwrap(), sim.positions().to_vec())
+        let p = sim.pressure().unwrap();
+        let ratio = p / cfg.natural_units().p_star;
+        assert!((s.load.final_pressure_ratio - ratio).abs() <= 1e-12 * ratio.max(1e-300));
+        (s, work, p, sim.positions().to_vec())
     };
     let mut cfg = pressure(3000, 0.6);
     cfg.max_time = 6.0;

@@ -215,6 +215,7 @@ impl Simulation {
                 energy_ratio: (v0 / units.v_star).powi(2),
                 pressure: p0,
                 pressure_ratio: p0 / units.p_star,
+                final_pressure_ratio: self.load.pressure().unwrap_or(0.0) / units.p_star,
             },
             natural_units: units,
             counters: self.counters,
