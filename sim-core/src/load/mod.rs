@@ -77,7 +77,7 @@ impl AnyLoad {
                 )
                 .leaking(
                     leak_speed * cfg.natural_units().wave_speed,
-                    pressure::enclosed_volume(mesh),
+                    enclosed_volume(mesh),
                 ),
             ),
             Loading::Plate {
