@@ -67,13 +67,8 @@ pub fn enclosed_volume(mesh: &Mesh) -> f64 {
     mesh.triangles
         .iter()
         .map(|t| {
-            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
-            let bc = [
-                b[1] * c[2] - b[2] * c[1],
-                b[2] * c[0] - b[0] * c[2],
-                b[0] * c[1] - b[1] * c[0],
-            ];
-            (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0
+            let [a, b, c] = t.map(|i| glam::DVec3::from_array(mesh.positions[i as usize]));
+            a.dot(b.cross(c)) / 6.0
         })
         .sum()
 }
