@@ -3,7 +3,8 @@
 //! calls it once per node and step, and books its work), and what it does when a bond breaks.
 //!
 //! - [`impact::Impact`]: every node starts with the same outward radial velocity, no force after.
-//! - [`pressure::Pressure`]: a fixed internal pressure on the current surface.
+//! - [`pressure::Pressure`]: an internal pressure on the current surface, fixed or falling as a
+//!   leaking gas escapes.
 //! - [`plate::Plate`]: the whole shell thrown at a rigid plane (Hertz contact, optional friction).
 //!
 //! [`AnyLoad`] is the one place that lists them: the kernel is compiled once per load, so the
