@@ -124,6 +124,17 @@ impl Mesh {
             })
             .collect()
     }
+
+    /// Rest area of each triangle.
+    pub fn triangle_areas(&self) -> Vec<f64> {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| DVec3::from_array(self.positions[i as usize]));
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .collect()
+    }
 }
 
 /// Bonds (low, high) and, per bond, its two triangles.

@@ -182,7 +182,7 @@ impl TriangleTable {
             cap2: vec![f64::INFINITY; m],
             torn_cap2: vec![0.0; mesh.triangles.len()],
             triangle: vec![0; m],
-            closed_area: vec![0.0; mesh.triangles.len()],
+            closed_area: mesh.triangle_areas(),
         };
         let mut fill: Vec<u32> = tt.start[..n].to_vec();
         for (ti, t) in mesh.triangles.iter().enumerate() {
@@ -206,9 +206,7 @@ impl TriangleTable {
                     u[0] * w[1] - u[1] * w[0],
                 ];
                 let grow = 2.0 * (1.0 + tri_eps[ti]).powi(2);
-                let cr2 = cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2];
-                tt.torn_cap2[ti] = cr2 * grow * grow;
-                tt.closed_area[ti] = 0.5 * cr2.sqrt();
+                tt.torn_cap2[ti] = (cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) * grow * grow;
                 tt.triangle[e] = ti as u32;
             }
         }

@@ -5,7 +5,6 @@
 
 use crate::config::CrossSection;
 use crate::geometry::Mesh;
-use glam::DVec3;
 
 /// The width of every bond of `mesh` under `rule`; `rest_length` per bond.
 pub fn widths(mesh: &Mesh, rest_length: &[f64], rule: CrossSection) -> Vec<f64> {
@@ -16,14 +15,7 @@ pub fn widths(mesh: &Mesh, rest_length: &[f64], rule: CrossSection) -> Vec<f64> 
             vec![mean; mesh.dual_lengths.len()]
         }
         CrossSection::Triangles => {
-            let area: Vec<f64> = mesh
-                .triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|i| DVec3::from_array(mesh.positions[i as usize]));
-                    0.5 * (b - a).cross(c - a).length()
-                })
-                .collect();
+            let area = mesh.triangle_areas();
             mesh.bond_triangles
                 .iter()
                 .zip(rest_length)
