@@ -1,7 +1,7 @@
 """The beam scene of compare.py: shellfrag's beams (`"bond_model": "beam"`) as LAMMPS
 `bond_style bpm/rotational` on the same network.
 
-shellfrag (sim-core/src/model/beams.rs) makes each bond a Timoshenko beam of length l, width w
+shellfrag (sim-core/src/bond/beam/sections.rs) makes each bond a Timoshenko beam of length l, width w
 (the dual edge) and height h (the thickness). About a bending axis a with second moment I_a and
 shear parameter Phi_a = 12 E I_a / (kappa G A l^2), the ends' rotations p, q against the chord
 cost U = (c1 p^2 + 2 c2 p q + c1 q^2) / 2 with c1 = (4 + Phi) E I / (l (1 + Phi)) and
@@ -38,7 +38,7 @@ NO_LIMIT = 1e300  # a critical force or torque that is never reached
 
 
 def torsion_constant(w, h):
-    """Saint-Venant's J of a w x h rectangle, the formula of sim-core's model/beams.rs."""
+    """Saint-Venant's J of a w x h rectangle, the formula of sim-core's bond/beam/sections.rs."""
     a, b = max(w, h), min(w, h)
     r = b / a
     return a * b**3 * (1.0 / 3.0 - 0.21 * r * (1.0 - r**4 / 12.0))

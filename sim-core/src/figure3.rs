@@ -5,7 +5,8 @@
 
 use crate::config::Loading;
 use crate::geometry::Mesh;
-use crate::{RunSummary, Simulation};
+use crate::simulation::Simulation;
+use crate::summary::RunSummary;
 use glam::DVec3;
 use std::fmt::Write;
 

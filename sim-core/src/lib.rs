@@ -2,11 +2,13 @@
 //! Kröplin, "Fragmentation of shells", PRL 93, 035504, 2004).
 //!
 //! Pipeline: [`geometry`] (points, Delaunay triangulation, Voronoi dual) -> [`model`] (masses,
-//! springs, thresholds) -> [`dynamics`] (the force kernel), [`load`] (impact, pressure) and
-//! [`integrator`] (velocity Verlet, Gear) -> fracture and [`fragments`] -> [`observables`].
+//! springs, thresholds) -> [`bond`] (the bond models' force kernels), [`load`] (impact,
+//! pressure, plate) and [`integrator`] (velocity Verlet, Gear), which meet in [`dynamics`]
+//! (the node state and the force-field contract) -> fracture and [`fragments`] -> [`observables`].
 //! [`simulation::Simulation`] drives it as named stages and feeds [`events::Sink`]s.
 //! No I/O here beyond what callers hand in.
 
+pub mod bond;
 pub mod config;
 pub mod cracks;
 pub mod dynamics;

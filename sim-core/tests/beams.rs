@@ -5,11 +5,11 @@ mod common;
 
 use common::on_threads;
 use glam::{DMat3, DQuat, DVec3};
+use sim_core::bond::{BeamEntry, BeamForces, BondTable, ChunkOutput, Network};
 use sim_core::config::{BondModel, Loading, RunConfig, ThresholdDistribution};
-use sim_core::dynamics::bonds::BondData;
-use sim_core::dynamics::{BeamForces, BondTable, ChunkOutput, State, CHUNK};
+use sim_core::dynamics::{Evaluation, ForceField, NodeUpdate, State, CHUNK};
 use sim_core::geometry::Mesh;
-use sim_core::integrator::{Evaluation, ForceField, Integrator, NodeUpdate, VelocityVerlet};
+use sim_core::integrator::{Integrator, VelocityVerlet};
 use sim_core::load::{AnyLoad, Impact};
 use sim_core::model::Model;
 use sim_core::observables::oscillation_period;
@@ -19,7 +19,7 @@ use std::sync::Arc;
 /// A straight chain of `n_el` beams along x at height z = 1 (so the shell normal of every
 /// bond is z), total length `len`, width `w` (along y) and thickness `h` (along z). Node 0
 /// has a huge mass and inertia: it is clamped.
-fn chain(n_el: usize, len: f64, w: f64, h: f64) -> (Model, BondTable, RunConfig) {
+fn chain(n_el: usize, len: f64, w: f64, h: f64) -> (Model, BondTable<BeamEntry>, RunConfig) {
     let l = len / n_el as f64;
     let positions: Vec<[f64; 3]> = (0..=n_el).map(|k| [k as f64 * l, 0.0, 1.0]).collect();
     let mut cell_areas = vec![w * l; n_el + 1];
@@ -48,24 +48,26 @@ fn chain(n_el: usize, len: f64, w: f64, h: f64) -> (Model, BondTable, RunConfig)
     (model, bonds, cfg)
 }
 
-fn table(model: &Model) -> BondTable {
-    BondTable::new(
+fn table(model: &Model) -> BondTable<BeamEntry> {
+    let network = Network::new(
         model.mesh.n_nodes(),
         CHUNK,
-        &BondData {
-            bonds: &model.mesh.bonds,
-            stiffness: &model.stiffness,
-            rest_length: &model.rest_length,
-            breaking_strain: &model.breaking_strain,
-            damping: &model.damping,
-            beams: Some((model.beams.as_ref().unwrap(), &model.bending_threshold)),
-            softening: 0.0,
-        },
-    )
+        &model.bond_data(0.0),
+        Some((model.beams.as_ref().unwrap(), &model.bending_threshold)),
+    );
+    let Network::Beams(table) = network else {
+        unreachable!("sections given: a beam table")
+    };
+    table
 }
 
 /// Forces and torques of the beams on every node at the given positions and orientations.
-fn loads(model: &Model, bonds: &BondTable, x: Vec<[f64; 3]>, q: &[DQuat]) -> Vec<(DVec3, DVec3)> {
+fn loads(
+    model: &Model,
+    bonds: &BondTable<BeamEntry>,
+    x: Vec<[f64; 3]>,
+    q: &[DQuat],
+) -> Vec<(DVec3, DVec3)> {
     let n = x.len();
     let mut st = State::new(x, vec![[0.0; 3]; n], true);
     let rot = st.rot.as_mut().unwrap();
@@ -78,7 +80,9 @@ fn loads(model: &Model, bonds: &BondTable, x: Vec<[f64; 3]>, q: &[DQuat]) -> Vec
     let mut forces = BeamForces {
         bonds,
         load: &load,
-        model,
+        mass: &model.mass,
+        inv_mass: &model.inv_mass,
+        sections: model.beams.as_ref().unwrap(),
         outs: &mut outs,
         damping: false,
         vector: true,
@@ -185,7 +189,7 @@ fn a_cantilever_with_a_tip_load_matches_timoshenko_beam_theory() {
         );
     }
     // Torsion: a tip torque T twists the chain linearly, phi(x) = T x / (G J).
-    let j = sim_core::model::beams::torsion_constant(w, h);
+    let j = sim_core::bond::beam::sections::torsion_constant(w, h);
     let t = g * j * 1e-4 / len;
     let q: Vec<DQuat> = model
         .mesh
@@ -241,7 +245,9 @@ fn a_plucked_cantilever_swings_at_its_first_mode_frequency() {
     let mut forces = BeamForces {
         bonds: &bonds,
         load: &load,
-        model: &model,
+        mass: &model.mass,
+        inv_mass: &model.inv_mass,
+        sections: model.beams.as_ref().unwrap(),
         outs: &mut outs,
         damping: false,
         vector: true,

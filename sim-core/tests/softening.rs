@@ -1,11 +1,10 @@
 //! The softening law: past its threshold a bond's force falls to zero over the documented
 //! extra strain, its damage never heals, and the energy it releases stays in the ledger.
 
+use sim_core::bond::spring::{kernel, KernelInputs};
+use sim_core::bond::{BondData, BondTable, ChunkOutput};
 use sim_core::config::{BondModel, Loading, RunConfig, ThresholdDistribution};
-use sim_core::dynamics::bonds::BondData;
-use sim_core::dynamics::kernel::{self, ChunkOutput, KernelInputs};
-use sim_core::dynamics::{BondTable, CHUNK};
-use sim_core::integrator::{Evaluation, NodeUpdate};
+use sim_core::dynamics::{Evaluation, NodeUpdate, CHUNK};
 use sim_core::load::Impact;
 use sim_core::{RunControl, Simulation};
 
@@ -49,9 +48,9 @@ fn a_softening_spring_follows_its_law_and_does_not_heal() {
             rest_length: &[1.0],
             breaking_strain: &[eps_th],
             damping: &[0.0],
-            beams: None,
             softening: s,
         },
+        |_| (),
     );
     // Below the threshold: elastic, nothing reported.
     let (f, soft, broken) = pull(&table, 0.08);

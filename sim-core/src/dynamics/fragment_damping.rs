@@ -14,7 +14,7 @@
 //! radial expansion is damped too: the loads' critical values move (measured in
 //! docs/model-variants.md).
 
-use crate::dynamics::State;
+use crate::dynamics::state::State;
 use crate::geometry::voronoi::V3;
 use crate::motion::{rigid_motions, NodeMotion};
 use glam::DVec3;

@@ -10,8 +10,8 @@
 //! evaluation per step, as for velocity Verlet. x and v stay unscaled in the simulation's
 //! buffers (the kernel reads them); r2 ..= r5 live here.
 
-use super::{Evaluation, ForceField, Integrator, NodeUpdate};
-use crate::dynamics::{State, CHUNK};
+use super::stepper::Integrator;
+use crate::dynamics::{Evaluation, ForceField, NodeUpdate, State, CHUNK};
 use crate::geometry::voronoi::V3;
 use rayon::prelude::*;
 

@@ -7,10 +7,10 @@
 //! Beams' nodes also rotate: the same kick-drift for the angular velocity (omega_{n+1/2} =
 //! omega_{n-1/2} + tau_n dt / I, exact for an isotropic inertia, which has no gyroscopic term)
 //! and the orientation turned by the exact rotation of omega_{n+1/2} dt,
-//! q_{n+1} = exp(omega_{n+1/2} dt / 2) q_n (see [`crate::dynamics::beams`]).
+//! q_{n+1} = exp(omega_{n+1/2} dt / 2) q_n (see [`crate::bond::beam`]).
 
-use super::{Evaluation, ForceField, Integrator, NodeUpdate};
-use crate::dynamics::State;
+use super::stepper::Integrator;
+use crate::dynamics::{Evaluation, ForceField, NodeUpdate, State};
 
 pub struct VelocityVerlet {
     dt: f64,

@@ -1,7 +1,7 @@
 //! Impact: every node starts with the same outward radial velocity v0 (E0 = M v0^2 / 2); no
 //! force acts afterwards.
 
-use super::Load;
+use super::traits::Load;
 use crate::geometry::voronoi::V3;
 
 /// Radial start velocity v0 (m/s).

@@ -1,4 +1,4 @@
-//! Loads: how energy enters the shell. Each load is one file behind the [`Load`] trait, as a
+//! Loads: how energy enters the shell. Each load is one file behind the [`Load`] trait ([`traits`]), as a
 //! LAMMPS fix is: its start velocities, the force it puts on a node during the run (the kernel
 //! calls it once per node and step, and books its work), and what it does when a bond breaks.
 //!
@@ -13,6 +13,7 @@
 pub mod impact;
 pub mod plate;
 pub mod pressure;
+pub mod traits;
 
 use crate::config::{Loading, RunConfig};
 use crate::geometry::voronoi::V3;
@@ -21,34 +22,7 @@ use crate::geometry::Mesh;
 pub use impact::Impact;
 pub use plate::Plate;
 pub use pressure::{enclosed_volume, Pressure, TriangleTable};
-
-/// A load on the shell.
-pub trait Load: Send + Sync {
-    /// Whether [`Load::force`] can be non-zero; a load that only sets start velocities says
-    /// false and the kernel skips it (and its work sum) at compile time.
-    const ACTS: bool;
-
-    /// Velocity of node `i` (at `x_i`) at t = 0.
-    fn initial_velocity(&self, _x_i: V3) -> V3 {
-        [0.0; 3]
-    }
-
-    /// Velocity of the centre of mass at t = 0 (zero unless the load throws the whole shell).
-    fn centre_of_mass_velocity(&self) -> V3 {
-        [0.0; 3]
-    }
-
-    /// Force on node `i` at positions `x` and velocities `v` (the integrator's velocities at
-    /// the force evaluation, as the dashpots see them).
-    fn force(&self, i: usize, x: &[V3], v: &[V3]) -> V3;
-
-    /// Bond `bond` just broke.
-    fn bond_broken(&mut self, _bond: usize, _mesh: &Mesh) {}
-
-    /// Time `dt` has passed (after the step's breaks): a load with a state of its own advances
-    /// it (the pressure of a leaking gas falls).
-    fn elapse(&mut self, _dt: f64) {}
-}
+pub use traits::Load;
 
 /// The loads a run can have (the configuration's `loading`). A run holds one, so the size of
 /// its largest variant (the pressure's triangle table) does not matter.

@@ -18,7 +18,7 @@
 //! v_r = v0 / 100 keep for contacts longer than 50 steps (the shell's last hundreds). Its work
 //! (negative) is in the ledger's work too.
 
-use super::Load;
+use super::traits::Load;
 use crate::geometry::voronoi::V3;
 use crate::geometry::Mesh;
 

@@ -23,7 +23,7 @@
 //! so each step multiplies P by exp(-u c A_open dt / V0) exactly. With u = 0 (the default) the
 //! gas is sealed and P0 acts for the whole run, as in the paper.
 
-use super::Load;
+use super::traits::Load;
 use crate::config::PressureSplit;
 use crate::geometry::voronoi::V3;
 use crate::geometry::Mesh;

@@ -4,16 +4,17 @@
 //! - [`cross_section`]: the bond widths w from the tessellation (one rule per
 //!   [`CrossSection`](crate::config::CrossSection)).
 //! - [`thresholds`]: each bond's strength factor (uniform spread or Weibull).
-//! - [`beams`]: bending and torsion coefficients, reference frames, node inertia.
+//! - the beams' bending and torsion coefficients, reference frames and node inertia live with
+//!   the beam model, in [`crate::bond::beam::sections`].
 
-pub mod beams;
 pub mod cross_section;
 pub mod stability;
 pub mod thresholds;
 
+pub use crate::bond::beam::sections::BeamSections;
+use crate::bond::table::BondData;
 use crate::config::{BondModel, RunConfig};
 use crate::geometry::Mesh;
-pub use beams::BeamSections;
 use stability::{omega_max_bound, omega_max_bound_beams};
 use std::sync::Arc;
 
@@ -93,6 +94,18 @@ impl Model {
             beams,
             omega_max,
             dt_stable,
+        }
+    }
+
+    /// The per-bond data a bond table is built from, with softening width `softening`.
+    pub fn bond_data(&self, softening: f64) -> BondData<'_> {
+        BondData {
+            bonds: &self.mesh.bonds,
+            stiffness: &self.stiffness,
+            rest_length: &self.rest_length,
+            breaking_strain: &self.breaking_strain,
+            damping: &self.damping,
+            softening,
         }
     }
 

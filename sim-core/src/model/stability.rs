@@ -8,7 +8,7 @@
 //! regular triangular network it over-estimates omega_max by about 20 %.
 //! With bond dashpots of damping ratio zeta the limit shrinks by sqrt(1 + zeta^2) - zeta.
 
-use super::beams::BeamSections;
+use crate::bond::beam::sections::BeamSections;
 use crate::geometry::voronoi::V3;
 use glam::DVec3;
 
@@ -63,7 +63,7 @@ pub fn omega_max_bound(positions: &[V3], mass: &[f64], bonds: &[[u32; 2]], k: &[
 /// The same bound for a beam network, whose nodes also rotate: block Gershgorin over each
 /// node's 6 x 6 block (translation and rotation together) of D^-1/2 K D^-1/2, D = diag(m, m,
 /// m, I, I, I): omega_max^2 <= max_i [lambda_max(S_ii) + sum_j ||S_ij||_2], with the Timoshenko
-/// element stiffness of every bond (module doc of [`crate::model::beams`]). Keeping a node's
+/// element stiffness of every bond (module doc of [`crate::bond::beam::sections`]). Keeping a node's
 /// translation-rotation coupling inside its diagonal block, where its eigenvalue counts
 /// instead of its norm, makes the bound about half as loose as 3 x 3 blocks.
 pub fn omega_max_bound_beams(

@@ -1,7 +1,8 @@
 //! The run loop: steps until a stop rule fires, feeding the sinks the frames they ask for,
 //! then a final diagnostic step and the summary.
 
-use super::{RunControl, Simulation};
+use super::engine::Simulation;
+use super::options::RunControl;
 use crate::cracks::CrackStats;
 use crate::events::{Frame, FrameNeed, Sink, Topology};
 use crate::fragments::fragment_masses;

@@ -1,12 +1,14 @@
 //! Setup: mesh, model, bond table, load, integrator and the start state of a run.
 
-use super::{Damage, Fragments, Ledger, SetupError, Simulation, Skips};
-use crate::config::RunConfig;
-use crate::dynamics::bonds::BondData;
+use super::engine::{Damage, Fragments, Simulation};
+use super::ledger::Ledger;
+use super::options::Skips;
+use crate::bond::{ChunkOutput, Network};
+use crate::config::{ConfigError, RunConfig};
 use crate::dynamics::fragment_damping::FragmentDamping;
-use crate::dynamics::{BondTable, ChunkOutput, State, CHUNK};
+use crate::dynamics::{State, CHUNK};
 use crate::events::Scalars;
-use crate::geometry::Mesh;
+use crate::geometry::{Mesh, MeshError};
 use crate::integrator;
 use crate::load::AnyLoad;
 use crate::model::Model;
@@ -14,6 +16,23 @@ use crate::observables::FragmentStats;
 use crate::summary::StageCounters;
 use std::sync::Arc;
 use std::time::Instant;
+
+/// Why a simulation could not be set up.
+#[derive(Debug, Clone)]
+pub enum SetupError {
+    Config(ConfigError),
+    Mesh(MeshError),
+}
+
+impl std::fmt::Display for SetupError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SetupError::Config(e) => e.fmt(f),
+            SetupError::Mesh(e) => e.fmt(f),
+        }
+    }
+}
+impl std::error::Error for SetupError {}
 
 impl Simulation {
     /// Builds mesh and model from a validated configuration.
@@ -39,21 +58,14 @@ impl Simulation {
         let model = Model::new(mesh.clone(), cfg);
         let n = mesh.n_nodes();
         let units = cfg.natural_units();
-        let bonds = BondTable::new(
+        let bonds = Network::new(
             n,
             CHUNK,
-            &BondData {
-                bonds: &mesh.bonds,
-                stiffness: &model.stiffness,
-                rest_length: &model.rest_length,
-                breaking_strain: &model.breaking_strain,
-                damping: &model.damping,
-                beams: model
-                    .beams
-                    .as_ref()
-                    .map(|b| (b, &model.bending_threshold[..])),
-                softening: cfg.softening,
-            },
+            &model.bond_data(cfg.softening),
+            model
+                .beams
+                .as_ref()
+                .map(|b| (b, &model.bending_threshold[..])),
         );
         let load = AnyLoad::new(cfg, &mesh, &model.breaking_strain);
         let x = mesh.positions.clone();

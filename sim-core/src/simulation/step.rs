@@ -11,13 +11,14 @@
 //!    fragment's rigid motion ([`crate::dynamics::fragment_damping`]).
 //! 6. `load`: the load's own state moves on by dt (a leaking gas's pressure falls).
 
-use super::Simulation;
+use super::engine::Simulation;
+use super::series::SeriesRow;
+use crate::bond::{BeamForces, Network, SpringForces};
 use crate::cracks::BrokenBond;
-use crate::dynamics::{BeamForces, SpringForces, State};
+use crate::dynamics::{ForceField, State};
 use crate::events::Scalars;
 use crate::fragments::label_fragments_into;
-use crate::integrator::{ForceField, Integrator};
-use crate::SeriesRow;
+use crate::integrator::Integrator;
 use std::time::Instant;
 
 /// What this step computes, decided before it runs.
@@ -76,26 +77,35 @@ impl Simulation {
         f: impl FnOnce(&mut dyn Integrator, &mut State, &mut dyn ForceField),
     ) {
         let cfg = &self.cfg;
-        if self.model.beams.is_some() {
-            let mut forces = BeamForces {
-                bonds: &self.bonds,
-                load: &self.load,
-                model: &self.model,
-                outs: &mut self.outs,
-                damping: cfg.damping > 0.0 || cfg.rotational_damping > 0.0,
-                vector: self.vector_path,
-            };
-            f(&mut *self.integrator, &mut self.state, &mut forces);
-        } else {
-            let mut forces = SpringForces {
-                bonds: &self.bonds,
-                load: &self.load,
-                model: &self.model,
-                outs: &mut self.outs,
-                vector: self.vector_path,
-                damping: cfg.damping > 0.0,
-            };
-            f(&mut *self.integrator, &mut self.state, &mut forces);
+        let model = &self.model;
+        match &self.bonds {
+            Network::Beams(bonds) => {
+                let mut forces = BeamForces {
+                    bonds,
+                    load: &self.load,
+                    mass: &model.mass,
+                    inv_mass: &model.inv_mass,
+                    sections: model.beams.as_ref().expect("a beam table has sections"),
+                    outs: &mut self.outs,
+                    damping: cfg.damping > 0.0 || cfg.rotational_damping > 0.0,
+                    vector: self.vector_path,
+                };
+                f(&mut *self.integrator, &mut self.state, &mut forces);
+            }
+            Network::Springs(bonds) => {
+                let data = model.bond_data(cfg.softening);
+                let mut forces = SpringForces {
+                    bonds,
+                    data: &data,
+                    load: &self.load,
+                    mass: &model.mass,
+                    inv_mass: &model.inv_mass,
+                    outs: &mut self.outs,
+                    vector: self.vector_path,
+                    damping: cfg.damping > 0.0,
+                };
+                f(&mut *self.integrator, &mut self.state, &mut forces);
+            }
         }
     }
 

@@ -1,21 +1,22 @@
 //! One bond of the beam kernel at a time: what the kernel reads and accumulates, and each
-//! entry's forces, torques, breaking and energy (the formulas of [`super::beam_math`] on one
-//! lane). [`super::beams`] runs it over the chunks, [`super::beams_avx`] four bonds at a time.
+//! entry's forces, torques, breaking and energy (the formulas of [`super::formulas`] on one
+//! lane). [`super::kernel`] runs it over the chunks, [`super::vector`] four bonds at a time.
 
-use super::beam_math::{
+use super::formulas::{
     axial_energy2, breaks, criterion, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
-use super::bonds::{BondTable, Entry};
-
-use super::kernel::{add, dashpot_force, energy_fraction, slots, sub};
-use super::lanes::{M, V};
-use super::node::NodeView;
+use super::row::BeamEntry;
+use crate::bond::accumulate::{add, energy_fraction, slots, sub};
+use crate::bond::dashpot::dashpot_force;
+use crate::bond::node_pass::NodeView;
+use crate::bond::simd::{M, V};
+use crate::bond::table::{BondTable, Entry};
 use crate::geometry::voronoi::V3;
 use glam::{DMat3, DQuat, DVec3};
 
 /// What the beam kernel reads.
 pub(super) struct Inputs<'a, L> {
-    pub(super) bonds: &'a BondTable,
+    pub(super) bonds: &'a BondTable<BeamEntry>,
     /// Whether the AVX2 path may run (results are the same either way).
     pub(super) vector: bool,
     pub(super) nodes: NodeView<'a, L>,
@@ -43,7 +44,7 @@ pub(super) struct Acc<'a> {
 #[inline(always)]
 pub(super) fn scalar_geometry<L>(inp: &Inputs<L>, k: usize) -> (Params<f64>, Geometry<f64>) {
     let b = inp.bonds;
-    let (en, bm) = (&b.entries[k], &b.beam[k]);
+    let (en, bm) = (&b.entries[k], &b.rows[k]);
     let (lo, hi) = lo_hi(en);
     let p = Params::of(en, bm);
     let (x, m) = (inp.nodes.x, inp.m);
@@ -73,7 +74,7 @@ pub(super) fn beam_entry<L, const DAMP: bool, const DIAG: bool>(
     half: f64,
 ) {
     let b = inp.bonds;
-    let (en, bm) = (&b.entries[k], &b.beam[k]);
+    let (en, bm) = (&b.entries[k], &b.rows[k]);
     let (lo, _) = lo_hi(en);
     let (p, g) = scalar_geometry(inp, k);
     let mut keep = 1.0 - bm.damage;
@@ -145,7 +146,7 @@ pub(super) fn scatter<L, const DAMP: bool, const DIAG: bool>(
         let fd_me = if me == lo { fd } else { fd.map(|c| -c) };
         add(&mut acc.damp[s_me], fd_me);
         sub(&mut acc.damp[s_other], fd_me);
-        let td_lo = keep * b.beam[k].rotational_damping * (inp.w[hi] - inp.w[lo]);
+        let td_lo = keep * b.rows[k].rotational_damping * (inp.w[hi] - inp.w[lo]);
         let td_me = if me == lo { td_lo } else { -td_lo };
         add(&mut acc.torque_damp[s_me], td_me.to_array());
         sub(&mut acc.torque_damp[s_other], td_me.to_array());
@@ -162,7 +163,7 @@ pub(super) fn scatter<L, const DAMP: bool, const DIAG: bool>(
 #[inline(never)]
 fn energy_half_step_back<L>(inp: &Inputs<L>, k: usize, h: f64) -> f64 {
     let b = inp.bonds;
-    let (en, bm) = (&b.entries[k], &b.beam[k]);
+    let (en, bm) = (&b.entries[k], &b.rows[k]);
     let (lo, hi) = lo_hi(en);
     let (x, v) = (inp.nodes.x, inp.nodes.v);
     let back = |i: usize| {

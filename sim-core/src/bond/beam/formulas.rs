@@ -1,9 +1,10 @@
-//! The formulas of one beam (see [`super::beams`] for the model), written once over
+//! The formulas of one beam (see [`super`] for the model), written once over
 //! [`Real`] so that the kernel runs them on one bond (`f64`) or on four (`F4`) with the same
 //! operations in the same order.
 
-use super::bonds::{BeamEntry, Entry};
-use super::lanes::{Real, M, V};
+use super::row::BeamEntry;
+use crate::bond::simd::{Real, M, V};
+use crate::bond::table::Entry;
 
 /// A beam's constants, lane by lane.
 #[derive(Clone, Copy)]

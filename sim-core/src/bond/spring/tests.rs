@@ -1,11 +1,11 @@
-//! Tests of the chunked spring kernel (kernel.rs): forces and energy against plain sums.
+//! Tests of the chunked spring kernel ([`super::kernel`]): forces and energy against plain sums.
 // Test set-ups are long by nature; the 100-line limit is for the library's functions.
 #![allow(clippy::too_many_lines)]
 
+use super::kernel::run;
 use super::*;
-use crate::dynamics::bonds::BondData;
+use crate::dynamics::{NodeUpdate, CHUNK};
 use crate::geometry::{Mesh, Placement};
-use crate::integrator::NodeUpdate;
 use crate::load::{Pressure, TriangleTable};
 use rand::{Rng, SeedableRng};
 
@@ -31,9 +31,9 @@ fn forces_and_energy_match_a_sum_over_all_bonds() {
             rest_length: &rest,
             breaking_strain: &breaking,
             damping: &damping,
-            beams: None,
             softening: 0.0,
         },
+        |_| (),
     );
     let x: Vec<V3> = mesh
         .positions

@@ -12,6 +12,8 @@
 //! every node). A broken bond is swapped behind the live entries, so the loop only ever visits
 //! intact bonds and never tests a "broken" flag.
 
+use super::row::Row;
+
 /// What the force loop reads of one entry, packed in 32 bytes so that one load stream serves
 /// the whole loop.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -27,31 +29,6 @@ pub struct Entry {
     pub me: u32,
     /// The other node.
     pub other: u32,
-}
-
-/// What the beam kernel reads of an entry beyond its [`Entry`] (which carries the axial part);
-/// everything in the frame of the bond's lower node -> higher node, whichever node the entry
-/// belongs to, so both entries of a bond between chunks compute the same numbers.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C)]
-pub struct BeamEntry {
-    /// Rest direction and rest normal of the bond (unit vectors, body frame of both nodes).
-    pub axis: [f64; 3],
-    pub normal: [f64; 3],
-    /// (c1, c2) of bending about the normal and about the in-plane transverse axis (N m).
-    pub bend_normal: [f64; 2],
-    pub bend_transverse: [f64; 2],
-    /// Torsion stiffness G J / l (N m).
-    pub torsion: f64,
-    /// Rest length (m).
-    pub rest_length: f64,
-    /// 1 / eps_th and 1 / theta_th of the breaking rule.
-    pub inv_strain_threshold: f64,
-    pub inv_bending_threshold: f64,
-    /// Rotational dashpot (N m s).
-    pub rotational_damping: f64,
-    /// Damage D of the softening law (0: intact); the loads are (1 - D) times the elastic ones.
-    pub damage: f64,
 }
 
 /// What the cold path of a bond past its threshold reads: the softening law's inputs and state.
@@ -70,9 +47,10 @@ pub const NEUTRAL_STIFFNESS: f64 = 1e-200;
 /// Not in a chunk's list (`BondTable::slot`).
 const NONE: u32 = u32::MAX;
 
-/// The bonds of every chunk, see the module doc.
+/// The bonds of every chunk, see the module doc. `R` is the bond model's own row of constants
+/// and state per entry (none for springs: `()`), kept in step with the entries.
 #[derive(Clone, Debug)]
-pub struct BondTable {
+pub struct BondTable<R: Row = ()> {
     /// Nodes per chunk: the table is only valid for a kernel with the same chunking.
     pub chunk: usize,
     /// Number of nodes; every node index in the table is below it.
@@ -86,8 +64,8 @@ pub struct BondTable {
     pub bond: Vec<u32>,
     /// Dashpot coefficient c = zeta * 2 sqrt(k m_red) (kg/s) of each entry (read with damping only).
     pub damp: Vec<f64>,
-    /// The beam part of each entry (empty for springs).
-    pub beam: Vec<BeamEntry>,
+    /// The bond model's row of each entry.
+    pub rows: Vec<R>,
     /// The softening law's data of each entry.
     pub limit: Vec<Limit>,
     /// Softening width s: past its threshold a bond's damage grows as (g - 1) / s with the
@@ -105,14 +83,19 @@ pub struct BondData<'a> {
     pub rest_length: &'a [f64],
     pub breaking_strain: &'a [f64],
     pub damping: &'a [f64],
-    /// For beams: their sections and bending thresholds.
-    pub beams: Option<(&'a crate::model::BeamSections, &'a [f64])>,
     /// Softening width (see [`BondTable::softening`]).
     pub softening: f64,
 }
 
-impl BondTable {
-    pub fn new(n_nodes: usize, chunk: usize, d: &BondData) -> BondTable {
+impl<R: Row> BondTable<R> {
+    /// The table of `d`'s bonds for chunks of `chunk` nodes; `row(bond)` makes the bond
+    /// model's row of each of a bond's entries.
+    pub fn new(
+        n_nodes: usize,
+        chunk: usize,
+        d: &BondData,
+        row: impl Fn(usize) -> R,
+    ) -> BondTable<R> {
         let chunks = n_nodes.div_ceil(chunk);
         // (me, other, side) of each entry of a bond: the lower node's, and for a bond between
         // chunks the higher node's too.
@@ -148,7 +131,7 @@ impl BondTable {
             entries: Vec::with_capacity(list.len()),
             bond: Vec::with_capacity(list.len()),
             damp: Vec::with_capacity(list.len()),
-            beam: Vec::new(),
+            rows: Vec::with_capacity(list.len()),
             limit: Vec::with_capacity(list.len()),
             softening: d.softening,
             slot: vec![[NONE; 2]; d.bonds.len()],
@@ -170,20 +153,7 @@ impl BondTable {
                 inv_strain_threshold: 1.0 / d.breaking_strain[bi],
                 damage: 0.0,
             });
-            if let Some((sections, theta_th)) = d.beams {
-                t.beam.push(BeamEntry {
-                    axis: sections.axis[bi].to_array(),
-                    normal: sections.normal[bi].to_array(),
-                    bend_normal: sections.bend_normal[bi],
-                    bend_transverse: sections.bend_transverse[bi],
-                    torsion: sections.torsion[bi],
-                    rest_length: l0,
-                    inv_strain_threshold: 1.0 / d.breaking_strain[bi],
-                    inv_bending_threshold: 1.0 / theta_th[bi],
-                    rotational_damping: sections.rotational_damping[bi],
-                    damage: 0.0,
-                });
-            }
+            t.rows.push(row(bi));
             t.slot[bi][side] = e as u32;
         }
         t
@@ -211,9 +181,7 @@ impl BondTable {
             self.bond.swap(e as usize, last as usize);
             self.damp.swap(e as usize, last as usize);
             self.limit.swap(e as usize, last as usize);
-            if !self.beam.is_empty() {
-                self.beam.swap(e as usize, last as usize);
-            }
+            self.rows.swap(e as usize, last as usize);
             self.slot[moved][moved_side] = e;
             self.slot[bond as usize][side] = NONE;
             self.live[c] -= 1;
@@ -235,9 +203,7 @@ impl BondTable {
                 let e = e as usize;
                 self.limit[e].damage = damage;
                 self.entries[e].break_len2 = -1.0;
-                if let Some(b) = self.beam.get_mut(e) {
-                    b.damage = damage;
-                }
+                self.rows[e].set_damage(damage);
             }
         }
     }
@@ -256,15 +222,8 @@ impl BondTable {
                     k_l0: 0.0,
                     ..*en
                 };
-                if let Some(b) = self.beam.get_mut(e as usize) {
-                    // No bending, no torsion, no dashpot, a criterion that never fires.
-                    *b = BeamEntry {
-                        axis: b.axis,
-                        normal: b.normal,
-                        rest_length: b.rest_length,
-                        ..BeamEntry::default()
-                    };
-                }
+                let row = &mut self.rows[e as usize];
+                *row = row.neutralized();
             }
         }
     }
@@ -287,7 +246,7 @@ mod tests {
         bonds.sort();
         let m = bonds.len();
         let ones = vec![1.0; m];
-        let mut t = BondTable::new(
+        let mut t: BondTable = BondTable::new(
             10,
             4,
             &BondData {
@@ -296,9 +255,9 @@ mod tests {
                 rest_length: &ones,
                 breaking_strain: &ones,
                 damping: &ones,
-                beams: None,
                 softening: 0.0,
             },
+            |_| (),
         );
         let mut intact = vec![true; m];
         for (step, &b) in [3usize, 0, 14, 7, 1, 12, 5, 9].iter().enumerate() {

@@ -1,9 +1,9 @@
 //! The per-node end of a force evaluation, shared by the spring and the beam kernels: the
 //! load's force, the integrator's update and the node's share of the diagnostics.
 
+use crate::dynamics::{Evaluation, NodeUpdate};
 use crate::geometry::voronoi::V3;
-use crate::integrator::{Evaluation, NodeUpdate};
-use crate::load::Load;
+use crate::load::traits::Load;
 
 /// What the node pass reads.
 pub struct NodeView<'a, L> {

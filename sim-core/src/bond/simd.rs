@@ -1,4 +1,4 @@
-//! Numbers that are one value or four: the beam kernel's formulas are written once over
+//! Numbers that are one value or four: each bond model's formulas are written once over
 //! [`Real`], and run on `f64` (one bond) and on [`F4`] (four bonds, one per lane). The lanes
 //! do the same operations in the same order as the scalar code (no fused multiply-add, no
 //! reassociation), so both paths give bit-identical results; inside a function compiled for
@@ -177,6 +177,11 @@ pub mod avx {
         pub fn new(a: [f64; 4]) -> F4 {
             F4(unsafe { _mm256_loadu_pd(a.as_ptr()) })
         }
+        /// Whether any lane of `self` is greater than that of `o` (false where either is NaN).
+        #[inline(always)]
+        pub fn any_greater(self, o: F4) -> bool {
+            unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) != 0 }
+        }
         #[inline(always)]
         pub fn lanes(self) -> [f64; 4] {
             let mut a = [0.0; 4];
@@ -250,6 +255,10 @@ mod plain {
     impl F4 {
         pub fn new(a: [f64; 4]) -> F4 {
             F4(a)
+        }
+        /// Whether any lane of `self` is greater than that of `o` (false where either is NaN).
+        pub fn any_greater(self, o: F4) -> bool {
+            (0..4).any(|l| self.0[l] > o.0[l])
         }
         pub fn lanes(self) -> [f64; 4] {
             self.0

@@ -1,121 +1,25 @@
-//! The beam network: each bond an elastic Timoshenko beam between two nodes that carry an
-//! orientation (coefficients in [`crate::model::beams`]), as a [`ForceField`].
-//!
-//! Co-rotational form. For a bond from node a (the lower index) to node b, with the current
-//! chord e = (x_b - x_a) / L and each node's rotation R, the bond's rest direction e0 and rest
-//! normal n0 turn with the nodes into t = R e0 and n = R n0. The ends' bending rotations against
-//! the chord are phi = e x t (|phi| = the sine of the bending angle), the twist is
-//! psi = (n_a x n_b) . e. In the frame n^ (the mean of n_a and n_b, perpendicular to e) and
-//! b^ = e x n^, the energy is
-//!   U = k (L - l0)^2 / 2 + sum over a in {n^, b^} of (c1 phi_a,a^2 + 2 c2 phi_a,a phi_b,a +
-//!       c1 phi_b,a^2) / 2 + G J / l0 psi^2 / 2,
-//! and the forces and torques are its exact derivatives with the frame held fixed (its own
-//! turning enters at second order in the bending angles): torque on a node
-//! tau = -sum_a M_a (t x (a x e)) - T (...), force from the bending
-//! F_b = -F_a = -(I - e e^T) dU/de / L with dU/de = sum_a M_a (t x a) + T (n_a x n_b). For small
-//! angles this is the Timoshenko beam's stiffness matrix (tested against beam theory).
-//!
-//! Breaking: (eps / eps_th)^2 + max(|phi_a|, |phi_b|) / theta_th >= 1 with eps = L / l0 - 1
-//! counted in tension only. The bond's energy at x_{n-1/2} (orientations turned back by half a
-//! step) is booked as released.
-//!
-//! The chunk scheme is the spring kernel's (see [`super::kernel`]): a bond inside a chunk is
-//! evaluated once, a bond between chunks by both, each in the lower -> higher frame, so both
-//! compute the same numbers bit for bit.
+//! The beam kernel over the chunks: each chunk's bonds (four at a time where AVX2 allows, then
+//! one at a time), then its nodes' translational and rotational kick-drift.
 
-use super::beam_bond::{beam_entry, Acc, Inputs};
-use super::bonds::BondTable;
-
-use super::kernel::{ChunkOutput, CHUNK};
-use super::node::{translate, NodeView, Sums};
-use super::state::Rotations;
-use super::State;
+use super::entry::{beam_entry, Acc, Inputs};
+use crate::bond::node_pass::{translate, Sums};
+use crate::bond::output::ChunkOutput;
+use crate::dynamics::{Evaluation, NodeUpdate, CHUNK};
 use crate::geometry::voronoi::V3;
-use crate::integrator::{Evaluation, ForceField, NodeUpdate};
-use crate::load::{AnyLoad, Impact, Load};
-use crate::model::Model;
+use crate::load::traits::Load;
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 
-/// The forces of a beam network under a load, for one step.
-pub struct BeamForces<'a> {
-    pub bonds: &'a BondTable,
-    pub load: &'a AnyLoad,
-    pub model: &'a Model,
-    pub outs: &'a mut [ChunkOutput],
-    /// Whether any dashpot (axial or rotational) acts.
-    pub damping: bool,
-    /// Whether the kernel may use its AVX2 path.
-    pub vector: bool,
-}
-
-impl BeamForces<'_> {
-    fn run<L: Load>(&mut self, load: &L, st: &mut State, e: Evaluation) {
-        let sections = self.model.beams.as_ref().expect("a beam model");
-        let rot = st.rot.as_mut().expect("beams need node orientations");
-        let Rotations {
-            q,
-            m,
-            w,
-            q_at_forces,
-            m_at_forces,
-            w_work,
-        } = rot;
-        let inp = Inputs {
-            bonds: self.bonds,
-            vector: self.vector,
-            nodes: NodeView {
-                load,
-                mass: &self.model.mass,
-                inv_mass: &self.model.inv_mass,
-                x: &st.x,
-                v: &st.v,
-            },
-            inv_inertia: &sections.inv_inertia,
-            inertia: &sections.inertia,
-            m,
-            q,
-            w,
-        };
-        let out = Outputs {
-            x: &mut st.x_at_forces,
-            v: &mut st.v_work,
-            q: q_at_forces,
-            m: m_at_forces,
-            w: w_work,
-        };
-        match (self.damping, e.diagnostics) {
-            (false, false) => dispatch::<L, false, false>(&inp, out, self.outs, e),
-            (false, true) => dispatch::<L, false, true>(&inp, out, self.outs, e),
-            (true, false) => dispatch::<L, true, false>(&inp, out, self.outs, e),
-            (true, true) => dispatch::<L, true, true>(&inp, out, self.outs, e),
-        }
-    }
-}
-
-impl ForceField for BeamForces<'_> {
-    fn evaluate(&mut self, st: &mut State, e: Evaluation) {
-        match self.load {
-            AnyLoad::Pressure(p) if p.pressure != 0.0 => self.run(p, st, e),
-            AnyLoad::Plate(p) => self.run(p, st, e),
-            _ => self.run(&Impact::new(0.0), st, e),
-        }
-    }
-
-    /// Beams are integrated by velocity Verlet only, which needs no force jumps.
-    fn broken_bond_accelerations(&self, _st: &State, _lost: &mut dyn FnMut(usize, V3)) {}
-}
-
 /// The kernel's output buffers.
-struct Outputs<'a> {
-    x: &'a mut [V3],
-    v: &'a mut [V3],
-    q: &'a mut [DQuat],
-    m: &'a mut [DMat3],
-    w: &'a mut [DVec3],
+pub(super) struct Outputs<'a> {
+    pub(super) x: &'a mut [V3],
+    pub(super) v: &'a mut [V3],
+    pub(super) q: &'a mut [DQuat],
+    pub(super) m: &'a mut [DMat3],
+    pub(super) w: &'a mut [DVec3],
 }
 
-fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
+pub(super) fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,
     o: Outputs,
     outs: &mut [ChunkOutput],
@@ -126,7 +30,7 @@ fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
         "bond table built for another chunking"
     );
     assert_eq!(
-        inp.bonds.beam.len(),
+        inp.bonds.rows.len(),
         inp.bonds.entries.len(),
         "a beam table"
     );
@@ -180,7 +84,7 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     if inp.vector && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected.
         k = unsafe {
-            super::beams_avx::four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), &mut acc, e.half)
+            super::vector::four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), &mut acc, e.half)
         };
     }
     for k in k..range.end {

@@ -1,14 +1,15 @@
-//! The beam kernel's AVX2 path: four bonds at a time on the formulas of [`super::beam_math`],
-//! with the same operations in the same order as the one-at-a-time path of [`super::beams`]
+//! The beam kernel's AVX2 path: four bonds at a time on the formulas of [`super::formulas`],
+//! with the same operations in the same order as the one-at-a-time path of [`super::entry`]
 //! (so bit-identical results).
 #![cfg(target_arch = "x86_64")]
 
-use super::beam_bond::{beam_entry, lo_hi, scatter, Acc, Inputs};
-use super::beam_math::{
+use super::entry::{beam_entry, lo_hi, scatter, Acc, Inputs};
+use super::formulas::{
     axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
-use super::bonds::{BeamEntry, Entry};
-use super::lanes::{F4, M, V};
+use super::row::BeamEntry;
+use crate::bond::simd::{F4, M, V};
+use crate::bond::table::Entry;
 use glam::DMat3;
 
 // The AVX2 path loads these records as rows of f64s.
@@ -16,7 +17,7 @@ const _: () = assert!(std::mem::size_of::<Entry>() == 32);
 const _: () = assert!(std::mem::size_of::<BeamEntry>() == 128);
 const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
 
-/// The entries of `range` four at a time with AVX2: the formulas of [`beam_math`] on four lanes
+/// The entries of `range` four at a time with AVX2: the formulas of [`super::formulas`] on four lanes
 /// (the same operations in the same order as one at a time, so bit-identical results); a group
 /// with a damaged or breaking bond goes to [`beam_entry`] whole. Returns where the one-at-a-time
 /// loop takes over.
@@ -33,12 +34,12 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
 ) -> usize {
     let b = inp.bonds;
     let (x, m) = (inp.nodes.x, inp.m);
-    assert!(range.end <= b.entries.len() && range.end <= b.beam.len());
+    assert!(range.end <= b.entries.len() && range.end <= b.rows.len());
     assert!(b.n_nodes == x.len() && x.len() == m.len());
     let mut k = range.start;
     // No closures in here: they would not be compiled for AVX2, nor inlined.
     while k + 4 <= range.end {
-        let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
+        let (en, bm) = (&b.entries[k..k + 4], &b.rows[k..k + 4]);
         let ends = [lo_hi(&en[0]), lo_hi(&en[1]), lo_hi(&en[2]), lo_hi(&en[3])];
         let (lo, hi) = (
             [ends[0].0, ends[1].0, ends[2].0, ends[3].0],
@@ -93,10 +94,10 @@ unsafe fn load_four<L>(
     lo: [usize; 4],
     hi: [usize; 4],
 ) -> (Geometry<F4>, Params<F4>) {
-    use super::lanes::avx::{gather3, quad};
+    use crate::bond::simd::avx::{gather3, quad};
     let b = inp.bonds;
     let (x, m) = (inp.nodes.x, inp.m);
-    let (en, bm) = (&b.entries[k..k + 4], &b.beam[k..k + 4]);
+    let (en, bm) = (&b.entries[k..k + 4], &b.rows[k..k + 4]);
     let rows = [&en[0], &en[1], &en[2], &en[3]].map(|e| e as *const Entry as *const f64);
     let beam_rows = [&bm[0], &bm[1], &bm[2], &bm[3]].map(|e| e as *const BeamEntry as *const f64);
     let x_lo = [

@@ -1,0 +1,102 @@
+//! The spring kernel's AVX2 path: four entries at a time on the formulas of
+//! [`super::formulas`], with the same operations in the same order as the one-at-a-time path
+//! of [`super::entry`] (so bit-identical results).
+#![cfg(target_arch = "x86_64")]
+
+use super::entry::{bond_entry, BondSums, KernelInputs};
+use super::formulas::{energy_share, scaled_stretch, spring_force};
+use crate::bond::accumulate::{add, energy_fraction, slots, sub};
+use crate::bond::simd::avx::{gather3, quad};
+use crate::bond::simd::{Real, F4};
+use crate::bond::table::Entry;
+
+// The entries are loaded as rows of four f64s: break_len2, k, k_l0 and the two node indices.
+const _: () = assert!(std::mem::size_of::<Entry>() == 32);
+
+/// The spring entries of `range` four at a time with AVX2 (no dashpots): the formulas of
+/// [`super::formulas`] on four lanes, so the results are bit-identical to [`bond_entry`]'s; a
+/// group with a breaking bond goes to [`bond_entry`] whole. Returns where the scalar loop takes
+/// over.
+///
+/// # Safety
+/// AVX2 must be available.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn four_at_a_time<L, const DIAG: bool>(
+    inp: &KernelInputs<L>,
+    range: std::ops::Range<usize>,
+    acc: &mut BondSums,
+    half: f64,
+) -> usize {
+    let b = inp.bonds;
+    let first = acc.first;
+    let spare = acc.spring.len() - 1;
+    let x = inp.x;
+    assert!(x.len() == b.n_nodes && range.end <= b.entries.len());
+    // Elastic energy per lane (one chain of adds per lane instead of one for all entries, and
+    // one vector division per group: a diagnostic step cost 1.39 steps with a scalar chain),
+    // summed in lane order at the end.
+    let mut energy = F4::splat(0.0);
+    let mut e = range.start;
+    // No closures in here: they would not be compiled for AVX2, nor inlined.
+    while e + 4 <= range.end {
+        let en = &b.entries[e..e + 4];
+        let me = [
+            en[0].me as usize,
+            en[1].me as usize,
+            en[2].me as usize,
+            en[3].me as usize,
+        ];
+        let other = [
+            en[0].other as usize,
+            en[1].other as usize,
+            en[2].other as usize,
+            en[3].other as usize,
+        ];
+        let rows = [&en[0], &en[1], &en[2], &en[3]].map(|r| r as *const Entry as *const f64);
+        let x_me = [
+            x[me[0]].as_ptr(),
+            x[me[1]].as_ptr(),
+            x[me[2]].as_ptr(),
+            x[me[3]].as_ptr(),
+        ];
+        let x_other = [
+            x[other[0]].as_ptr(),
+            x[other[1]].as_ptr(),
+            x[other[2]].as_ptr(),
+            x[other[3]].as_ptr(),
+        ];
+        // SAFETY: AVX2 is available (this function's contract); an Entry is 4 f64s, repr(C)
+        // (checked at compile time above), and the table's node indices are below
+        // n_nodes = x.len() (checked when the table was built), each position 3 f64s.
+        let ([break_len2, k, k_l0, _], xi, xj) =
+            unsafe { (quad(&rows, 0), gather3(&x_me), gather3(&x_other)) };
+        let d = xj - xi;
+        let r2 = d.length_squared();
+        if r2.any_greater(break_len2) {
+            for e in e..e + 4 {
+                bond_entry::<L, false, DIAG>(inp, e, acc, half);
+            }
+            e += 4;
+            continue;
+        }
+        let (g, inv_r) = spring_force(k, k_l0, d, r2);
+        let g = g.lanes();
+        let mut share = [0.0f64; 4];
+        for l in 0..4 {
+            let (si, sj, inside) = slots(me[l], other[l], first, spare);
+            add(&mut acc.spring[si], g[l]);
+            sub(&mut acc.spring[sj], g[l]);
+            share[l] = energy_fraction(inside);
+        }
+        if DIAG {
+            let dl = scaled_stretch(k, k_l0, r2, inv_r);
+            energy = energy + energy_share(F4::new(share), dl, k);
+        }
+        e += 4;
+    }
+    if DIAG {
+        let lanes = energy.lanes();
+        acc.elastic += ((lanes[0] + lanes[1]) + lanes[2]) + lanes[3];
+    }
+    e
+}
