@@ -1,5 +1,6 @@
 //! The import graph of the workspace's crates, read from their `use` lines: which module of a
-//! crate imports which (for cycles), and which workspace crates each crate imports (for
+//! crate imports which (for cycles between modules, between the folders of one parent and from
+//! a module up to its own ancestor), and which workspace crates each crate imports (for
 //! layering). Text-level, as rustfmt writes the code: a `use` item runs to its `;`, an inline
 //! module closes at a `}` with its own indentation, and the `#[cfg(test)]` modules are left out
 //! (test code may import anything it tests).
@@ -48,7 +49,49 @@ pub fn read_crate(src: &Path) -> Vec<SourceFile> {
         }
     }
     files.sort_by(|a, b| a.module.cmp(&b.module));
+    without_test_files(files)
+}
+
+/// The files left when those of `#[cfg(test)] mod x;` declarations (with or without a
+/// `#[path]`) are taken out: test code may import anything it tests.
+fn without_test_files(files: Vec<SourceFile>) -> Vec<SourceFile> {
+    let mut test_modules = BTreeSet::new();
+    let mut test_paths = BTreeSet::new();
+    for file in &files {
+        let lines: Vec<&str> = file.text.lines().map(str::trim).collect();
+        for (k, line) in lines.iter().enumerate() {
+            if *line != "#[cfg(test)]" {
+                continue;
+            }
+            let mut next = k + 1;
+            let path = lines.get(next).and_then(|l| {
+                let p = l.strip_prefix("#[path = \"")?.strip_suffix("\"]")?;
+                next += 1;
+                Some(p)
+            });
+            let Some(name) = lines
+                .get(next)
+                .and_then(|l| l.strip_prefix("mod ")?.strip_suffix(';'))
+            else {
+                continue;
+            };
+            match path {
+                Some(p) => {
+                    let dir = file.path.parent().unwrap_or(Path::new(""));
+                    test_paths.insert(dir.join(p));
+                }
+                None => {
+                    let mut module = file.module.clone();
+                    module.push(name.to_string());
+                    test_modules.insert(module);
+                }
+            }
+        }
+    }
     files
+        .into_iter()
+        .filter(|f| !test_modules.contains(&f.module) && !test_paths.contains(&f.path))
+        .collect()
 }
 
 /// `a/b.rs` and `a/b/mod.rs` are module a::b; lib.rs and main.rs the root.
@@ -394,6 +437,61 @@ pub fn cycles(imports: &[Import]) -> Vec<Vec<Import>> {
     out
 }
 
+/// A module name as written in an [`Import`] ("crate" for the root) as its path.
+fn path_of(name: &str) -> Vec<&str> {
+    match name {
+        "crate" => Vec::new(),
+        _ => name.split("::").collect(),
+    }
+}
+
+/// The imports of a module from one of its own ancestors (its parent folder's `mod.rs`, or the
+/// crate root): a parent is the facade and factory of its children, so a child that needs
+/// something of it needs it from a module of its own instead.
+pub fn upward_imports(imports: &[Import]) -> Vec<Import> {
+    imports
+        .iter()
+        .filter(|i| {
+            let (from, to) = (path_of(&i.from), path_of(&i.to));
+            to.len() < from.len() && from.starts_with(&to)
+        })
+        .cloned()
+        .collect()
+}
+
+/// The import cycles between folders: every import between two modules that are not each
+/// other's ancestor is read as one between the two children of their deepest common ancestor
+/// that hold them (`a::x::p` importing `a::y::q` is `a::x` importing `a::y`), and the cycles
+/// of that graph are returned, each import naming the one it stands for.
+pub fn folder_cycles(imports: &[Import]) -> Vec<Vec<Import>> {
+    let mut lifted = Vec::new();
+    for i in imports {
+        let (from, to) = (path_of(&i.from), path_of(&i.to));
+        let common = from.iter().zip(&to).take_while(|(a, b)| a == b).count();
+        if common == from.len() || common == to.len() {
+            continue;
+        }
+        lifted.push(Import {
+            from: name(
+                &from[..=common]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>(),
+            ),
+            to: name(
+                &to[..=common]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>(),
+            ),
+            at: format!("{} -> {} at {}", i.from, i.to, i.at),
+        });
+    }
+    lifted.sort();
+    lifted.dedup_by(|a, b| a.from == b.from && a.to == b.to);
+    cycles(&lifted)
+}
+
 /// The workspace crates (by their Rust name, `sim_core`) that a crate's files import.
 pub fn crates_used(files: &[SourceFile], workspace: &[&str]) -> BTreeSet<String> {
     let mut out = BTreeSet::new();
@@ -522,6 +620,119 @@ mod tests {
             Vec::<Vec<String>>::new()
         );
         assert_eq!(code_paths("let v = Vec::<u8>::new(); d::E"), [["d", "E"]]);
+    }
+
+    #[test]
+    fn folders_that_need_each_other_are_a_cycle_though_no_two_modules_are() {
+        // As dynamics and integrator were: the kernels used the integrators' contract, the
+        // integrators the kernels' state; no module imports back the module that imports it.
+        let files = crate_of(&[
+            ("lib.rs", "pub mod dynamics;\npub mod integrator;\n"),
+            ("dynamics/mod.rs", "pub mod kernel;\npub mod state;\n"),
+            (
+                "dynamics/kernel.rs",
+                "use crate::integrator::contract::Evaluation;\n",
+            ),
+            ("dynamics/state.rs", "pub struct State;\n"),
+            ("integrator/mod.rs", "pub mod contract;\npub mod verlet;\n"),
+            ("integrator/contract.rs", "pub struct Evaluation;\n"),
+            (
+                "integrator/verlet.rs",
+                "use crate::dynamics::state::State;\n",
+            ),
+        ]);
+        let all = imports(&files);
+        assert!(cycles(&all).is_empty(), "{all:?}");
+        let found = folder_cycles(&all);
+        assert_eq!(found.len(), 1, "{found:?}");
+        let pairs: Vec<(&str, &str)> = found[0]
+            .iter()
+            .map(|i| (i.from.as_str(), i.to.as_str()))
+            .collect();
+        assert_eq!(
+            pairs,
+            [("dynamics", "integrator"), ("integrator", "dynamics")]
+        );
+        assert!(found[0][0]
+            .at
+            .contains("dynamics::kernel -> integrator::contract"));
+        // Nested folders are lifted to the children of their deepest common ancestor.
+        let nested = crate_of(&[
+            ("lib.rs", "pub mod bond;\n"),
+            ("bond/mod.rs", "pub mod beam;\npub mod simd;\n"),
+            ("bond/beam/mod.rs", "pub mod entry;\n"),
+            ("bond/beam/entry.rs", "use crate::bond::simd::F4;\n"),
+            (
+                "bond/simd.rs",
+                "fn f() {\n    crate::bond::beam::entry::g();\n}\n",
+            ),
+        ]);
+        let found = folder_cycles(&imports(&nested));
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0][0].from, "bond::beam");
+        assert!(folder_cycles(&imports(&files[..6])).is_empty());
+    }
+
+    #[test]
+    fn a_child_importing_its_parent_is_an_upward_import() {
+        // As load/pressure was: it used the Load trait of load/mod.rs, whose enum of all
+        // loads re-exports (and so uses) the pressure: a cycle the facade rule let through.
+        let files = crate_of(&[
+            ("lib.rs", "pub mod load;\npub struct Mesh;\n"),
+            (
+                "load/mod.rs",
+                "pub mod pressure;\npub use pressure::Pressure;\npub trait Load {}\n",
+            ),
+            ("load/pressure.rs", "use super::Load;\nuse crate::Mesh;\n"),
+        ]);
+        let all = imports(&files);
+        assert!(cycles(&all).is_empty(), "{all:?}");
+        let up = upward_imports(&all);
+        let pairs: Vec<(&str, &str)> = up
+            .iter()
+            .map(|i| (i.from.as_str(), i.to.as_str()))
+            .collect();
+        assert_eq!(
+            pairs,
+            [("load::pressure", "crate"), ("load::pressure", "load")]
+        );
+        // A trait in a module of its own, imported from there, is no upward import.
+        let fixed = crate_of(&[
+            ("lib.rs", "pub mod load;\npub mod mesh;\n"),
+            ("mesh.rs", "pub struct Mesh;\n"),
+            (
+                "load/mod.rs",
+                "pub mod pressure;\npub mod traits;\npub use traits::Load;\n",
+            ),
+            ("load/traits.rs", "pub trait Load {}\n"),
+            (
+                "load/pressure.rs",
+                "use super::traits::Load;\nuse crate::mesh::Mesh;\n",
+            ),
+        ]);
+        let all = imports(&fixed);
+        assert!(upward_imports(&all).is_empty(), "{all:?}");
+        assert!(folder_cycles(&all).is_empty(), "{all:?}");
+    }
+
+    #[test]
+    fn test_files_are_left_out() {
+        let files = crate_of(&[
+            ("lib.rs", "pub mod a;\npub mod b;\n"),
+            ("a/mod.rs", "pub mod x;\n#[cfg(test)]\nmod tests;\n"),
+            ("a/x.rs", ""),
+            ("a/tests.rs", "use super::*;\n"),
+            (
+                "b.rs",
+                "#[cfg(test)]\n#[path = \"b_tests.rs\"]\nmod tests;\n",
+            ),
+            ("b_tests.rs", "use crate::a::x;\n"),
+        ]);
+        let kept: Vec<String> = without_test_files(files)
+            .iter()
+            .map(|f| f.path.display().to_string())
+            .collect();
+        assert_eq!(kept, ["lib.rs", "a/mod.rs", "a/x.rs", "b.rs"]);
     }
 
     #[test]

@@ -1,7 +1,10 @@
 //! The house rules for imports, read from every crate's `use` lines: no cycle between the
-//! modules of a crate, and no crate importing one of its own layer or above.
+//! modules of a crate, none between the folders of one parent, and no crate importing one of
+//! its own layer or above.
 
-use shellfrag_e2e::module_graph::{crates_used, cycles, imports, read_crate};
+use shellfrag_e2e::module_graph::{
+    crates_used, cycles, folder_cycles, imports, read_crate, Import,
+};
 use std::path::{Path, PathBuf};
 
 /// The workspace's crates bottom up, by layer: a crate may import only crates of the layers
@@ -43,13 +46,24 @@ fn every_workspace_member_has_a_layer() {
     assert_eq!(sorted_members, sorted_layered, "members {members:?}");
 }
 
-#[test]
-fn no_module_imports_form_a_cycle() {
+/// Each crate's imports, with the crate's Rust name.
+fn all_imports() -> Vec<(&'static str, Vec<Import>)> {
+    LAYERS
+        .iter()
+        .flat_map(|l| l.iter())
+        .map(|(dir, name)| {
+            let files = read_crate(&root().join(dir).join("src"));
+            assert!(files.len() > 1, "{dir}: {} files", files.len());
+            (*name, imports(&files))
+        })
+        .collect()
+}
+
+/// Fails with every cycle `find` reports in any crate, edge by edge.
+fn assert_no_cycles(what: &str, find: fn(&[Import]) -> Vec<Vec<Import>>) {
     let mut found = Vec::new();
-    for (dir, name) in LAYERS.iter().flat_map(|l| l.iter()) {
-        let files = read_crate(&root().join(dir).join("src"));
-        assert!(files.len() > 1, "{dir}: {} files", files.len());
-        for cycle in cycles(&imports(&files)) {
+    for (name, imports) in all_imports() {
+        for cycle in find(&imports) {
             let edges: Vec<String> = cycle
                 .iter()
                 .map(|i| format!("  {} -> {} ({})", i.from, i.to, i.at))
@@ -57,11 +71,17 @@ fn no_module_imports_form_a_cycle() {
             found.push(format!("{name}:\n{}", edges.join("\n")));
         }
     }
-    assert!(
-        found.is_empty(),
-        "import cycles between modules:\n{}",
-        found.join("\n")
-    );
+    assert!(found.is_empty(), "{what}:\n{}", found.join("\n"));
+}
+
+#[test]
+fn no_module_imports_form_a_cycle() {
+    assert_no_cycles("import cycles between modules", cycles);
+}
+
+#[test]
+fn no_folders_of_one_parent_need_each_other() {
+    assert_no_cycles("folders that import each other", folder_cycles);
 }
 
 #[test]
