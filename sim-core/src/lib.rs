@@ -22,6 +22,7 @@ pub mod model;
 pub mod motion;
 pub mod observables;
 pub mod simulation;
+pub mod sleep;
 pub mod summary;
 
 pub use config::{
@@ -34,4 +35,4 @@ pub use events::{
 };
 pub use geometry::{Mesh, Placement};
 pub use simulation::{RunControl, SeriesRow, Simulation, Skips};
-pub use summary::{RunSummary, StopReason};
+pub use summary::{RunSummary, StopReason, MODEL_VERSION};

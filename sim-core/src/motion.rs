@@ -154,6 +154,15 @@ pub fn rigid_motions(labels: &[u32], n: &NodeMotion) -> Vec<RigidMotion> {
         .collect()
 }
 
+/// Each fragment's angular momentum L about its centre of mass and its inertia tensor J (node
+/// spins included), indexed by fragment id (ids that are no fragment get zeros).
+pub fn angular_momenta(labels: &[u32], n: &NodeMotion) -> Vec<(DVec3, DMat3)> {
+    fragment_sums(labels, n)
+        .iter()
+        .map(|s| (s.l, s.j))
+        .collect()
+}
+
 /// The fragments' internal kinetic energy summed.
 pub fn internal_kinetic_energy(labels: &[u32], n: &NodeMotion) -> f64 {
     fragment_motion(labels, n)

@@ -68,9 +68,18 @@ pub struct AppliedLoad {
     pub final_pressure_ratio: f64,
 }
 
+/// The version of the model's numbers: raised by every build that changes what a run gives
+/// for the same config and seed (a new time step rule, a new bond formula, a new stop rule),
+/// so that summaries and sweeps say which numbers they hold and no analysis pools two
+/// versions. 1: the numbers of the crack-forming model as first released (commit fde228c).
+pub const MODEL_VERSION: u32 = 1;
+
 /// Everything summary.json holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
+    /// [`MODEL_VERSION`] of the build that made the run (0: a summary from before versions).
+    #[serde(default)]
+    pub model_version: u32,
     pub config: RunConfig,
     pub n_nodes: usize,
     pub n_bonds: usize,

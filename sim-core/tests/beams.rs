@@ -7,7 +7,7 @@ use common::on_threads;
 use glam::{DMat3, DQuat, DVec3};
 use sim_core::bond::{BeamEntry, BeamForces, BondTable, ChunkOutput, Network};
 use sim_core::config::{BondModel, Loading, RunConfig, ThresholdDistribution};
-use sim_core::dynamics::{Evaluation, ForceField, NodeUpdate, State, CHUNK};
+use sim_core::dynamics::{Evaluation, ForceField, State, CHUNK};
 use sim_core::geometry::Mesh;
 use sim_core::integrator::{Integrator, VelocityVerlet};
 use sim_core::load::{AnyLoad, Impact};
@@ -88,16 +88,7 @@ fn loads(
         vector: true,
     };
     // With v = 0 and one unit kick, the new velocities are F / m and tau / I.
-    let unit_kick = Evaluation {
-        update: NodeUpdate::KickDrift {
-            kick: 1.0,
-            drift: 0.0,
-        },
-        half: 0.0,
-        dt: 0.0,
-        diagnostics: false,
-    };
-    forces.evaluate(&mut st, unit_kick);
+    forces.evaluate(&mut st, Evaluation::unit_kick());
     let inertia = &model.beams.as_ref().unwrap().inertia;
     let rot = st.rot.as_ref().unwrap();
     (0..n)

@@ -28,6 +28,9 @@ pub use output::ChunkOutput;
 pub use spring::SpringForces;
 pub use table::{BondData, BondTable};
 
+use crate::geometry::voronoi::V3;
+use glam::DMat3;
+
 /// The bond table of a run, typed by its bond model.
 #[derive(Clone, Debug)]
 pub enum Network {
@@ -55,6 +58,26 @@ impl Network {
                     theta_th[b],
                 )
             })),
+        }
+    }
+
+    /// The elastic energy of every intact bond at positions `x` (and, for beams, the nodes'
+    /// rotation matrices `rot`), as (bond, energy).
+    pub fn elastic_energies(&self, x: &[V3], rot: Option<&[DMat3]>) -> Vec<(u32, f64)> {
+        match self {
+            Network::Springs(t) => spring::energy::elastic_energies(t, x),
+            Network::Beams(t) => {
+                beam::energy::elastic_energies(t, x, rot.expect("beams need node rotations"))
+            }
+        }
+    }
+
+    /// The least elastic energy each intact bond holds anywhere on its breaking surface, as
+    /// (bond, energy).
+    pub fn breaking_energies(&self) -> Vec<(u32, f64)> {
+        match self {
+            Network::Springs(t) => spring::energy::breaking_energies(t),
+            Network::Beams(t) => beam::energy::breaking_energies(t),
         }
     }
 

@@ -165,6 +165,13 @@ impl<R: Row> BondTable<R> {
         s..s + self.live[c] as usize
     }
 
+    /// One live entry per intact bond, its lower node's (entry indices, chunk by chunk).
+    pub fn bond_entries(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.live.len())
+            .flat_map(move |c| self.chunk_entries(c))
+            .filter(move |&k| self.entries[k].me < self.entries[k].other)
+    }
+
     /// Takes bond `bond` out of the loop: each of its entries is swapped with the last live one
     /// of its chunk, which then ends the live range.
     pub fn remove(&mut self, bond: u32) {

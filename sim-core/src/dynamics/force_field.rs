@@ -29,6 +29,22 @@ pub struct Evaluation {
     pub diagnostics: bool,
 }
 
+impl Evaluation {
+    /// A unit kick with no drift and no time booked: at zero velocities the new velocities
+    /// are the accelerations F/m (and tau/I), which is how tests and probes read the forces.
+    pub fn unit_kick() -> Evaluation {
+        Evaluation {
+            update: NodeUpdate::KickDrift {
+                kick: 1.0,
+                drift: 0.0,
+            },
+            half: 0.0,
+            dt: 0.0,
+            diagnostics: false,
+        }
+    }
+}
+
 /// The forces of the shell (its bonds and its load), as an integrator sees them.
 pub trait ForceField {
     /// Evaluates the forces at `state.x`, `state.v` and applies `e.update` to every node:

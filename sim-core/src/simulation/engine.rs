@@ -19,6 +19,7 @@ use crate::integrator::Integrator;
 use crate::load::AnyLoad;
 use crate::model::Model;
 use crate::observables::FragmentStats;
+use crate::sleep::budget::{fragment_budgets, BondView, FragmentBudget};
 use crate::summary::StageCounters;
 use std::time::Instant;
 
@@ -238,6 +239,31 @@ impl Simulation {
             mass: &self.model.mass,
             spin: spin.map(|(r, b)| (&r.w[..], &b.inertia[..])),
         }
+    }
+
+    /// Every fragment's energy budget against the least energy that could break one of its
+    /// bonds (see [`crate::sleep`]), at x_n, the next step's velocities and the nodes' current
+    /// orientations.
+    pub fn fragment_budgets(&mut self) -> Vec<FragmentBudget> {
+        self.relabel_if_needed();
+        let rot = self.state.rot.as_ref().map(|r| &r.m[..]);
+        let elastic = self.bonds.elastic_energies(&self.state.x, rot);
+        let breaking = self.bonds.breaking_energies();
+        let view = BondView {
+            ends: &self.model.mesh.bonds,
+            rest_length: &self.model.rest_length,
+            breaking_strain: &self.model.breaking_strain,
+            elastic: &elastic,
+            breaking: &breaking,
+        };
+        let spin = self.state.rot.as_ref().zip(self.model.beams.as_ref());
+        let nodes = crate::motion::NodeMotion {
+            x: &self.state.x,
+            v: &self.state.v,
+            mass: &self.model.mass,
+            spin: spin.map(|(r, b)| (&r.w[..], &b.inertia[..])),
+        };
+        fragment_budgets(&self.fragments.labels, &nodes, &view)
     }
 
     /// Relabels if bonds broke and puts the fragment statistics into the last scalars, so a

@@ -7,7 +7,7 @@ use crate::cracks::CrackStats;
 use crate::events::{Frame, FrameNeed, Sink, Topology};
 use crate::fragments::fragment_masses;
 use crate::observables::FragmentStats;
-use crate::summary::{AppliedLoad, EnergyLedger, RunSummary, StopReason};
+use crate::summary::{AppliedLoad, EnergyLedger, RunSummary, StopReason, MODEL_VERSION};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
@@ -174,6 +174,7 @@ impl Simulation {
         let residual = self.ledger.residual;
         let internal_kinetic = self.internal_kinetic_energy();
         RunSummary {
+            model_version: MODEL_VERSION,
             config: self.cfg.clone(),
             n_nodes: self.model.mesh.n_nodes(),
             n_bonds: self.model.mesh.bonds.len(),

@@ -23,6 +23,7 @@
 //! evaluated once, a bond between chunks by both, each in the lower -> higher frame, so both
 //! compute the same numbers bit for bit.
 
+pub mod energy;
 mod entry;
 pub mod formulas;
 mod kernel;

@@ -5,8 +5,10 @@
 //!   [`Real`](crate::bond::simd::Real) for one bond or four;
 //! - `entry`: one table entry at a time, and the softening law's cold path;
 //! - [`kernel`]: the loop over the chunks (bonds, then nodes);
+//! - [`energy`]: a spring's energy now and the least it holds where it breaks;
 //! - `vector`: four entries at a time with AVX2, bit-identical to one at a time.
 
+pub mod energy;
 mod entry;
 pub mod formulas;
 pub mod kernel;
