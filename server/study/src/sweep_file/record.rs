@@ -1,6 +1,7 @@
-//! The sweep record `FILE.sweep.json` beside a sweep CSV: the program version and the settings
-//! every run of the sweep shares (the swept kind, `raw`, and the full resolved run config
-//! without the seed and the swept load value, which change from row to row). Resuming
+//! The sweep record `FILE.sweep.json` beside a sweep CSV: the program version, the model
+//! version of its numbers ([`sim_core::MODEL_VERSION`]) and the settings every run of the
+//! sweep shares (the swept kind, `raw`, and the full resolved run config without the seed and
+//! the swept load value, which change from row to row). Resuming
 //! compares it with the new invocation's, merging compares the records of the inputs: settings
 //! that differ are refused by name, so rows made with another damping (say) are never skipped
 //! as "already done" nor pooled into one dataset.
@@ -8,7 +9,7 @@
 use crate::loads::LoadKind;
 use serde_json::Value;
 use shellfrag_files::output::write_atomic;
-use sim_core::RunConfig;
+use sim_core::{RunConfig, MODEL_VERSION};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -45,6 +46,9 @@ pub fn companion_path(csv: &Path, suffix: &str) -> PathBuf {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepRecord {
     pub program: String,
+    /// The model version of the rows' numbers; a record from before versions has none and
+    /// matches no build.
+    pub model_version: Option<u32>,
     /// The swept load's name ([`LoadKind::name`]).
     pub kind: String,
     /// The loads are raw (m/s, Pa) rather than natural units.
@@ -91,6 +95,7 @@ impl SweepRecord {
         }
         SweepRecord {
             program: program_version(),
+            model_version: Some(MODEL_VERSION),
             kind: kind.name().to_string(),
             raw,
             base,
@@ -101,6 +106,7 @@ impl SweepRecord {
         let v = serde_json::json!({
             "format": FORMAT,
             "program": self.program,
+            "model_version": self.model_version,
             "kind": self.kind,
             "raw": self.raw,
             "base": self.base,
@@ -117,8 +123,17 @@ impl SweepRecord {
                 .map(String::from)
                 .ok_or_else(|| format!("`{name}` must be a string"))
         };
+        let model_version = match v.get("model_version") {
+            None | Some(Value::Null) => None,
+            Some(x) => Some(
+                x.as_u64()
+                    .and_then(|n| u32::try_from(n).ok())
+                    .ok_or("`model_version` must be a whole number")?,
+            ),
+        };
         Ok(SweepRecord {
             program: text_of("program")?,
+            model_version,
             kind: text_of("kind")?,
             raw: field("raw")?
                 .as_bool()
@@ -146,13 +161,18 @@ impl SweepRecord {
             .map_err(|e| format!("{}: {e}", path.display()))
     }
 
-    /// The settings that differ, by dotted name (`damping`, `loading.vent`, `kind`), leaving
-    /// out those named in `ignore` (the program version is never a setting).
+    /// The settings that differ, by dotted name (`damping`, `loading.vent`, `kind`,
+    /// `model_version`: rows of two model versions are two datasets), leaving out those named
+    /// in `ignore` (the program version is never a setting).
     pub fn differences(&self, other: &SweepRecord, ignore: &[&str]) -> Vec<Difference> {
         let settings = |r: &SweepRecord| {
             let mut out = BTreeMap::new();
             out.insert("kind".to_string(), Value::from(r.kind.clone()).to_string());
             out.insert("raw".to_string(), r.raw.to_string());
+            let version = r
+                .model_version
+                .map_or("(none)".to_string(), |v| v.to_string());
+            out.insert("model_version".to_string(), version);
             leaves("", &r.base, &mut out);
             out
         };
@@ -247,6 +267,31 @@ mod tests {
         let mut c = a.clone();
         c.kind = "pressure".into();
         assert_eq!(a.differences(&c, &[])[0].field, "kind");
+    }
+
+    #[test]
+    fn rows_of_two_model_versions_are_two_datasets() {
+        let a = record(LoadKind::Impact, RunConfig::default());
+        assert_eq!(a.model_version, Some(MODEL_VERSION));
+        let mut older = a.clone();
+        older.model_version = Some(MODEL_VERSION + 1);
+        let d = a.differences(&older, &[]);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert_eq!(d[0].field, "model_version");
+        // A record from before versions matches no build.
+        let text = a
+            .to_json()
+            .replace(&format!("\"model_version\": {MODEL_VERSION},"), "");
+        let unversioned = SweepRecord::parse(&text).unwrap();
+        assert_eq!(unversioned.model_version, None);
+        assert_eq!(a.differences(&unversioned, &[])[0].second, "(none)");
+        let bad = a.to_json().replace(
+            &format!("\"model_version\": {MODEL_VERSION}"),
+            "\"model_version\": -1",
+        );
+        assert!(SweepRecord::parse(&bad)
+            .unwrap_err()
+            .contains("model_version"));
     }
 
     #[test]
