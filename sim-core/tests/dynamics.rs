@@ -544,7 +544,11 @@ fn strong_impact_shatters_and_weak_impact_does_not() {
 
 #[test]
 fn vector_and_scalar_force_paths_agree_bit_for_bit() {
-    for cfg in [impact(4003, 1.1), pressure(4003, 0.6)] {
+    let damped = RunConfig {
+        damping: 0.1,
+        ..impact(4003, 1.1)
+    };
+    for cfg in [impact(4003, 1.1), pressure(4003, 0.6), damped] {
         let run = |vector: bool| {
             let mut sim = Simulation::new(&cfg).unwrap();
             sim.set_vector_path(vector);

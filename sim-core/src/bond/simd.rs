@@ -266,6 +266,17 @@ mod plain {
     }
 }
 
+/// Pointers to the 3-vectors `s[n[l]]` of four lanes (bounds-checked), for the gathers.
+#[inline(always)]
+pub fn pointers3(s: &[[f64; 3]], n: [usize; 4]) -> [*const f64; 4] {
+    [
+        s[n[0]].as_ptr(),
+        s[n[1]].as_ptr(),
+        s[n[2]].as_ptr(),
+        s[n[3]].as_ptr(),
+    ]
+}
+
 /// A 3-vector of [`Real`]s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct V<R> {

@@ -121,13 +121,34 @@ pub(super) fn scatter<L, const DAMP: bool, const DIAG: bool>(
     d: [f64; 3],
     inv_len: f64,
     keep: f64,
+    energy: [f64; 2],
+    acc: &mut Acc,
+) {
+    scatter_loads::<DIAG, L>(inp, k, l, keep, energy, acc);
+    if DAMP {
+        let b = inp.bonds;
+        let (lo, hi) = lo_hi(&b.entries[k]);
+        let v = inp.nodes.v;
+        let fd = dashpot_force(keep * b.damp[k], d, v[lo], v[hi], inv_len);
+        let td = keep * b.rows[k].rotational_damping * (inp.w[hi] - inp.w[lo]);
+        scatter_dashpots(inp, k, fd, td, acc);
+    }
+}
+
+/// The elastic part of [`scatter`]: forces, torques and the energy share (`keep` = 1 - D).
+#[inline(always)]
+pub(super) fn scatter_loads<const DIAG: bool, L>(
+    inp: &Inputs<L>,
+    k: usize,
+    l: &Loads<f64>,
+    keep: f64,
     [axial2, bending]: [f64; 2],
     acc: &mut Acc,
 ) {
     let b = inp.bonds;
     let en = &b.entries[k];
     let (me, other) = (en.me as usize, en.other as usize);
-    let (lo, hi) = lo_hi(en);
+    let (lo, _) = lo_hi(en);
     let spare = acc.force.len() - 1;
     let (s_me, s_other, inside) = slots(me, other, acc.first, spare);
     let f_me = if me == lo { l.force_a } else { -l.force_a };
@@ -140,21 +161,33 @@ pub(super) fn scatter<L, const DAMP: bool, const DIAG: bool>(
     sub(&mut acc.force[s_other], f_me.to_array());
     add(&mut acc.torque[s_me], t_me.to_array());
     add(&mut acc.torque[s_other], t_other.to_array());
-    if DAMP {
-        let v = inp.nodes.v;
-        let fd = dashpot_force(keep * b.damp[k], d, v[lo], v[hi], inv_len);
-        let fd_me = if me == lo { fd } else { fd.map(|c| -c) };
-        add(&mut acc.damp[s_me], fd_me);
-        sub(&mut acc.damp[s_other], fd_me);
-        let td_lo = keep * b.rows[k].rotational_damping * (inp.w[hi] - inp.w[lo]);
-        let td_me = if me == lo { td_lo } else { -td_lo };
-        add(&mut acc.torque_damp[s_me], td_me.to_array());
-        sub(&mut acc.torque_damp[s_other], td_me.to_array());
-    }
     if DIAG {
         let share = energy_fraction(inside);
         acc.elastic += keep * share * axial2 + 2.0 * share * bending;
     }
+}
+
+/// The dashpot part of [`scatter`]: the axial dashpot force `fd` and the rotational dashpot
+/// torque `td` on the lower node (the higher one gets the opposite).
+#[inline(always)]
+pub(super) fn scatter_dashpots<L>(
+    inp: &Inputs<L>,
+    k: usize,
+    fd: [f64; 3],
+    td: DVec3,
+    acc: &mut Acc,
+) {
+    let en = &inp.bonds.entries[k];
+    let (me, other) = (en.me as usize, en.other as usize);
+    let (lo, _) = lo_hi(en);
+    let spare = acc.force.len() - 1;
+    let (s_me, s_other, _) = slots(me, other, acc.first, spare);
+    let fd_me = if me == lo { fd } else { fd.map(|c| -c) };
+    add(&mut acc.damp[s_me], fd_me);
+    sub(&mut acc.damp[s_other], fd_me);
+    let td_me = if me == lo { td } else { -td };
+    add(&mut acc.torque_damp[s_me], td_me.to_array());
+    sub(&mut acc.torque_damp[s_other], td_me.to_array());
 }
 
 /// The energy of entry k's bond at the state half a step back (positions x - v h, the

@@ -3,14 +3,15 @@
 //! (so bit-identical results).
 #![cfg(target_arch = "x86_64")]
 
-use super::entry::{beam_entry, lo_hi, scatter, Acc, Inputs};
+use super::entry::{beam_entry, lo_hi, scatter_dashpots, scatter_loads, Acc, Inputs};
 use super::formulas::{
     axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
 use super::row::BeamEntry;
-use crate::bond::simd::{F4, M, V};
+use crate::bond::dashpot::dashpot;
+use crate::bond::simd::{pointers3, F4, M, V};
 use crate::bond::table::Entry;
-use glam::DMat3;
+use glam::{DMat3, DVec3};
 
 // The AVX2 path loads these records as rows of f64s.
 const _: () = assert!(std::mem::size_of::<Entry>() == 32);
@@ -64,7 +65,14 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
         let l4 = loads(&g, &p);
         let axial2 = axial_energy2(&g, &p).lanes();
         let (force, ta, tb) = (l4.force_a.lanes(), l4.torque_a.lanes(), l4.torque_b.lanes());
-        let (energy, inv_len, d) = (l4.energy.lanes(), g.inv_len.lanes(), g.d.lanes());
+        let energy = l4.energy.lanes();
+        // The dashpots of intact bonds (keep = 1), on four lanes like the loads.
+        let (mut fd, mut td) = ([[0.0; 3]; 4], [[0.0; 3]; 4]);
+        if DAMP {
+            // SAFETY: AVX2 is available (this function's contract); lo and hi are node
+            // indices below n_nodes (checked when the table was built).
+            (fd, td) = unsafe { dashpots_four(inp, k, lo, hi, &g) };
+        }
         for l in 0..4 {
             let one = Loads {
                 force_a: V::from_array(force[l]),
@@ -72,8 +80,10 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
                 torque_b: V::from_array(tb[l]),
                 energy: energy[l],
             };
-            let e2 = [axial2[l], energy[l]];
-            scatter::<L, DAMP, DIAG>(inp, k + l, &one, d[l], inv_len[l], 1.0, e2, acc);
+            scatter_loads::<DIAG, L>(inp, k + l, &one, 1.0, [axial2[l], energy[l]], acc);
+            if DAMP {
+                scatter_dashpots(inp, k + l, fd[l], DVec3::from_array(td[l]), acc);
+            }
         }
         k += 4;
     }
@@ -100,18 +110,8 @@ unsafe fn load_four<L>(
     let (en, bm) = (&b.entries[k..k + 4], &b.rows[k..k + 4]);
     let rows = [&en[0], &en[1], &en[2], &en[3]].map(|e| e as *const Entry as *const f64);
     let beam_rows = [&bm[0], &bm[1], &bm[2], &bm[3]].map(|e| e as *const BeamEntry as *const f64);
-    let x_lo = [
-        x[lo[0]].as_ptr(),
-        x[lo[1]].as_ptr(),
-        x[lo[2]].as_ptr(),
-        x[lo[3]].as_ptr(),
-    ];
-    let x_hi = [
-        x[hi[0]].as_ptr(),
-        x[hi[1]].as_ptr(),
-        x[hi[2]].as_ptr(),
-        x[hi[3]].as_ptr(),
-    ];
+    let x_lo = pointers3(x, lo);
+    let x_hi = pointers3(x, hi);
     let m_lo =
         [&m[lo[0]], &m[lo[1]], &m[lo[2]], &m[lo[3]]].map(|r| r as *const DMat3 as *const f64);
     let m_hi =
@@ -162,3 +162,54 @@ unsafe fn load_four<L>(
     };
     (g, p)
 }
+
+/// The axial dashpot force and the rotational dashpot torque on the lower node of the four
+/// intact bonds at entries k .. k + 4, with [`scatter`](super::entry::scatter)'s operations
+/// (keep = 1) on four lanes.
+///
+/// # Safety
+/// AVX2 must be available; k + 4 must not exceed the tables' lengths and `lo`, `hi` must be
+/// node indices below n_nodes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn dashpots_four<L>(
+    inp: &Inputs<L>,
+    k: usize,
+    lo: [usize; 4],
+    hi: [usize; 4],
+    g: &Geometry<F4>,
+) -> ([[f64; 3]; 4], [[f64; 3]; 4]) {
+    use crate::bond::simd::avx::gather3;
+    let b = inp.bonds;
+    let (v, w) = (inp.nodes.v, inp.w);
+    assert!(v.len() == b.n_nodes && w.len() == b.n_nodes);
+    let c = F4::new([b.damp[k], b.damp[k + 1], b.damp[k + 2], b.damp[k + 3]]);
+    let r = &b.rows[k..k + 4];
+    let rd = F4::new([
+        r[0].rotational_damping,
+        r[1].rotational_damping,
+        r[2].rotational_damping,
+        r[3].rotational_damping,
+    ]);
+    let (v_lo, v_hi) = (pointers3(v, lo), pointers3(v, hi));
+    let (w_lo, w_hi) = (
+        [&w[lo[0]], &w[lo[1]], &w[lo[2]], &w[lo[3]]].map(|s| s as *const DVec3 as *const f64),
+        [&w[hi[0]], &w[hi[1]], &w[hi[2]], &w[hi[3]]].map(|s| s as *const DVec3 as *const f64),
+    );
+    // SAFETY: AVX2 is available (this function's contract); every pointer is a node's three
+    // f64s (a DVec3 is three f64s, checked at compile time below).
+    let (v_lo, v_hi, w_lo, w_hi) = unsafe {
+        (
+            gather3(&v_lo),
+            gather3(&v_hi),
+            gather3(&w_lo),
+            gather3(&w_hi),
+        )
+    };
+    let fd = dashpot(c, g.d, v_lo, v_hi, g.inv_len);
+    let td = (w_hi - w_lo).scale(rd);
+    (fd.lanes(), td.lanes())
+}
+
+const _: () = assert!(std::mem::size_of::<DVec3>() == 24);

@@ -11,8 +11,8 @@
 //! Each chunk takes two passes: one over its bond entries (see [`BondTable`](crate::bond::table::BondTable): a bond inside the
 //! chunk is evaluated once and its force added to both nodes' slots of a chunk-local
 //! accumulator), then one over its nodes (pressure, update, diagnostics). Both in a fixed order.
-//! Where the CPU has AVX2, undamped bond entries are evaluated four per instruction, with the
-//! operations and order of the scalar loop (bit-identical results).
+//! Where the CPU has AVX2, bond entries (with their dashpots) are evaluated four per
+//! instruction, with the operations and order of the scalar loop (bit-identical results).
 
 use super::entry::{bond_entry, BondSums, KernelInputs};
 use crate::bond::node_pass::{translate, NodeView, Sums};
@@ -132,9 +132,11 @@ fn chunk_bonds<L, const DAMP: bool, const DIAG: bool>(
     let range = inp.bonds.chunk_entries(c);
     let mut e = range.start;
     #[cfg(target_arch = "x86_64")]
-    if !DAMP && inp.vector && std::arch::is_x86_feature_detected!("avx2") {
+    if inp.vector && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected.
-        e = unsafe { super::vector::four_at_a_time::<L, DIAG>(inp, range.clone(), acc, half) };
+        e = unsafe {
+            super::vector::four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), acc, half)
+        };
     }
     for e in e..range.end {
         bond_entry::<L, DAMP, DIAG>(inp, e, acc, half);

@@ -45,9 +45,10 @@ fn forces_and_energy_match_a_sum_over_all_bonds() {
         .collect();
     let mass = vec![1.0; n];
     let triangles = TriangleTable::new(&mesh, Default::default(), &breaking);
-    // Dashpots run on the scalar path, springs alone on the AVX2 path where there is one.
+    // Both paths, with and without dashpots (the AVX2 path where the CPU has it).
     for (damped, vector, pressure) in [
         (true, true, 0.0),
+        (true, false, 0.0),
         (false, true, 0.0),
         (false, false, 0.02),
         (true, true, 0.02),

@@ -6,22 +6,24 @@
 use super::entry::{bond_entry, BondSums, KernelInputs};
 use super::formulas::{energy_share, scaled_stretch, spring_force};
 use crate::bond::accumulate::{add, energy_fraction, slots, sub};
+use crate::bond::dashpot::dashpot;
 use crate::bond::simd::avx::{gather3, quad};
-use crate::bond::simd::{Real, F4};
+use crate::bond::simd::{pointers3, Real, F4};
 use crate::bond::table::Entry;
 
 // The entries are loaded as rows of four f64s: break_len2, k, k_l0 and the two node indices.
 const _: () = assert!(std::mem::size_of::<Entry>() == 32);
 
-/// The spring entries of `range` four at a time with AVX2 (no dashpots): the formulas of
-/// [`super::formulas`] on four lanes, so the results are bit-identical to [`bond_entry`]'s; a
-/// group with a breaking bond goes to [`bond_entry`] whole. Returns where the scalar loop takes
+/// The spring entries of `range` four at a time with AVX2, with their dashpots when `DAMP`:
+/// the formulas of [`super::formulas`] and [`crate::bond::dashpot`] on four lanes, so the
+/// results are bit-identical to [`bond_entry`]'s; a group with a breaking bond goes to
+/// [`bond_entry`] whole. Returns where the scalar loop takes
 /// over.
 ///
 /// # Safety
 /// AVX2 must be available.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn four_at_a_time<L, const DIAG: bool>(
+pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
     inp: &KernelInputs<L>,
     range: std::ops::Range<usize>,
     acc: &mut BondSums,
@@ -30,8 +32,8 @@ pub(super) unsafe fn four_at_a_time<L, const DIAG: bool>(
     let b = inp.bonds;
     let first = acc.first;
     let spare = acc.spring.len() - 1;
-    let x = inp.x;
-    assert!(x.len() == b.n_nodes && range.end <= b.entries.len());
+    let (x, v) = (inp.x, inp.v);
+    assert!(x.len() == b.n_nodes && v.len() == b.n_nodes && range.end <= b.entries.len());
     // Elastic energy per lane (one chain of adds per lane instead of one for all entries, and
     // one vector division per group: a diagnostic step cost 1.39 steps with a scalar chain),
     // summed in lane order at the end.
@@ -53,18 +55,8 @@ pub(super) unsafe fn four_at_a_time<L, const DIAG: bool>(
             en[3].other as usize,
         ];
         let rows = [&en[0], &en[1], &en[2], &en[3]].map(|r| r as *const Entry as *const f64);
-        let x_me = [
-            x[me[0]].as_ptr(),
-            x[me[1]].as_ptr(),
-            x[me[2]].as_ptr(),
-            x[me[3]].as_ptr(),
-        ];
-        let x_other = [
-            x[other[0]].as_ptr(),
-            x[other[1]].as_ptr(),
-            x[other[2]].as_ptr(),
-            x[other[3]].as_ptr(),
-        ];
+        let x_me = pointers3(x, me);
+        let x_other = pointers3(x, other);
         // SAFETY: AVX2 is available (this function's contract); an Entry is 4 f64s, repr(C)
         // (checked at compile time above), and the table's node indices are below
         // n_nodes = x.len() (checked when the table was built), each position 3 f64s.
@@ -74,23 +66,46 @@ pub(super) unsafe fn four_at_a_time<L, const DIAG: bool>(
         let r2 = d.length_squared();
         if r2.any_greater(break_len2) {
             for e in e..e + 4 {
-                bond_entry::<L, false, DIAG>(inp, e, acc, half);
+                bond_entry::<L, DAMP, DIAG>(inp, e, acc, half);
             }
             e += 4;
             continue;
         }
         let (g, inv_r) = spring_force(k, k_l0, d, r2);
         let g = g.lanes();
+        let mut gd = [[0.0f64; 3]; 4];
+        if DAMP {
+            let c = F4::new([b.damp[e], b.damp[e + 1], b.damp[e + 2], b.damp[e + 3]]);
+            let v_me = pointers3(v, me);
+            let v_other = pointers3(v, other);
+            // SAFETY: AVX2 is available; the node indices are below n_nodes = v.len().
+            let (vi, vj) = unsafe { (gather3(&v_me), gather3(&v_other)) };
+            gd = dashpot(c, d, vi, vj, inv_r).lanes();
+        }
         let mut share = [0.0f64; 4];
         for l in 0..4 {
             let (si, sj, inside) = slots(me[l], other[l], first, spare);
             add(&mut acc.spring[si], g[l]);
             sub(&mut acc.spring[sj], g[l]);
+            if DAMP {
+                add(&mut acc.damp[si], gd[l]);
+                sub(&mut acc.damp[sj], gd[l]);
+            }
             share[l] = energy_fraction(inside);
         }
         if DIAG {
             let dl = scaled_stretch(k, k_l0, r2, inv_r);
-            energy = energy + energy_share(F4::new(share), dl, k);
+            let booked = energy_share(F4::new(share), dl, k);
+            if DAMP {
+                // Entry by entry into the chunk's sum, as the one-at-a-time loop adds them:
+                // damped runs book the same energies as before they had this path.
+                let lanes = booked.lanes();
+                for value in lanes {
+                    acc.elastic += value;
+                }
+            } else {
+                energy = energy + booked;
+            }
         }
         e += 4;
     }
