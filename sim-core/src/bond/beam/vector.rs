@@ -91,13 +91,13 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
 }
 
 /// The geometry and parameters of the four bonds at entries k .. k + 4, loaded and gathered
-/// into lanes (a function of its own, compiled for AVX2 like its caller and inlined into it).
+/// into lanes (always inlined into its AVX2 caller, so compiled for AVX2 and its lanes kept in
+/// registers: as a function of its own it returned some 1.2 kB of lanes through memory).
 ///
 /// # Safety
 /// AVX2 must be available; k + 4 must not exceed the entry and beam tables' lengths.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
+#[inline(always)]
 unsafe fn load_four<L>(
     inp: &Inputs<L>,
     k: usize,
@@ -171,8 +171,7 @@ unsafe fn load_four<L>(
 /// AVX2 must be available; k + 4 must not exceed the tables' lengths and `lo`, `hi` must be
 /// node indices below n_nodes.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
+#[inline(always)]
 unsafe fn dashpots_four<L>(
     inp: &Inputs<L>,
     k: usize,
