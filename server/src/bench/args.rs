@@ -49,4 +49,9 @@ pub enum BenchWhat {
     /// of smooth motion and of fragmenting runs, M_max/M_tot and the fragment count over seeds
     /// (mean, 95 % interval) against Gear at the smallest dt; with a figure (--out).
     Accuracy,
+    /// What a run of the crack-forming model costs: configs/paper-impact.json (seed 1) at each
+    /// N and thread count to its stop, with its CPU seconds, the share of the run after 90 %
+    /// of the breaks, and the fragments (and their share of the bonds) whose energy budget is
+    /// below half their least breaking energy at the stop, which could sleep.
+    Paper,
 }

@@ -1,4 +1,4 @@
-//! `shellfrag bench`: throughput of the time step and of mesh generation.
+//! `shellfrag bench`: throughput of the time step and of mesh generation, and what a run costs.
 //!
 //! Bond-updates per second = (intact bonds, summed over the steps) / wall time of the whole
 //! steps, breaking and labelling included. Figures are printed as a markdown table and written
@@ -7,6 +7,7 @@
 mod accuracy;
 mod args;
 mod frames;
+mod paper;
 mod report;
 mod scaling;
 mod setup;
@@ -28,6 +29,7 @@ pub fn main(a: BenchArgs) -> Result<(), CliError> {
         BenchWhat::Accuracy => svg = Some(accuracy::accuracy(&a, &mut out)?),
         BenchWhat::Skips => skips::skips(&a, &mut out)?,
         BenchWhat::Frames => frames::frames(&a, &mut out)?,
+        BenchWhat::Paper => paper::paper(&a, &mut out)?,
     }
     if let Some(p) = &a.csv {
         write_atomic(p, out.csv_text.as_bytes())
