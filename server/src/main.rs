@@ -1,9 +1,9 @@
 //! `shellfrag`: simulate, watch and analyse the fragmentation of brittle shells.
 //!
 //! Sub-commands: `serve` (the default: REST + WebSocket + the viewer page), `run`, `mesh`,
-//! `sweep`, `analyze`, `reproduce`, `bench`. Each parses its options into the typed input of
-//! the crate that does the work (shellfrag-serve, shellfrag-files, shellfrag-study) and maps
-//! its error to an exit code ([`error::CliError`]).
+//! `sweep`, `analyze`, `compare`, `reproduce`, `bench`. Each parses its options into the typed
+//! input of the crate that does the work (shellfrag-serve, shellfrag-files, shellfrag-study)
+//! and maps its error to an exit code ([`error::CliError`]).
 
 mod bench;
 mod cmd;
@@ -40,6 +40,9 @@ enum Command {
     Sweep(cmd::sweep::SweepArgs),
     /// Merge sweep shards, find critical points, fit exponents, draw figures.
     Analyze(cmd::analyze::AnalyzeArgs),
+    /// Check a sweep against a reference sweep of the same settings: permutation tests over
+    /// the realizations, Holm-corrected (the acceptance check of a build that changes numbers).
+    Compare(cmd::compare::CompareArgs),
     /// Run the paper's sweeps and analysis and write a report.
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// The model-variant study: each variant swept by impact and pressure around its
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Mesh(a) => cmd::mesh::main(a),
         Command::Sweep(a) => cmd::sweep::main(a),
         Command::Analyze(a) => cmd::analyze::main(a),
+        Command::Compare(a) => cmd::compare::main(a),
         Command::Reproduce(a) => cmd::reproduce::main(a),
         Command::Variants(a) => cmd::variants::main(a),
         Command::Bench(a) => bench::main(a),

@@ -384,3 +384,64 @@ fn variants_study_writes_its_report_and_pictures() {
     assert_eq!(st.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&st.stderr).contains("no variant `nope`"));
 }
+
+/// `shellfrag compare`: two small sweeps of one physics agree, a sweep with other settings is
+/// refused naming the setting, and a missing masses file is named.
+#[test]
+fn compare_checks_two_sweeps_and_refuses_other_settings() {
+    let dir = temp_dir("compare");
+    let sweep = |name: &str, seed0: &str, damping: &str| {
+        let out = dir.join(name);
+        let status = bin()
+            .args([
+                "sweep",
+                "--kind",
+                "impact",
+                "--loads",
+                "1.2",
+                "--realizations",
+                "6",
+            ])
+            .args(["--seed0", seed0, "--jobs", "1", "-q"])
+            .args(["--set", "nodes=300", "--set", "max_time=3"])
+            .args(["--set", &format!("damping={damping}")])
+            .args(["--out", out.to_str().unwrap()])
+            .status()
+            .unwrap();
+        assert!(status.success(), "sweep {name}");
+        out
+    };
+    let (a, b, other) = (
+        sweep("a.csv", "1", "0"),
+        sweep("b.csv", "7", "0"),
+        sweep("c.csv", "1", "0.1"),
+    );
+    let compare = |x: &PathBuf, y: &PathBuf| {
+        bin()
+            .args(["compare", "--reference", x.to_str().unwrap()])
+            .args(["--candidate", y.to_str().unwrap(), "--permutations", "500"])
+            .output()
+            .unwrap()
+    };
+    let same = compare(&a, &b);
+    let table = String::from_utf8_lossy(&same.stdout);
+    assert!(
+        same.status.success(),
+        "{table}{}",
+        String::from_utf8_lossy(&same.stderr)
+    );
+    assert_eq!(
+        table.lines().filter(|l| l.contains("| agrees |")).count(),
+        5,
+        "{table}"
+    );
+    let refused = compare(&a, &other);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(err.contains("damping: 0.0") && err.contains("0.1"), "{err}");
+    std::fs::remove_file(dir.join("b.masses.jsonl")).unwrap();
+    let missing = compare(&a, &b);
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert_eq!(missing.status.code(), Some(2), "{err}");
+    assert!(err.contains("b.masses.jsonl"), "{err}");
+}

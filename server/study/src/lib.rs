@@ -7,13 +7,15 @@
 //! - [`analysis`]: critical points, exponents, F(m) and its collapse with bootstrap errors;
 //!   [`analyze`]: an analysis written to files; [`stats`] and [`svg`]: its tools;
 //!   [`stop_time`]: a run's fragments at earlier times, from its log of broken bonds;
-//! - [`reproduce`]: the paper's presets and the report; [`variants`]: the model-variant study.
+//! - [`reproduce`]: the paper's presets and the report; [`variants`]: the model-variant study;
+//! - [`compare`]: whether two sweeps hold the same physics (a build's acceptance check).
 //!
 //! Every entry point takes a typed spec ([`sweep::SweepSpec`], [`analyze::AnalysisSpec`],
 //! [`reproduce::ReproduceSpec`]) and fails with a [`StudyError`].
 
 pub mod analysis;
 pub mod analyze;
+pub mod compare;
 mod error;
 pub mod loads;
 pub mod refine;
