@@ -10,6 +10,7 @@
 
 pub mod bond;
 pub mod config;
+pub mod crack_events;
 pub mod cracks;
 pub mod dynamics;
 pub mod events;

@@ -1,6 +1,7 @@
 //! The result of a run, as written to summary.json and served by the API.
 
 use crate::config::{NaturalUnits, RunConfig};
+use crate::crack_events::EventCounts;
 use crate::cracks::CrackStats;
 use serde::{Deserialize, Serialize};
 
@@ -106,6 +107,10 @@ pub struct RunSummary {
     pub internal_kinetic: f64,
     /// Crack diagnostics of the final state.
     pub cracks: CrackStats,
+    /// How many breaks nucleated, grew and merged cracks, and how many cut a piece off (the
+    /// events themselves: [`crate::Simulation::crack_events`]).
+    #[serde(default)]
+    pub events: EventCounts,
     pub energy: EnergyLedger,
     pub natural_units: NaturalUnits,
     pub load: AppliedLoad,

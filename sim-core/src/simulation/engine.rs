@@ -7,6 +7,7 @@ use super::options::Skips;
 use super::series::SeriesRow;
 use crate::bond::{ChunkOutput, Network};
 use crate::config::{NaturalUnits, RunConfig};
+use crate::crack_events::{crack_events, CrackEvent};
 use crate::cracks::BrokenBond;
 use crate::cracks::{boundary_fraction, ClusterScratch};
 use crate::dynamics::fragment_damping::FragmentDamping;
@@ -239,6 +240,12 @@ impl Simulation {
             mass: &self.model.mass,
             spin: spin.map(|(r, b)| (&r.w[..], &b.inertia[..])),
         }
+    }
+
+    /// The crack events of the breaks so far: nucleations, growths, mergers and separations
+    /// (see [`crate::crack_events`]).
+    pub fn crack_events(&self) -> Vec<CrackEvent> {
+        crack_events(&self.model.mesh, &self.model.mass, &self.damage.log)
     }
 
     /// Every fragment's energy budget against the least energy that could break one of its

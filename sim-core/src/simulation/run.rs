@@ -3,6 +3,7 @@
 
 use super::engine::Simulation;
 use super::options::RunControl;
+use crate::crack_events::EventCounts;
 use crate::cracks::CrackStats;
 use crate::events::{Frame, FrameNeed, Sink, Topology};
 use crate::fragments::fragment_masses;
@@ -200,6 +201,7 @@ impl Simulation {
                 &self.fragments.labels,
                 units.transit_time,
             ),
+            events: EventCounts::of(&self.crack_events()),
             energy: EnergyLedger {
                 kinetic: s.kinetic,
                 rotational: s.rotational,
