@@ -40,6 +40,9 @@ pub struct CrackEvent {
     pub crack: u32,
     /// The bond's midpoint on the reference sphere (the mesh at rest, radius R).
     pub position: [f64; 3],
+    /// The crack's length after the event: the rest lengths of the dual Voronoi edges of its
+    /// broken bonds, summed (m).
+    pub length: f64,
 }
 
 /// How many of each kind.
@@ -94,6 +97,8 @@ pub fn crack_events(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<CrackE
     let separations = separations(mesh, mass, log);
     let mut first_on_triangle = vec![u32::MAX; mesh.triangles.len()];
     let mut cracks = Sets((0..log.len() as u32).collect());
+    // The length of each crack, at its root.
+    let mut length = vec![0.0; log.len()];
     let mut out = Vec::with_capacity(log.len() + separations.iter().flatten().count());
     for (k, b) in log.iter().enumerate() {
         let k = k as u32;
@@ -115,10 +120,12 @@ pub fn crack_events(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<CrackE
             [a, c, ..] => {
                 let (older, younger) = (a.min(c), a.max(c));
                 cracks.join(older, younger);
+                length[older as usize] += length[younger as usize];
                 let crack = cracks.join(older, k);
                 (EventKind::Merger { absorbed: younger }, crack)
             }
         };
+        length[crack as usize] += mesh.dual_lengths[b.bond as usize];
         let event = |kind| CrackEvent {
             kind,
             bond: b.bond,
@@ -126,6 +133,7 @@ pub fn crack_events(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<CrackE
             step: b.step,
             crack,
             position: midpoint(mesh, b.bond),
+            length: length[crack as usize],
         };
         out.push(event(kind));
         if let Some(s) = separations[k as usize] {

@@ -115,6 +115,10 @@ fn two_cracks_joined_by_a_break_are_one_merger() {
         ]
     );
     assert_eq!(events[2].crack, 0, "the older crack's id survives");
+    // The merged crack is as long as its three bonds' dual edges.
+    let dual = |b: u32| m.dual_lengths[b as usize];
+    assert!((events[1].length - dual(c)).abs() < 1e-15);
+    assert!((events[2].length - (dual(a) + dual(c) + dual(x))).abs() < 1e-14);
 }
 
 #[test]
