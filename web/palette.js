@@ -1,6 +1,6 @@
 // Fragment colours of the 3D view: a fixed palette, the largest fragment in neutral grey.
-
-import * as THREE from 'three';
+// Generated from server/palette (the one definition, shared with the recording and
+// Figure 3); do not edit: `cargo run -p shellfrag-palette --example palette_js > web/palette.js`.
 
 // Distinct colours for fragments (the largest one is drawn in neutral grey).
 export const PALETTE = [
@@ -8,7 +8,7 @@ export const PALETTE = [
   '#469990', '#c47f2c', '#d35f5f', '#a3a32b', '#5b6ee1', '#ffe119', '#b39ddb', '#66d19e',
   '#f7a1c4', '#ffb870', '#8e5bd0', '#1f77b4', '#2ca02c', '#d62728', '#9467bd', '#17becf',
 ];
-export const GREY = new THREE.Color('#b9bec7');
+export const GREY = '#b9bec7';
 
 /** Palette index of a fragment id (a hash, so a fragment keeps its colour while its id lives). */
 export function paletteIndex(id) {

@@ -43,17 +43,12 @@ export class ShellView {
       this.dirty = true;
       if (!this.programmatic) this.userMoved = true;
     });
-    this.palette = PALETTE.map((c) => new THREE.Color(c));
+    // The fragment colours as bytes, the largest fragment's grey last.
     this.paletteBytes = new Uint8Array(3 * PALETTE.length + 3);
-    this.palette.forEach((c, k) => {
-      this.paletteBytes[3 * k] = Math.round(c.r * 255);
-      this.paletteBytes[3 * k + 1] = Math.round(c.g * 255);
-      this.paletteBytes[3 * k + 2] = Math.round(c.b * 255);
+    [...PALETTE, GREY].forEach((hex, k) => {
+      const c = new THREE.Color(hex);
+      this.paletteBytes.set([c.r, c.g, c.b].map((x) => Math.round(x * 255)), 3 * k);
     });
-    const g = 3 * PALETTE.length;
-    this.paletteBytes[g] = Math.round(GREY.r * 255);
-    this.paletteBytes[g + 1] = Math.round(GREY.g * 255);
-    this.paletteBytes[g + 2] = Math.round(GREY.b * 255);
     this.dirty = true;
     this.project = false;
     this.follow = true;

@@ -14,7 +14,6 @@ pub mod crack_events;
 pub mod cracks;
 pub mod dynamics;
 pub mod events;
-pub mod figure3;
 pub mod fragments;
 pub mod geometry;
 pub mod integrator;

@@ -27,13 +27,17 @@ from checks import check, exit_code, results  # noqa: E402 - tests/checks.py, sh
 BIN = os.environ["SHELLFRAG_BIN"]
 RERUN = os.environ["RERUN"]
 WORK = Path(os.environ["WORK"])
-PALETTE = 1023  # server/record/src/palette.rs: PALETTE
+PALETTE = 24  # server/palette/src/lib.rs: FRAGMENT_COLOURS.len()
 
 
 def class_of(fragment: int, largest: int) -> int:
+    """1 + shellfrag_palette::colour_index (the multiply-xorshift hash), 0 for the largest."""
     if fragment == largest:
         return 0
-    h = ((fragment * 0x9E3779B97F4A7C15) & 0xFFFFFFFFFFFFFFFF) >> 32
+    h = (fragment * 2654435761) & 0xFFFFFFFF
+    h ^= h >> 15
+    h = (h * 2246822519) & 0xFFFFFFFF
+    h ^= h >> 13
     return 1 + h % PALETTE
 
 

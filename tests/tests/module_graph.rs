@@ -10,7 +10,10 @@ use std::path::{Path, PathBuf};
 /// The workspace's crates bottom up, by layer: a crate may import only crates of the layers
 /// below its own. (Directory, Rust name.)
 const LAYERS: &[&[(&str, &str)]] = &[
-    &[("sim-core", "sim_core")],
+    &[
+        ("sim-core", "sim_core"),
+        ("server/palette", "shellfrag_palette"),
+    ],
     &[
         ("server/wire", "shellfrag_wire"),
         ("server/files", "shellfrag_files"),

@@ -10,12 +10,14 @@
 //! - [`strict_json`]: JSON text with duplicate keys refused.
 //! - [`fragments`]: fragments.json, the final fragments with their motion.
 //! - [`export`]: `run --export`, the frames as VTK PolyData and extended XYZ.
+//! - [`figure3`]: the paper's Figure 3 picture of a finished run, as SVG.
 //! - [`output`]: writing files atomically, and a run's summary.json, series.csv,
 //!   fragments.json and figure3.svg.
 
 pub mod config;
 pub mod cost;
 pub mod export;
+pub mod figure3;
 pub mod fragments;
 pub mod output;
 pub mod series;

@@ -66,7 +66,7 @@ pub struct Recorder {
 
 /// The class colours as the annotation context lists them.
 fn class_descriptions() -> Vec<ClassDescription> {
-    (0..=PALETTE as u16)
+    (0..=PALETTE)
         .map(|k| {
             let [r, g, b] = class_colour(k);
             ClassDescription::from(AnnotationInfo {
@@ -118,7 +118,7 @@ impl Recorder {
             recorded_steps: Vec::new(),
             positions: Vec::new(),
             crack_radius: 0.0,
-            colours: (0..=PALETTE as u16)
+            colours: (0..=PALETTE)
                 .map(|k| {
                     let [r, g, b] = class_colour(k);
                     Rgba32::from_rgb(r, g, b)

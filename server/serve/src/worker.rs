@@ -117,7 +117,7 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     let has_recording =
         cfg.record && std::fs::rename(&partial, run.dir.join("recording.rrd")).is_ok();
     let fragments = run_fragments(&mut sim);
-    let figure3 = sim_core::figure3::run_picture(&mut sim, &summary);
+    let figure3 = shellfrag_files::figure3::run_picture(&mut sim, &summary);
     let summary_json = serde_json::to_vec_pretty(&summary).map_err(|e| e.to_string())?;
     *lock(&run.artifacts) = Some(Arc::new(Artifacts {
         summary: summary_json.clone(),

@@ -168,7 +168,7 @@ fn write_results(
     summary: &RunSummary,
     args: &RunArgs,
 ) -> Result<(), CliError> {
-    let picture = sim_core::figure3::run_picture(sim, summary);
+    let picture = shellfrag_files::figure3::run_picture(sim, summary);
     let fragments = run_fragments(sim);
     let files = RunFiles {
         summary,

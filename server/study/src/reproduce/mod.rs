@@ -234,7 +234,7 @@ fn figure3_pictures(
             let cfg = run_config(&sweep.base_config(p), sweep.kind, false, ds.loads[li], 1)?;
             let mut sim = Simulation::new(&cfg).map_err(|e| StudyError::Input(e.to_string()))?;
             let summary = sim.run(&mut [], &Default::default());
-            let svg = sim_core::figure3::run_picture(&mut sim, &summary);
+            let svg = shellfrag_files::figure3::run_picture(&mut sim, &summary);
             write_atomic(&path, svg.as_bytes()).map_err(|e| StudyError::io(&path, e))?;
             write_atomic(&stamp, key.as_bytes()).map_err(|e| StudyError::io(&stamp, e))?;
         }

@@ -142,7 +142,7 @@ fn picture(
     let cfg = crate::sweep::run_config(base, p.kind, false, load, seed)?;
     let mut sim = Simulation::new(&cfg).map_err(|e| StudyError::Input(e.to_string()))?;
     let summary = sim.run(&mut [], &Default::default());
-    let svg = sim_core::figure3::run_picture(&mut sim, &summary);
+    let svg = shellfrag_files::figure3::run_picture(&mut sim, &summary);
     write_atomic(&path, svg.as_bytes()).map_err(|e| StudyError::io(&path, e))?;
     write_atomic(&stamp, key.as_bytes()).map_err(|e| StudyError::io(&stamp, e))?;
     Ok(Some(name))

@@ -3,11 +3,9 @@
 //! Voronoi edges of the broken bonds) drawn as black lines. Two orthographic views, the front
 //! and the back hemisphere, side by side.
 
-use crate::config::Loading;
-use crate::geometry::Mesh;
-use crate::simulation::Simulation;
-use crate::summary::RunSummary;
 use glam::DVec3;
+use shellfrag_palette::{fragment_colour, hex};
+use sim_core::{Loading, Mesh, RunSummary, Simulation};
 use std::fmt::Write;
 
 /// Pixels of one hemisphere's view.
@@ -20,24 +18,19 @@ pub struct Figure3<'a> {
     pub mesh: &'a Mesh,
     pub labels: &'a [u32],
     pub broken: &'a [u32],
+    /// The id of the largest fragment by mass (drawn grey, as on the page).
+    pub largest: u32,
     /// A line of text under the views (the run's load and its crack diagnostics).
     pub caption: &'a str,
 }
 
-/// A fragment's fill colour: white for single nodes (dust), light grey for the largest
-/// fragment, a hue from the fragment id for every other one.
+/// A fragment's fill colour: white for single nodes (dust, which Figure 3 leaves blank), and
+/// otherwise the colour the page's 3D view and the recording give the fragment.
 fn colour(id: u32, size: u32, largest: u32) -> String {
     if size <= 1 {
         return "#ffffff".into();
     }
-    if id == largest {
-        return "#d9d9d9".into();
-    }
-    // Golden-angle hues, so neighbouring ids get distant colours.
-    let h = (id as f64 * 137.508) % 360.0;
-    let s = 55.0 + (id % 3) as f64 * 12.0;
-    let l = 58.0 + (id % 4) as f64 * 6.0;
-    format!("hsl({h:.0},{s:.0}%,{l:.0}%)")
+    hex(fragment_colour(id, largest))
 }
 
 /// The picture of a finished run, captioned with its load and its crack diagnostics (what
@@ -60,10 +53,12 @@ pub fn run_picture(sim: &mut Simulation, summary: &RunSummary) -> String {
     );
     let broken: Vec<u32> = sim.broken_log().iter().map(|b| b.bond).collect();
     let labels = sim.fragment_ids().to_vec();
+    let largest = sim.fragments().first().map_or(0, |&(id, _)| id);
     Figure3 {
         mesh: sim.mesh(),
         labels: &labels,
         broken: &broken,
+        largest,
         caption: &caption,
     }
     .svg()
@@ -78,9 +73,6 @@ impl Figure3<'_> {
         for &l in self.labels {
             size[l as usize] += 1;
         }
-        let largest = (0..n as u32)
-            .max_by_key(|&i| (size[i as usize], u32::MAX - i))
-            .unwrap_or(0);
         let cells = voronoi_cells(mesh);
         let width = 2.0 * VIEW + 3.0 * MARGIN;
         let height = VIEW + 2.0 * MARGIN + 24.0;
@@ -103,7 +95,7 @@ impl Figure3<'_> {
                 MARGIN + VIEW / 2.0,
                 VIEW / 2.0
             );
-            self.draw_cells(&mut s, &p, &cells, &size, largest);
+            self.draw_cells(&mut s, &p, &cells, &size);
             self.draw_cracks(&mut s, &p);
         }
         let _ = write!(
@@ -115,14 +107,7 @@ impl Figure3<'_> {
         s
     }
 
-    fn draw_cells(
-        &self,
-        s: &mut String,
-        p: &Projection,
-        cells: &[Vec<DVec3>],
-        size: &[u32],
-        largest: u32,
-    ) {
+    fn draw_cells(&self, s: &mut String, p: &Projection, cells: &[Vec<DVec3>], size: &[u32]) {
         for (i, cell) in cells.iter().enumerate() {
             let centre = DVec3::from_array(self.mesh.positions[i]);
             if centre.dot(p.view) <= 0.0 {
@@ -132,7 +117,7 @@ impl Figure3<'_> {
             let _ = write!(
                 s,
                 r#"<polygon fill="{}" points=""#,
-                colour(id, size[id as usize], largest)
+                colour(id, size[id as usize], self.largest)
             );
             for c in cell {
                 let (x, y) = p.at(*c);
@@ -233,8 +218,8 @@ fn escape(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fragments::label_fragments;
-    use crate::geometry::Placement;
+    use sim_core::fragments::label_fragments;
+    use sim_core::Placement;
 
     /// A sphere cut along its equator: two coloured fragments, one crack line per visible
     /// broken bond, every visible cell a polygon.
@@ -252,10 +237,15 @@ mod tests {
             intact[b as usize] = false;
         }
         let labels = label_fragments(mesh.n_nodes(), &mesh.bonds, &intact);
+        let (north, south) = (
+            labels[0],
+            *labels.iter().find(|&&l| l != labels[0]).unwrap(),
+        );
         let svg = Figure3 {
             mesh: &mesh,
             labels: &labels,
             broken: &broken,
+            largest: north,
             caption: "cut <test>",
         }
         .svg();
@@ -267,7 +257,14 @@ mod tests {
             .skip(1)
             .map(|p| p.split('"').next().unwrap())
             .collect();
-        assert_eq!(fills.len(), 2, "two fragments, two colours: {fills:?}");
+        // The largest in the page's grey, the other in its palette colour.
+        let want = [north, south].map(|id| hex(fragment_colour(id, north)));
+        assert_eq!(
+            fills,
+            want.iter().map(String::as_str).collect(),
+            "two fragments, two colours"
+        );
+        assert_eq!(want[0], hex(shellfrag_palette::LARGEST_COLOUR));
         assert!(
             svg.matches('M').count() > broken.len() / 2,
             "the crack is drawn"

@@ -1,5 +1,5 @@
 //! Runs one simulation from a JSON config and writes its Figure 3 picture and its summary:
-//! `cargo run --release -p sim-core --example figure3 -- '{"nodes":10000}' out.svg`
+//! `cargo run --release -p shellfrag-files --example figure3 -- '{"nodes":10000}' out.svg`
 //! (the summary goes to stdout as JSON; `shellfrag run` writes the same picture as figure3.svg).
 
 fn main() {
@@ -8,7 +8,7 @@ fn main() {
     let out = args.get(2).cloned().unwrap_or_else(|| "figure3.svg".into());
     let mut sim = sim_core::Simulation::new(&cfg).expect("setup");
     let mut s = sim.run(&mut [], &Default::default());
-    let svg = sim_core::figure3::run_picture(&mut sim, &s);
+    let svg = shellfrag_files::figure3::run_picture(&mut sim, &s);
     std::fs::write(&out, svg).expect("write the picture");
     s.fragment_masses.truncate(5);
     println!("{}", serde_json::to_string(&s).expect("serialisable"));
