@@ -1,8 +1,10 @@
 //! Writing run results: summary.json, series.csv, fragments.json and figure3.svg, each written
 //! atomically (temp file + rename) so that a reader never sees half a file.
 
+use crate::figure3::run_picture;
+use crate::fragments::run_fragments;
 use crate::series::series_csv;
-use sim_core::{RunSummary, SeriesRow};
+use sim_core::{RunSummary, Simulation};
 use std::io::Write;
 use std::path::Path;
 
@@ -27,31 +29,54 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     written
 }
 
-/// A run's results as its files hold them.
-pub struct RunFiles<'a> {
-    pub summary: &'a RunSummary,
-    pub series: &'a [SeriesRow],
+/// A run's result files, each serialised once: the bytes written to disk are the bytes the
+/// server serves from memory until they are written and streams as the run's last message.
+pub struct RunFiles {
+    /// summary.json text (pretty JSON of the [`RunSummary`]).
+    pub summary: Vec<u8>,
+    /// series.csv text.
+    pub series: Vec<u8>,
     /// fragments.json text ([`crate::fragments::run_fragments`]).
-    pub fragments: &'a [u8],
+    pub fragments: Vec<u8>,
     /// The Figure 3 picture, SVG text.
-    pub figure3: &'a str,
+    pub figure3: Vec<u8>,
 }
 
-/// Writes summary.json, series.csv, fragments.json and figure3.svg into `dir` (created if
-/// needed); an error names the file.
-pub fn write_run(dir: &Path, run: &RunFiles) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let json = serde_json::to_vec_pretty(run.summary).map_err(std::io::Error::other)?;
-    let csv = series_csv(run.series);
-    let files: [(&str, &[u8]); 4] = [
-        ("summary.json", &json),
-        ("series.csv", csv.as_bytes()),
-        ("fragments.json", run.fragments),
-        ("figure3.svg", run.figure3.as_bytes()),
-    ];
-    for (name, bytes) in files {
-        write_atomic(&dir.join(name), bytes)
-            .map_err(|e| std::io::Error::new(e.kind(), format!("{name}: {e}")))?;
+impl RunFiles {
+    /// The result files of `sim`, which stopped with `summary`.
+    pub fn of(sim: &mut Simulation, summary: &RunSummary) -> serde_json::Result<RunFiles> {
+        Ok(RunFiles {
+            summary: serde_json::to_vec_pretty(summary)?,
+            series: series_csv(sim.series()).into_bytes(),
+            fragments: run_fragments(sim),
+            figure3: run_picture(sim, summary).into_bytes(),
+        })
     }
-    Ok(())
+
+    /// The files by name, in the order they are written.
+    pub fn named(&self) -> [(&'static str, &[u8]); 4] {
+        [
+            ("summary.json", &self.summary),
+            ("series.csv", &self.series),
+            ("fragments.json", &self.fragments),
+            ("figure3.svg", &self.figure3),
+        ]
+    }
+
+    /// The file called `name` (summary.json, series.csv, fragments.json or figure3.svg).
+    pub fn file(&self, name: &str) -> Option<&[u8]> {
+        self.named()
+            .into_iter()
+            .find_map(|(n, bytes)| (n == name).then_some(bytes))
+    }
+
+    /// Writes the files into `dir` (created if needed); an error names the file.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        for (name, bytes) in self.named() {
+            write_atomic(&dir.join(name), bytes)
+                .map_err(|e| std::io::Error::new(e.kind(), format!("{name}: {e}")))?;
+        }
+        Ok(())
+    }
 }

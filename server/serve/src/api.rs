@@ -4,8 +4,9 @@ use crate::accept::prefers_csv;
 use crate::api_error::ApiError;
 use crate::frames_api;
 use crate::lookup::{find, not_finished};
-use crate::registry::{App, Run, SubmitError};
+use crate::registry::{App, SubmitError};
 use crate::retention::remove_finished;
+use crate::run::Run;
 use crate::run_id::RunId;
 use crate::status::RunState;
 use crate::stream;
@@ -72,7 +73,7 @@ async fn health(State(app): State<Arc<App>>) -> Json<Value> {
         "protocol": PROTOCOL_VERSION,
         "running": running,
         "queued": queued,
-        "stream_clients": app.ws_session_count(),
+        "stream_clients": app.sessions.count(),
         "limits": {
             "max_concurrent": s.max_concurrent,
             "queue_len": s.queue_len,
@@ -139,13 +140,8 @@ fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
 /// summary.json, fragments.json, series.csv or figure3.svg: from memory until written, then
 /// from disk.
 fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
-    if let Some(a) = run.artifacts() {
-        return Some(match name {
-            "summary.json" => a.summary.clone(),
-            "series.csv" => a.series.clone(),
-            "figure3.svg" => a.figure3.clone(),
-            _ => a.fragments.clone(),
-        });
+    if let Some(files) = run.artifacts() {
+        return files.file(name).map(<[u8]>::to_vec);
     }
     std::fs::read(run.dir.join(name)).ok()
 }

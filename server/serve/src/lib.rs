@@ -1,8 +1,9 @@
 //! `shellfrag serve`: the REST API, the WebSocket stream and the static viewer page.
 //!
-//! - [`registry`]: every run, the queue of runs waiting for a worker, persistence under
-//!   `<data-dir>/runs/<id>/`; [`status`]: a run's state.json; `data_dir`: the directory's
-//!   lock and the removal of half-written files;
+//! - [`registry`]: every run and its life cycle; [`run`]: one run; `queue`: the runs waiting
+//!   for a worker; `persistence`: the runs under `<data-dir>/runs/<id>/`; [`status`]: a run's
+//!   state.json; `data_dir`: the directory's lock and the removal of half-written files;
+//!   [`sessions`]: the count of open WebSocket sessions;
 //! - [`worker`]: the simulation threads (K of them, never the async workers);
 //! - [`live`]: the "latest snapshot" a running simulation publishes for its stream clients,
 //!   and the [`sim_core::Sink`] that publishes it;
@@ -26,11 +27,15 @@ mod error;
 mod frames_api;
 pub mod live;
 mod lookup;
+mod persistence;
+mod queue;
 pub mod registry;
 pub mod replay;
 pub mod retention;
+pub mod run;
 pub mod run_id;
 pub mod server;
+pub mod sessions;
 pub mod settings;
 pub mod status;
 pub mod stream;

@@ -2,7 +2,8 @@
 //! (shared by the API's routes and the stored frames' routes).
 
 use crate::api_error::ApiError;
-use crate::registry::{valid_id, App, Run};
+use crate::registry::App;
+use crate::run::{valid_id, Run};
 use crate::status::RunState;
 use axum::http::StatusCode;
 use serde_json::json;

@@ -2,7 +2,8 @@
 //! when the finished runs' files exceed `--max-data-bytes`. A queued or running run is never
 //! removed: its files are still being written.
 
-use crate::registry::{App, Run};
+use crate::registry::App;
+use crate::run::Run;
 use crate::sync::lock;
 use std::path::Path;
 use std::sync::{Arc, Mutex};

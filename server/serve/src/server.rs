@@ -117,7 +117,7 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         );
         app.flush_state_files();
     }
-    if tokio::time::timeout(Duration::from_secs(5), app.ws_sessions_done())
+    if tokio::time::timeout(Duration::from_secs(5), app.sessions.all_ended())
         .await
         .is_err()
     {

@@ -78,17 +78,52 @@ pub struct Status {
 }
 
 /// The stream's closing text message: the summary of a completed run, else the end state with
-/// the error (and the summary if the simulation ran).
-pub fn end_message(state: RunState, error: &str, summary: Option<serde_json::Value>) -> String {
-    let v = match (state, summary) {
-        (RunState::Completed, Some(s)) => serde_json::json!({"type": "summary", "summary": s}),
-        (st, s) => {
-            let mut m = serde_json::json!({"type": "end", "state": st.as_str(), "error": error});
-            if let Some(s) = s {
-                m["summary"] = s;
-            }
-            m
-        }
-    };
-    v.to_string()
+/// the error (and the summary if the simulation ran). `summary` is summary.json's text, put in
+/// as it is (the summary is serialised once, when the run ends).
+pub fn end_message(state: RunState, error: &str, summary: Option<&[u8]>) -> String {
+    let head = match (state, summary) {
+        (RunState::Completed, Some(_)) => serde_json::json!({"type": "summary"}),
+        (st, _) => serde_json::json!({"type": "end", "state": st.as_str(), "error": error}),
+    }
+    .to_string();
+    match summary.and_then(|s| std::str::from_utf8(s).ok()) {
+        // A JSON object's text ends with its closing brace: the summary becomes its last member.
+        Some(text) => format!(
+            "{},\"summary\":{text}}}",
+            head.strip_suffix('}').unwrap_or(&head)
+        ),
+        None => head,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::{json, Value};
+
+    fn parsed(message: &str) -> Value {
+        serde_json::from_str(message).expect("the end message is JSON")
+    }
+
+    #[test]
+    fn the_end_message_carries_the_summary_text_as_json() {
+        let summary = b"{\n  \"steps\": 12,\n  \"masses\": [1.5, 2]\n}";
+        assert_eq!(
+            parsed(&end_message(RunState::Completed, "", Some(summary))),
+            json!({"type": "summary", "summary": {"steps": 12, "masses": [1.5, 2]}})
+        );
+        assert_eq!(
+            parsed(&end_message(
+                RunState::Cancelled,
+                "by \"you\"",
+                Some(summary)
+            )),
+            json!({"type": "end", "state": "cancelled", "error": "by \"you\"",
+                   "summary": {"steps": 12, "masses": [1.5, 2]}})
+        );
+        assert_eq!(
+            parsed(&end_message(RunState::Failed, "setup", None)),
+            json!({"type": "end", "state": "failed", "error": "setup"})
+        );
+    }
 }

@@ -8,7 +8,8 @@
 
 use crate::api_error::ApiError;
 use crate::live::{next_frame_time, Live};
-use crate::registry::{valid_id, App, Run};
+use crate::registry::App;
+use crate::run::{valid_id, Run};
 use crate::status::end_message;
 use crate::sync::lock;
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
@@ -134,7 +135,7 @@ pub async fn handler(
             .into_response()
         }
     };
-    if app.ws_session_count() >= app.settings.max_clients {
+    let Some(open) = app.sessions.enter(app.settings.max_clients) else {
         return ApiError::new(
             StatusCode::SERVICE_UNAVAILABLE,
             format!(
@@ -143,7 +144,7 @@ pub async fn handler(
             ),
         )
         .into_response();
-    }
+    };
     if app.is_shutting_down() {
         return ApiError::new(
             StatusCode::SERVICE_UNAVAILABLE,
@@ -151,21 +152,12 @@ pub async fn handler(
         )
         .into_response();
     }
-    app.ws_session_started();
-    let guard = SessionGuard(app.clone());
     ws.max_message_size(MAX_CLIENT_MESSAGE)
         .max_frame_size(MAX_CLIENT_MESSAGE)
         .on_upgrade(move |socket| async move {
-            let _guard = guard;
+            let _open = open;
             session(socket, app, run, opts).await;
         })
-}
-
-struct SessionGuard(Arc<App>);
-impl Drop for SessionGuard {
-    fn drop(&mut self) {
-        self.0.ws_session_ended();
-    }
 }
 
 /// What the reader tells the writer.
@@ -548,9 +540,10 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
                 false => Some(t),
             });
         let last = std::fs::read(dir.join("final_frame.bin")).ok();
-        let summary: Option<serde_json::Value> = std::fs::read(dir.join("summary.json"))
+        // Sent as it is, once it is known to be JSON.
+        let summary = std::fs::read(dir.join("summary.json"))
             .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok());
+            .filter(|b| serde_json::from_slice::<serde::de::IgnoredAny>(b).is_ok());
         (topo, last, summary)
     })
     .await;
@@ -563,7 +556,11 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
             return false;
         }
     }
-    let text = end_message(status.state, status.error.as_deref().unwrap_or(""), summary);
+    let text = end_message(
+        status.state,
+        status.error.as_deref().unwrap_or(""),
+        summary.as_deref(),
+    );
     if !send(tx, Message::text(text)).await {
         return false;
     }

@@ -3,14 +3,13 @@
 //! before its files are written, state.json last; only then is the run terminal.
 
 use crate::live::{Live, LiveSink};
-use crate::registry::{App, Artifacts, Run};
+use crate::registry::App;
 use crate::replay::{ReplayFrames, ReplaySink};
+use crate::run::{now_s, Run};
 use crate::status::{end_message, Brief, RunState};
 use crate::sync::lock;
 use shellfrag_files::cost::RunCost;
-use shellfrag_files::fragments::run_fragments;
-use shellfrag_files::output::{write_atomic, write_run, RunFiles};
-use shellfrag_files::series::series_csv;
+use shellfrag_files::output::{write_atomic, RunFiles};
 use sim_core::{RunControl, RunSummary, Simulation, Sink, StopReason};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
@@ -46,7 +45,7 @@ fn execute(app: &App, run: &Arc<Run>) {
     {
         let mut s = lock(&run.status);
         s.state = RunState::Running;
-        s.started_at = Some(crate::registry::now_s());
+        s.started_at = Some(now_s());
     }
     run.write_state();
     tracing::info!(run = %run.id, "running");
@@ -116,27 +115,19 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     drop(recorder);
     let has_recording =
         cfg.record && std::fs::rename(&partial, run.dir.join("recording.rrd")).is_ok();
-    let fragments = run_fragments(&mut sim);
-    let figure3 = shellfrag_files::figure3::run_picture(&mut sim, &summary);
-    let summary_json = serde_json::to_vec_pretty(&summary).map_err(|e| e.to_string())?;
-    *lock(&run.artifacts) = Some(Arc::new(Artifacts {
-        summary: summary_json.clone(),
-        fragments: fragments.clone(),
-        series: series_csv(sim.series()).into_bytes(),
-        figure3: figure3.clone().into_bytes(),
-    }));
+    let files = RunFiles::of(&mut sim, &summary).map_err(|e| format!("summary.json: {e}"))?;
+    let files = Arc::new(files);
+    *lock(&run.artifacts) = Some(files.clone());
     // Files first, then state.json, and only then is the run finished for the API: a state
     // reported is a state saved, and a failed write fails the run with its reason.
     let frames = replay.files();
     drop(replay);
-    let saved = save_files(run, &live, &summary, &sim, &fragments, &figure3, frames);
+    let saved = save_files(run, &live, &files, frames);
     let (state, error, state_saved) = save_end_state(run, &summary, &saved, has_recording);
-    let summary_value: serde_json::Value =
-        serde_json::from_slice(&summary_json).unwrap_or(serde_json::Value::Null);
     live.set_end(end_message(
         state,
         error.as_deref().unwrap_or(""),
-        Some(summary_value),
+        Some(&files.summary),
     ));
     tracing::info!(
         run = %run.id,
@@ -179,7 +170,7 @@ fn save_end_state(
     } else {
         run.progress()
     };
-    status.finished_at = Some(crate::registry::now_s());
+    status.finished_at = Some(now_s());
     status.has_recording = has_recording;
     status.result = Some(Brief::of(summary));
     let state_saved = run.write_status(&status);
@@ -214,20 +205,11 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
 fn save_files(
     run: &Run,
     live: &Live,
-    summary: &RunSummary,
-    sim: &Simulation,
-    fragments: &[u8],
-    figure3: &str,
+    files: &RunFiles,
     frames: Option<ReplayFrames>,
 ) -> Result<(), String> {
     let named = |what: &str, r: std::io::Result<()>| r.map_err(|e| format!("{what}: {e}"));
-    let files = RunFiles {
-        summary,
-        series: sim.series(),
-        fragments,
-        figure3,
-    };
-    write_run(&run.dir, &files).map_err(|e| e.to_string())?;
+    files.write(&run.dir).map_err(|e| e.to_string())?;
     if let Some((topology, last)) = live.final_messages() {
         named(
             "topology.bin",

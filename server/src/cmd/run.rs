@@ -6,8 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use shellfrag_files::config::{load_config, read_config_file, Limits};
 use shellfrag_files::cost::{CostLimits, RunCost};
 use shellfrag_files::export::Exporter;
-use shellfrag_files::fragments::run_fragments;
-use shellfrag_files::output::{write_run, RunFiles};
+use shellfrag_files::output::RunFiles;
 use sim_core::{RunConfig, RunControl, RunSummary, Simulation, Sink, StopReason};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -168,18 +167,13 @@ fn write_results(
     summary: &RunSummary,
     args: &RunArgs,
 ) -> Result<(), CliError> {
-    let picture = shellfrag_files::figure3::run_picture(sim, summary);
-    let fragments = run_fragments(sim);
-    let files = RunFiles {
-        summary,
-        series: sim.series(),
-        fragments: &fragments,
-        figure3: &picture,
-    };
-    write_run(&args.out, &files)
+    let files =
+        RunFiles::of(sim, summary).map_err(|e| CliError::failure(format!("summary.json: {e}")))?;
+    files
+        .write(&args.out)
         .map_err(|e| CliError::failure(format!("--out {}: {e}", args.out.display())))?;
     if let Some(path) = &args.figure3 {
-        std::fs::write(path, &picture)
+        std::fs::write(path, &files.figure3)
             .map_err(|e| CliError::failure(format!("--figure3 {}: {e}", path.display())))?;
     }
     Ok(())
