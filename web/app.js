@@ -1,100 +1,57 @@
 // The shellfrag viewer: form -> POST /api/runs, the live stream -> 3D view, counters, plots.
+// The run on screen is a RunState (run_state.js); the test hooks are in test_hooks.js.
 
-import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, COMPACT_QUERY, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS } from './protocol.js';
+import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY, MSG_FRAME, FLAG_Q16_CHANGES, FLAG_Q16_RESIDUALS } from './protocol.js';
 import { ShellView } from './view3d.js';
 import { PlateView } from './plate.js';
 import { SeriesPlots, MassPlot } from './plots.js';
 import { buildConfig, clearErrors, showError, updateStrengthLabel } from './form.js';
 import { Replay, showDownloads } from './replay.js';
 import { energyUnit } from './units.js';
-import { measureFrameCost } from './frame_cost.js';
+import { RunState } from './run_state.js';
+import { RunStream } from './run_stream.js';
+import { FragmentUpdates } from './fragment_updates.js';
+import { Counters, frameCounters, fmtTime } from './counters.js';
+import { FrameRate } from './frame_rate.js';
+import { reportError } from './page_errors.js';
+import { installTestHooks } from './test_hooks.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
 const STREAM_FPS = Math.min(120, Math.max(1, Number(params.get('fps')) || 30));
-
-// Test hook: what the page shows, for the browser test and for debugging.
-const hook = {
-  state: 'idle',          // idle | connecting | queued | running | completed | failed | cancelled
-  runId: null,
-  counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, boundaryFraction: null, crackClusters: null, time: null },
-  shown: {},              // the counters' text as displayed
-  frames: 0,
-  keyFrames: 0,
-  q16ChangeFrames: 0,
-  brokenReceived: 0,
-  topology: null,
-  lastSummary: null,
-  fm: { points: 0 },
-  errors: [],
-  endMessage: null,
-  forceRender: params.has('bench'),
-  // The time plots: where their data came from and how many points the energy plot draws.
-  get series() { return { source: series.source, points: series.points, firstKinetic: series.cols.kinetic?.[0] ?? null }; },
-  // Whether the shell's back faces are culled (a closed surface) or drawn (insides of fragments).
-  get backFacesCulled() { return view.backFacesCulled; },
-  // The plate of a plate throw as drawn (plate.js): shown, corners in the nodes' coordinates.
-  get plate() { return plate.describe(); },
-  energyUnit: 'J',        // the unit of the energy plot: E* for a dimensionless run, else J
-  downloads: [],          // the keys of the run's `links` shown as download links
-  // The replay of a finished run: stored frames, the one on screen, a sample of its positions.
-  get replay() {
-    return { frames: replay.frames.length, index: replay.index, shown: replay.shown, playing: replay.playing,
-      t: replay.frames[replay.index]?.t ?? null, positionsSample };
-  },
-};
-window.__shellfrag = hook;
-// For the browser test: the dynamic-resolution step the frame loop takes under load.
-hook.setResolutionScale = (s) => view.setResolutionScale(s);
-hook.setPlateHidden = (on) => plate.setHidden(on);
-// For tests/browser/frame_cost.mjs: decode and upload cost of a frame message of this run.
-hook.measureFrameCost = (buf, reps) => measureFrameCost(view, buf, topo?.scalarNames || [], reps);
-// For the browser test: draws a frame message as the replay does; returns the pixels drawn.
-hook.drawFrame = (buf) => { showReplayFrame(buf); return view.pixels(); };
-Object.defineProperty(hook, 'resolutionScale', { get: () => view.resolutionScale });
-const stats = { rafCount: 0, renders: 0, fps: 0, renderFps: 0, framesPerSec: 0, renderMs: 0, frameParseMs: 0 };
-window.__stats = stats;
+// `?bench`: render every animation frame, changed or not.
+const FORCE_RENDER = params.has('bench');
 
 const view = new ShellView($('viewport'));
 const plate = new PlateView(view);
 const series = new SeriesPlots($('plot-energy'), $('plot-frags'));
 const massPlot = new MassPlot($('plot-fm'));
 const replay = new Replay(showReplayFrame);
-let positionsSample = null; // the first nodes' coordinates of the frame shown last (test hook)
+const run = new RunState();
+const stream = new RunStream();
+const fragments = new FragmentUpdates(view, run);
+const counters = new Counters();
+const frameRate = new FrameRate(view, !params.has('fullres'));
+installTestHooks({ run, counters, view, plate, series, massPlot, replay, frameRate, showReplayFrame });
 
 // ---------------------------------------------------------------- run state
-let ws = null;
-let topo = null;
-let runId = null;
-let brokenSet = null;     // Uint8Array per bond
-let brokenCount = 0;
-let fragIds = null;       // last fragment ids received (copy)
-let fragMass = null;      // Float64Array scratch: mass per fragment id
-let largestId = 0;
-
-function resetRun() {
-  if (ws) { ws.onclose = null; ws.onmessage = null; ws.close(); ws = null; }
-  topo = null; brokenSet = null; brokenCount = 0; fragIds = null; fragMass = null; largestId = 0;
-  fragPending = false;
+function resetRun(id) {
+  stream.close();
+  run.reset(id);
+  fragments.clear();
   replay.clear();
   showDownloads(null);
-  hook.downloads = [];
   view.clear();
   plate.clear();
   series.reset(); series.flush();
   massPlot.clear();
-  Object.assign(hook, {
-    frames: 0, keyFrames: 0, q16ChangeFrames: 0, brokenReceived: 0, topology: null, lastSummary: null, endMessage: null,
-    counters: { brokenBonds: null, nFragments: null, mMaxOverMTot: null, boundaryFraction: null, crackClusters: null, time: null },
-    fm: { points: 0 },
-  });
-  showCounters(null);
+  counters.show(null);
   $('summary-line').textContent = '';
   setProgress(0, 'connecting…', '');
 }
 
 function setState(s) {
-  hook.state = s;
+  run.state = s;
   $('cancel').disabled = !(s === 'queued' || s === 'running' || s === 'connecting');
   document.body.dataset.state = s;
 }
@@ -103,28 +60,6 @@ function setProgress(frac, text, cls) {
   $('progress-fill').style.width = `${Math.max(0, Math.min(1, frac)) * 100}%`;
   $('progress-text').textContent = text;
   $('progress').className = cls || '';
-}
-
-const fmtRatio = (x) => (x == null || !isFinite(x) ? '–' : x.toFixed(4));
-const fmtInt = (x) => (x == null || !isFinite(x) ? '–' : String(Math.round(x)));
-const fmtTime = (x) => (x == null || !isFinite(x) ? '–' : x.toFixed(2));
-
-function showCounters(c) {
-  const shown = {
-    brokenBonds: fmtInt(c?.brokenBonds),
-    nFragments: fmtInt(c?.nFragments),
-    mMaxOverMTot: fmtRatio(c?.mMaxOverMTot),
-    boundaryFraction: fmtTime(c?.boundaryFraction),
-    crackClusters: fmtInt(c?.crackClusters),
-    time: fmtTime(c?.time),
-  };
-  $('c-broken').textContent = shown.brokenBonds;
-  $('c-fragments').textContent = shown.nFragments;
-  $('c-ratio').textContent = shown.mMaxOverMTot;
-  $('c-boundary').textContent = shown.boundaryFraction;
-  $('c-clusters').textContent = shown.crackClusters;
-  $('c-time').textContent = shown.time;
-  hook.shown = shown;
 }
 
 // ---------------------------------------------------------------- stream
@@ -149,42 +84,26 @@ async function fetchRun(id) {
 }
 
 async function openRun(id) {
-  resetRun();
-  runId = id;
-  hook.runId = id;
+  resetRun(id);
   keepRunInUrl(id);
   setState('connecting');
   highlightRun();
   $('view-hint').textContent = 'waiting for the mesh…';
   $('view-hint').style.display = '';
-  const run = await fetchRun(id);
-  if (runId !== id) return;
-  const unit = energyUnit(run?.config);
+  const status = await fetchRun(id);
+  if (run.id !== id) return;
+  const unit = energyUnit(status?.config);
   series.setEnergyUnit(unit.scale, unit.unit);
-  hook.energyUnit = unit.unit;
-  const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
-  const sock = new WebSocket(`${proto}//${location.host}/api/runs/${encodeURIComponent(id)}/stream?fps=${STREAM_FPS}&${COMPACT_QUERY}`);
-  sock.binaryType = 'arraybuffer';
-  ws = sock;
-  sock.onmessage = (ev) => {
-    if (sock !== ws) return;
-    try {
-      if (typeof ev.data === 'string') onText(JSON.parse(ev.data));
-      else onBinary(ev.data);
-    } catch (e) {
-      console.error(e);
-      hook.errors.push(String(e));
-    }
-  };
-  sock.onclose = (ev) => {
-    if (sock !== ws) return;
-    ws = null;
-    if (hook.state === 'connecting' || hook.state === 'running' || hook.state === 'queued') {
+  stream.open(id, STREAM_FPS, {
+    onText,
+    onBinary,
+    onError: reportError,
+    onClose: (code) => {
       // Closed without a summary or end message: ask the API what happened.
-      refreshRunState(id, `stream closed (${ev.code})`);
-    }
-    loadRuns();
-  };
+      if (run.active) refreshRunState(id, `stream closed (${code})`);
+      loadRuns();
+    },
+  });
 }
 
 async function refreshRunState(id, why) {
@@ -205,23 +124,23 @@ async function refreshRunState(id, why) {
 function onText(msg) {
   switch (msg.type) {
     case 'hello':
-      setState(msg.state === 'queued' ? 'queued' : msg.state === 'running' ? 'running' : hook.state);
+      setState(msg.state === 'queued' ? 'queued' : msg.state === 'running' ? 'running' : run.state);
       if (msg.state === 'queued') setProgress(0, 'queued…', '');
       break;
     case 'summary':
       onSummary(msg.summary);
       break;
     case 'end':
-      hook.endMessage = msg;
-      if (msg.summary) loadSeries(runId, msg.summary);
-      loadFinished(runId);
+      run.endMessage = msg;
+      if (msg.summary) loadSeries(run.id, msg.summary);
+      loadFinished(run.id);
       view.setResolutionScale(1);
       setState(msg.state || 'failed');
       setProgress(1, `${msg.state}${msg.error ? ': ' + msg.error : ''}`, 'failed');
       loadRuns();
       break;
     case 'error':
-      hook.errors.push(msg.error);
+      reportError(msg.error);
       break;
     default:
       break;
@@ -235,88 +154,41 @@ function onBinary(buf) {
 }
 
 function onTopology(t) {
-  topo = t;
+  run.setTopology(t);
   series.setScalarFields(t.scalarFields);
-  hook.topology = {
-    n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime,
-    compact: t.compact, bondsListed: t.bonds.length / 2, plate: t.plate,
-  };
-  brokenSet = new Uint8Array(t.b);
-  brokenCount = 0;
-  fragIds = new Uint32Array(t.n);
-  fragMass = new Float64Array(t.n);
   view.setTopology(t);
   plate.set(t.plate);
   $('view-hint').style.display = 'none';
-  if (hook.state === 'connecting' || hook.state === 'queued') setState('running');
+  if (run.state === 'connecting' || run.state === 'queued') setState('running');
   setProgress(0, `0 / ${(t.timeLimit / t.transitTime).toFixed(1)} R/c`, '');
 }
 
-/** Largest fragment by mass from the current ids. */
-function findLargest() {
-  const n = topo.n;
-  for (let i = 0; i < n; i++) fragMass[fragIds[i]] = 0;
-  let best = 0, bestM = -1;
-  for (let i = 0; i < n; i++) {
-    const id = fragIds[i];
-    const m = (fragMass[id] += topo.masses[i]);
-    if (m > bestM || (m === bestM && id < best)) { bestM = m; best = id; }
-  }
-  return best;
-}
-
-const FRAG_APPLY_MS = 150;
-let fragPending = false;
-let fragAppliedAt = -Infinity;
-function applyFragments() {
-  if (!fragPending || !topo) return;
-  fragPending = false;
-  fragAppliedAt = performance.now();
-  largestId = findLargest();
-  view.setFragments(fragIds, largestId);
-}
-
 function onFrame(buf) {
+  const topo = run.topo;
   if (!topo) return;
   const t0 = performance.now();
   const f = parseFrame(buf, topo.scalarNames);
-  hook.frames++;
-  if (f.flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS)) hook.q16ChangeFrames++;
-  if (f.key) {
-    hook.keyFrames++;
-    // A key frame lists every broken bond: add the ones not yet drawn.
-  }
-  const fresh = [];
-  for (let q = 0; q < f.broken.length; q++) {
-    const b = f.broken[q];
-    if (b < topo.b && !brokenSet[b]) { brokenSet[b] = 1; brokenCount++; fresh.push(b); }
-  }
-  hook.brokenReceived = brokenCount;
+  run.frames++;
+  if (f.flags & (FLAG_Q16_CHANGES | FLAG_Q16_RESIDUALS)) run.q16ChangeFrames++;
+  // A key frame lists every broken bond: the ones not yet drawn are added.
+  if (f.key) run.keyFrames++;
+  const fresh = run.markBroken(f.broken);
   if (fresh.length) view.addBroken(fresh);
-  if (applyFragmentIds(f, fragIds)) {
-    // Applied to the view at most every FRAG_APPLY_MS (re-sorting 10^5 triangles per frame
-    // would cost more than the frame), and at once for the final frame.
-    fragPending = true;
-    if (f.final || f.key) applyFragments();
+  if (applyFragmentIds(f, run.fragIds)) {
+    fragments.request();
+    if (f.final || f.key) fragments.apply();
   }
   if (f.positions) view.setPositions(f.positions);
   const tNat = f.t / topo.transitTime;
   series.push(tNat, f.scalars);
-  const s = f.scalars;
-  const c = {
-    brokenBonds: s.broken_bonds, nFragments: s.n_fragments, mMaxOverMTot: s.m_max_over_m_tot,
-    boundaryFraction: s.boundary_fraction, crackClusters: s.crack_clusters, time: tNat,
-  };
-  hook.counters = c;
-  showCounters(c);
+  counters.show(frameCounters(f.scalars, tNat));
   const limit = topo.timeLimit / topo.transitTime;
-  if (!hook.lastSummary) setProgress(f.t / topo.timeLimit, `${tNat.toFixed(2)} / ${limit.toFixed(1)} R/c`, '');
-  stats.frameParseMs = performance.now() - t0;
-  framesThisSecond++;
+  if (!run.summary) setProgress(f.t / topo.timeLimit, `${tNat.toFixed(2)} / ${limit.toFixed(1)} R/c`, '');
+  frameRate.countFrame(performance.now() - t0);
 }
 
 function onSummary(s) {
-  hook.lastSummary = s;
+  run.summary = s;
   view.setResolutionScale(1);
   setState('completed');
   const c = {
@@ -325,10 +197,9 @@ function onSummary(s) {
     mMaxOverMTot: s.m_max_over_m_tot,
     boundaryFraction: s.cracks?.boundary_fraction,
     crackClusters: s.cracks?.clusters,
-    time: s.sim_time_natural ?? (topo ? s.sim_time / topo.transitTime : null),
+    time: s.sim_time_natural ?? (run.topo ? s.sim_time / run.topo.transitTime : null),
   };
-  hook.counters = c;
-  showCounters(c);
+  counters.show(c);
   const limit = s.config?.max_time;
   const frac = limit ? Math.min(1, c.time / limit) : 1;
   setProgress(frac, `${fmtTime(c.time)}${limit ? ' / ' + limit.toFixed(1) : ''} R/c — stopped: ${String(s.stop_reason).replace(/_/g, ' ')}`, 'done');
@@ -340,19 +211,18 @@ function onSummary(s) {
   if (s.energy?.relative_residual != null) bits.push(`energy residual ${(100 * s.energy.relative_residual).toPrecision(2)} %`);
   $('summary-line').textContent = bits.join(' · ');
   massPlot.set(s.fragment_masses || []);
-  hook.fm = { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y };
   series.flush();
-  loadSeries(runId, s);
-  loadFinished(runId);
+  loadSeries(run.id, s);
+  loadFinished(run.id);
   loadRuns();
 }
 
 /** A finished run's download links (from its `links`) and the index of its replay frames. */
 async function loadFinished(id) {
-  const run = await fetchRun(id);
-  if (!run || id !== runId) return;
-  hook.downloads = showDownloads(run);
-  if (run.links?.frames) await replay.load(id, run.links.frames);
+  const status = await fetchRun(id);
+  if (!status || id !== run.id) return;
+  run.downloads = showDownloads(status);
+  if (status.links?.frames) await replay.load(id, status.links.frames);
 }
 
 /**
@@ -360,31 +230,21 @@ async function loadFinished(id) {
  * stepping back in time forgets the cracks and draws the earlier ones again.
  */
 function showReplayFrame(buf) {
+  const topo = run.topo;
   if (!topo) return;
   const f = parseFrame(buf, topo.scalarNames);
-  if (f.broken.length < brokenCount) {
-    brokenSet.fill(0);
-    brokenCount = 0;
+  if (f.broken.length < run.brokenCount) {
+    run.forgetBroken();
     view.resetBroken();
   }
-  const fresh = [];
-  for (let q = 0; q < f.broken.length; q++) {
-    const b = f.broken[q];
-    if (b < topo.b && !brokenSet[b]) { brokenSet[b] = 1; brokenCount++; fresh.push(b); }
-  }
+  const fresh = run.markBroken(f.broken);
   if (fresh.length) view.addBroken(fresh);
-  if (applyFragmentIds(f, fragIds) || fresh.length) { fragPending = true; applyFragments(); }
+  if (applyFragmentIds(f, run.fragIds) || fresh.length) { fragments.request(); fragments.apply(); }
   if (f.positions) {
     view.setPositions(f.positions);
-    positionsSample = Array.from(f.positions.subarray(0, 6));
+    run.positionsSample = Array.from(f.positions.subarray(0, 6));
   }
-  const s = f.scalars;
-  const c = {
-    brokenBonds: s.broken_bonds, nFragments: s.n_fragments, mMaxOverMTot: s.m_max_over_m_tot,
-    boundaryFraction: s.boundary_fraction, crackClusters: s.crack_clusters, time: f.t / topo.transitTime,
-  };
-  hook.counters = c;
-  showCounters(c);
+  counters.show(frameCounters(f.scalars, f.t / topo.transitTime));
 }
 
 /**
@@ -398,17 +258,15 @@ async function loadSeries(id, summary) {
     const r = await fetch(`/api/runs/${encodeURIComponent(id)}/series`);
     if (!r.ok) return;
     const j = await r.json();
-    if (id !== runId || !Array.isArray(j.columns) || !Array.isArray(j.rows)) return;
-    const transit = summary?.natural_units?.transit_time || topo?.transitTime;
+    if (id !== run.id || !Array.isArray(j.columns) || !Array.isArray(j.rows)) return;
+    const transit = summary?.natural_units?.transit_time || run.topo?.transitTime;
     if (series.setSeries(j.columns, j.rows, transit)) series.flush();
   } catch (e) {
-    hook.errors.push(`series: ${e}`);
+    reportError(`series: ${e}`);
   }
 }
 
 // ---------------------------------------------------------------- form
-window.__shellfragBuildConfig = buildConfig;
-
 $('f-kind').addEventListener('change', updateStrengthLabel);
 $('f-strength-as').addEventListener('change', updateStrengthLabel);
 
@@ -425,7 +283,7 @@ $('run-form').addEventListener('submit', async (ev) => {
     try { j = await r.json(); } catch { j = null; }
     if (!r.ok) {
       showError(j?.field, j?.error || `HTTP ${r.status}`);
-      hook.errors.push(j?.error || `HTTP ${r.status}`);
+      reportError(j?.error || `HTTP ${r.status}`);
       return;
     }
     openRun(j.id);
@@ -438,9 +296,9 @@ $('run-form').addEventListener('submit', async (ev) => {
 });
 
 $('cancel').addEventListener('click', async () => {
-  if (!runId) return;
+  if (!run.id) return;
   try {
-    const r = await fetch(`/api/runs/${encodeURIComponent(runId)}`, { method: 'DELETE' });
+    const r = await fetch(`/api/runs/${encodeURIComponent(run.id)}`, { method: 'DELETE' });
     if (!r.ok) {
       const j = await r.json().catch(() => null);
       showError(null, j?.error || `cancel: HTTP ${r.status}`);
@@ -451,26 +309,26 @@ $('cancel').addEventListener('click', async () => {
 });
 
 // ---------------------------------------------------------------- runs list
-function describe(run) {
+function describe(status) {
   const bits = [];
-  const c = run.config || run.summary?.config;
+  const c = status.config || status.summary?.config;
   if (c) {
     const l = c.loading || {};
     const load = l.kind === 'pressure'
       ? (l.pressure_ratio != null ? `P0/P* ${l.pressure_ratio}` : `P0 ${l.pressure} Pa`)
       : (l.energy_ratio != null ? `E0/E* ${l.energy_ratio}` : `v0 ${l.velocity} m/s`);
     bits.push(`${l.kind || ''} ${load}`, `${c.nodes} nodes`, `seed ${c.seed}`);
-  } else if (run.nodes != null) {
-    bits.push(`${run.nodes} nodes`);
+  } else if (status.nodes != null) {
+    bits.push(`${status.nodes} nodes`);
   }
-  const r = run.result;
+  const r = status.result;
   if (r) bits.push(`${r.n_fragments} fragments`, `Mmax/M ${Number(r.m_max_over_m_tot).toFixed(3)}`);
-  else if (run.state === 'running' && run.progress != null) bits.push(`${Math.round(100 * run.progress)} %`);
+  else if (status.state === 'running' && status.progress != null) bits.push(`${Math.round(100 * status.progress)} %`);
   return bits.join(' · ');
 }
 
 function highlightRun() {
-  for (const li of document.querySelectorAll('#runs li')) li.classList.toggle('current', li.dataset.id === runId);
+  for (const li of document.querySelectorAll('#runs li')) li.classList.toggle('current', li.dataset.id === run.id);
 }
 
 async function loadRuns() {
@@ -483,15 +341,15 @@ async function loadRuns() {
     ul.textContent = '';
     const key = (r) => (typeof r.created_at === 'number' ? r.created_at : Date.parse(r.created_at || '') || 0);
     const sorted = runs.slice().sort((a, b) => key(b) - key(a)).slice(0, 100);
-    for (const run of sorted) {
+    for (const status of sorted) {
       const li = document.createElement('li');
-      li.dataset.id = run.id;
-      const id = document.createElement('span'); id.className = 'rid'; id.textContent = String(run.id).slice(0, 12);
-      const st = document.createElement('span'); st.className = `rstate state-${run.state}`; st.textContent = run.state;
-      const d = document.createElement('span'); d.className = 'rdesc'; d.textContent = describe(run);
+      li.dataset.id = status.id;
+      const id = document.createElement('span'); id.className = 'rid'; id.textContent = String(status.id).slice(0, 12);
+      const st = document.createElement('span'); st.className = `rstate state-${status.state}`; st.textContent = status.state;
+      const d = document.createElement('span'); d.className = 'rdesc'; d.textContent = describe(status);
       li.append(id, st, d);
-      li.title = `open run ${run.id}`;
-      li.addEventListener('click', () => openRun(run.id));
+      li.title = `open run ${status.id}`;
+      li.addEventListener('click', () => openRun(status.id));
       ul.append(li);
     }
     if (!runs.length) {
@@ -522,56 +380,27 @@ $('reset-camera').addEventListener('click', () => {
   view.userMoved = false;
   view.camera.position.set(1.4, 1.1, 3.3);
   view.controls.target.set(0, 0, 0);
-  view.frameCamera(topo ? Math.max(topo.radius, view.project ? 0 : view.meanRadius || 0) : 1);
+  view.frameCamera(run.topo ? Math.max(run.topo.radius, view.project ? 0 : view.meanRadius || 0) : 1);
 });
 
 // ---------------------------------------------------------------- render loop
-// Dynamic resolution: while the scene is redrawn in (nearly) every animation frame and that
-// rate falls under 24/s, the canvas resolution is lowered step by step (down to 50 %); it comes
-// back when there is headroom, when rendering is idle, and at once when the run ends.
-// `?fullres` turns this off.
-const ADAPTIVE = !params.has('fullres');
-function adaptResolution() {
-  if (!ADAPTIVE) return;
-  const busy = stats.renderFps >= 0.8 * stats.fps && stats.renderFps > 0;
-  let s = view.resolutionScale;
-  if (busy && stats.fps < 24) s = Math.max(0.5, s * 0.8);
-  else if (!busy || stats.fps > 45) s = Math.min(1, s / 0.8);
-  view.setResolutionScale(s);
-}
-
-let framesThisSecond = 0;
-let lastStatT = performance.now();
-let rafThisSecond = 0, rendersThisSecond = 0, lastPlotT = 0;
-function loop(now) {
-  stats.rafCount++;
-  rafThisSecond++;
-  if (fragPending && now - fragAppliedAt >= FRAG_APPLY_MS) applyFragments();
-  if (view.render(hook.forceRender)) { stats.renders++; rendersThisSecond++; stats.renderMs = view.lastRenderMs; }
-  if (now - lastPlotT > 250) { series.flush(); lastPlotT = now; }
-  if (now - lastStatT >= 1000) {
-    const dt = (now - lastStatT) / 1000;
-    stats.fps = rafThisSecond / dt;
-    stats.renderFps = rendersThisSecond / dt;
-    stats.framesPerSec = framesThisSecond / dt;
-    rafThisSecond = rendersThisSecond = framesThisSecond = 0;
-    lastStatT = now;
-    adaptResolution();
-    stats.resolutionScale = view.resolutionScale;
-    stats.lod = view.lod ? { coarse: view.lodLevel > 0, level: view.lodLevel, coarseTriangles: view.nCoarse, drawn: view.nWhole,
-      split: view.nSplit, coarseNodes: view.lod.levels.map((l) => l.nodes), buildMs: Math.round(view.lod.buildMs), fineEdgePx: view.fineEdgePx } : null;
-    const res = view.resolutionScale < 1 ? ` · ${Math.round(100 * view.resolutionScale)} % res` : '';
-    $('fps').textContent = `${stats.renderFps.toFixed(0)} fps · ${stats.framesPerSec.toFixed(0)} frames/s · ${stats.renderMs.toFixed(1)} ms${res}`;
-  }
+function startRenderLoop() {
+  let lastPlotT = 0;
+  const loop = (now) => {
+    fragments.applyIfDue(now);
+    const rendered = view.render(FORCE_RENDER);
+    if (now - lastPlotT > 250) { series.flush(); lastPlotT = now; }
+    if (frameRate.tick(now, rendered)) $('fps').textContent = frameRate.text();
+    requestAnimationFrame(loop);
+  };
   requestAnimationFrame(loop);
 }
-requestAnimationFrame(loop);
+startRenderLoop();
 
 updateStrengthLabel();
-showCounters(null);
 checkHealth();
 loadRuns();
 setInterval(checkHealth, 15000);
 // While a run is on screen and not finished, keep the list's states fresh.
-setInterval(() => { if (['connecting', 'queued', 'running'].includes(hook.state)) loadRuns(); }, 3000);
+setInterval(() => { if (run.active) loadRuns(); }, 3000);
 if (params.get('run')) openRun(params.get('run'));

@@ -1,0 +1,59 @@
+// The page's test hooks, for the browser tests (tests/browser/) and for debugging: read-only
+// views of what the page shows, and a few actions. window.__shellfrag: the run on screen;
+// window.__stats: the frame rates; window.__shellfragBuildConfig: the config the form gives.
+// Nothing of the page reads them.
+
+import { buildConfig } from './form.js';
+import { measureFrameCost } from './frame_cost.js';
+import { pageErrors } from './page_errors.js';
+
+/** `page`: the page's parts (app.js); `showReplayFrame` draws a frame message as the replay does. */
+export function installTestHooks(page) {
+  const { run, counters, view, plate, series, massPlot, replay, frameRate, showReplayFrame } = page;
+  window.__shellfrag = {
+    get state() { return run.state; },
+    get runId() { return run.id; },
+    get counters() { return counters.values; },
+    get shown() { return counters.shown; }, // the counters' text as displayed
+    get frames() { return run.frames; },
+    get keyFrames() { return run.keyFrames; },
+    get q16ChangeFrames() { return run.q16ChangeFrames; },
+    get brokenReceived() { return run.brokenCount; },
+    get topology() {
+      const t = run.topo;
+      return t && {
+        n: t.n, b: t.b, t: t.t, radius: t.radius, timeLimit: t.timeLimit, transitTime: t.transitTime,
+        compact: t.compact, bondsListed: t.bonds.length / 2, plate: t.plate,
+      };
+    },
+    get lastSummary() { return run.summary; },
+    get endMessage() { return run.endMessage; },
+    // The F(m) plot of the summary's fragment masses.
+    get fm() { return run.summary ? { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y } : { points: 0 }; },
+    get errors() { return pageErrors(); },
+    // The time plots: where their data came from and how many points the energy plot draws.
+    get series() { return { source: series.source, points: series.points, firstKinetic: series.cols.kinetic?.[0] ?? null }; },
+    // The unit of the energy plot: E* for a dimensionless run, else J.
+    get energyUnit() { return series.energyUnit; },
+    // Whether the shell's back faces are culled (a closed surface) or drawn (insides of fragments).
+    get backFacesCulled() { return view.backFacesCulled; },
+    // The plate of a plate throw as drawn (plate.js): shown, corners in the nodes' coordinates.
+    get plate() { return plate.describe(); },
+    get downloads() { return run.downloads; },
+    // The replay of a finished run: stored frames, the one on screen, a sample of its positions.
+    get replay() {
+      return { frames: replay.frames.length, index: replay.index, shown: replay.shown, playing: replay.playing,
+        t: replay.frames[replay.index]?.t ?? null, positionsSample: run.positionsSample };
+    },
+    get resolutionScale() { return view.resolutionScale; },
+    // The dynamic-resolution step the frame loop takes under load.
+    setResolutionScale: (s) => view.setResolutionScale(s),
+    setPlateHidden: (on) => plate.setHidden(on),
+    // For tests/browser/frame_cost.mjs: decode and upload cost of a frame message of this run.
+    measureFrameCost: (buf, reps) => measureFrameCost(view, buf, run.topo?.scalarNames || [], reps),
+    // Draws a frame message as the replay does; returns the pixels drawn.
+    drawFrame: (buf) => { showReplayFrame(buf); return view.pixels(); },
+  };
+  window.__stats = frameRate.stats;
+  window.__shellfragBuildConfig = buildConfig;
+}
