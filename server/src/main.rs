@@ -50,6 +50,9 @@ enum Command {
     Variants(cmd::variants::VariantsArgs),
     /// Benchmarks: throughput, scaling, run time against error.
     Bench(bench::BenchArgs),
+    /// Print docs/config.md: every run config field with its default, range, unit and meaning,
+    /// written from the fields' declaration.
+    ConfigDoc,
 }
 
 fn main() -> ExitCode {
@@ -65,6 +68,10 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => cmd::reproduce::main(a),
         Command::Variants(a) => cmd::variants::main(a),
         Command::Bench(a) => bench::main(a),
+        Command::ConfigDoc => {
+            print!("{}", sim_core::config::config_doc());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

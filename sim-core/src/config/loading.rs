@@ -1,58 +1,77 @@
 //! The load a run applies: impact, internal pressure or a throw at a rigid plate, given raw or
 //! in natural units.
 
-use super::{check, err, ConfigError};
+use super::errors::{err, ConfigError};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// How the load is given and applied.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// How the load is given and applied. Each variant's fields are the fields of its kind: their
+/// ranges and units are declared here as the run config's are (see [`super::run::RunConfig`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Loading {
     /// Every node starts with the same outward radial velocity.
     Impact {
-        /// Radial velocity v0 (m/s). Exactly one of `velocity`, `energy_ratio`.
+        /// Radial velocity v0. Exactly one of `velocity`, `energy_ratio`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("minimum" = 0, "maximum" = 1e12, "x-unit" = "m/s"))]
         velocity: Option<f64>,
-        /// Imparted energy in units of E* = M v*^2 / 2.
+        /// Imparted energy E0. Exactly one of `velocity`, `energy_ratio`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("minimum" = 0, "maximum" = 1e8, "x-unit" = "E* = M v*^2 / 2"))]
         energy_ratio: Option<f64>,
     },
-    /// A fixed internal pressure on the current surface.
+    /// A sudden internal pressure on the current surface.
     Pressure {
-        /// Pressure P0 (Pa). Exactly one of `pressure`, `pressure_ratio`.
+        /// Pressure P0. Exactly one of `pressure`, `pressure_ratio`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("minimum" = 0, "maximum" = 1e15, "x-unit" = "Pa"))]
         pressure: Option<f64>,
-        /// Pressure in units of the ideal burst pressure P* = 2 E h eps_c / R.
+        /// Pressure P0 in units of the ideal burst pressure. Exactly one of `pressure`,
+        /// `pressure_ratio`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("minimum" = 0, "maximum" = 1e5, "x-unit" = "P* = 2 E h eps_c / R"))]
         pressure_ratio: Option<f64>,
-        /// How a triangle's area vector is split among its corners.
+        /// How a triangle's force is split among its corners.
         #[serde(default)]
         pressure_split: PressureSplit,
-        /// Triangles with a broken edge stop carrying pressure (extension).
+        /// Whether torn triangles (a broken edge) stop carrying pressure (extension).
         #[serde(default)]
         vent: bool,
-        /// Speed u of the gas leaking through the torn triangles, in units of the wave speed c
-        /// (extension): dP/dt = -u c A_open P / V0. 0 (the default, left out when written):
-        /// a sealed gas, P0 for the whole run.
+        /// Speed u of the gas leaking through the torn triangles (extension):
+        /// dP/dt = -u c A_open P / V0; 0 (left out when written): a sealed gas, P0 for the
+        /// whole run.
         #[serde(default, skip_serializing_if = "is_zero")]
+        #[schemars(extend("default" = 0.0, "minimum" = 0, "maximum" = MAX_LEAK_SPEED, "x-unit" = "c"))]
         leak_speed: f64,
     },
     /// The whole shell moves at v0 toward a rigid plane below it (the eggs' experiment).
     Plate {
-        /// Speed v0 toward the plate (m/s). Exactly one of `velocity`, `energy_ratio`.
+        /// Speed v0 toward the plate. Exactly one of `velocity`, `energy_ratio`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("minimum" = 0, "maximum" = 1e12, "x-unit" = "m/s"))]
         velocity: Option<f64>,
-        /// Kinetic energy M v0^2 / 2 in units of E* = M v*^2 / 2 (as impact's).
+        /// Kinetic energy E0 = M v0^2 / 2 (as impact's). Exactly one of `velocity`,
+        /// `energy_ratio`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("minimum" = 0, "maximum" = 1e8, "x-unit" = "E* = M v*^2 / 2"))]
         energy_ratio: Option<f64>,
-        /// Gap between the lowest node and the plate at t = 0, in units of R.
+        /// Gap between the lowest node and the plate at t = 0.
         #[serde(default = "default_plate_gap")]
+        #[schemars(extend("minimum" = 0, "maximum" = 10, "x-unit" = "R"))]
         gap: f64,
-        /// Penalty stiffness k of F = k delta^(3/2), in units of E h / sqrt(mean bond length).
+        /// Penalty stiffness k of the node contact force k delta^(3/2).
         #[serde(default = "default_contact_stiffness")]
+        #[schemars(extend(
+            "exclusiveMinimum" = 0,
+            "maximum" = MAX_CONTACT_STIFFNESS,
+            "x-unit" = "E h / sqrt(mean bond length)"
+        ))]
         contact_stiffness: f64,
-        /// Coulomb friction coefficient mu of the plate, 0 ..= 1 (0: frictionless).
+        /// Coulomb friction coefficient mu of the plate (0: frictionless), regularised below
+        /// 1 % of max(v0, v*).
         #[serde(default)]
+        #[schemars(extend("minimum" = 0, "maximum" = 1))]
         friction: f64,
     },
 }
@@ -115,7 +134,7 @@ impl Default for Loading {
 }
 
 /// Split of each triangle's pressure force among its three nodes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PressureSplit {
     /// By the signed circumcentric fractions of the initial triangle (matches the Voronoi masses).
@@ -129,7 +148,8 @@ pub enum PressureSplit {
 const MAX_CONTACT_STIFFNESS: f64 = 100.0;
 
 impl Loading {
-    /// Range checks of the load's fields, naming the field (`loading.X`) and the allowed range.
+    /// The rule the ranges cannot say: exactly one way of giving the load's strength (the
+    /// ranges themselves are the declaration's, checked with the others).
     pub(super) fn validate(&self) -> Result<(), ConfigError> {
         match self {
             Loading::Impact {
@@ -139,43 +159,19 @@ impl Loading {
             Loading::Pressure {
                 pressure,
                 pressure_ratio,
-                leak_speed,
                 ..
-            } => {
-                check(
-                    "loading.leak_speed",
-                    *leak_speed,
-                    0.0,
-                    MAX_LEAK_SPEED,
-                    false,
-                )?;
-                match (pressure, pressure_ratio) {
-                    (Some(p), None) => check("loading.pressure", *p, 0.0, 1e15, false),
-                    (None, Some(r)) => check("loading.pressure_ratio", *r, 0.0, 1e5, false),
-                    _ => Err(err(
-                        "loading",
-                        "pressure needs exactly one of `pressure` (Pa, >= 0) or `pressure_ratio` (P0/P*, 0 ..= 1e5)".into(),
-                    )),
-                }
-            }
+            } => match (pressure, pressure_ratio) {
+                (Some(_), None) | (None, Some(_)) => Ok(()),
+                _ => Err(err(
+                    "loading",
+                    "pressure needs exactly one of `pressure` (Pa, >= 0) or `pressure_ratio` (P0/P*, 0 ..= 1e5)".into(),
+                )),
+            },
             Loading::Plate {
                 velocity,
                 energy_ratio,
-                gap,
-                contact_stiffness,
-                friction,
-            } => {
-                speed_or_energy("plate", "speed toward the plate", *velocity, *energy_ratio)?;
-                check("loading.gap", *gap, 0.0, 10.0, false)?;
-                check(
-                    "loading.contact_stiffness",
-                    *contact_stiffness,
-                    0.0,
-                    MAX_CONTACT_STIFFNESS,
-                    true,
-                )?;
-                check("loading.friction", *friction, 0.0, 1.0, false)
-            }
+                ..
+            } => speed_or_energy("plate", "speed toward the plate", *velocity, *energy_ratio),
         }
     }
 }
@@ -188,8 +184,7 @@ fn speed_or_energy(
     energy_ratio: Option<f64>,
 ) -> Result<(), ConfigError> {
     match (velocity, energy_ratio) {
-        (Some(v), None) => check("loading.velocity", v, 0.0, 1e12, false),
-        (None, Some(e)) => check("loading.energy_ratio", e, 0.0, 1e8, false),
+        (Some(_), None) | (None, Some(_)) => Ok(()),
         _ => Err(err(
             "loading",
             format!("{kind} needs exactly one of `velocity` ({speed}, m/s, 0 ..= 1e12) or `energy_ratio` (E0/E*, 0 ..= 1e8)"),

@@ -1,10 +1,11 @@
 //! The material model of the bonds: how they act (springs or beams), how their cross-sections
 //! and thresholds are drawn from the tessellation. Each choice is documented in docs/model.md.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// What a bond is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum BondModel {
     /// A central spring: stretching only, breaks at its tensile strain threshold (the paper).
@@ -18,7 +19,7 @@ pub enum BondModel {
 
 /// How a bond's cross-section width w is taken from the tessellation (the area is h w, the
 /// axial stiffness E h w / l).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum CrossSection {
     /// The dual Voronoi edge: consistent with the Voronoi masses, so a radial load strains
@@ -33,7 +34,7 @@ pub enum CrossSection {
 }
 
 /// How the breaking thresholds scatter from bond to bond.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ThresholdDistribution {
     /// eps_th uniform in eps_c [1 - s, 1 + s], s = `breaking_strain_spread` (0: all equal).

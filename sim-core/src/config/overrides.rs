@@ -1,6 +1,6 @@
 //! `--set key=value` overrides of a JSON configuration.
 
-use super::{err, ConfigError};
+use super::errors::{err, ConfigError};
 
 /// Applies a `key=value` override (dotted key, JSON value or a bare string) to a JSON config.
 pub fn apply_override(config: &mut serde_json::Value, assignment: &str) -> Result<(), ConfigError> {
@@ -22,18 +22,10 @@ pub fn apply_override(config: &mut serde_json::Value, assignment: &str) -> Resul
         }
         let leaf = parts[parts.len() - 1];
         node = obj.entry(part.to_string()).or_insert_with(|| {
-            // A missing `loading` object gets the kind its field implies.
+            // A missing `loading` object gets the kind whose declaration has the field.
             let mut m = serde_json::Map::new();
             if *part == "loading" {
-                let kind = match leaf {
-                    "velocity" | "energy_ratio" => Some("impact"),
-                    "pressure" | "pressure_ratio" | "pressure_split" | "vent" | "leak_speed" => {
-                        Some("pressure")
-                    }
-                    "gap" | "contact_stiffness" | "friction" => Some("plate"),
-                    _ => None,
-                };
-                if let Some(k) = kind {
+                if let Some(k) = super::schema::kind_of_loading_field(leaf) {
                     m.insert("kind".into(), serde_json::Value::String(k.into()));
                 }
             }

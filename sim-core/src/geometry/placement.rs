@@ -16,7 +16,17 @@ use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
 
 /// How the points are placed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    Default,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Placement {
     /// Random sequential adsorption with a minimum separation (the default).
