@@ -207,6 +207,11 @@ impl Server {
     }
 
     /// POSTs a run config and returns the new id (asserts 201).
+    /// POSTs `cfg` on the paper's springs ([`springs`]); returns the run's id.
+    pub fn submit_springs(&self, cfg: &serde_json::Value) -> String {
+        self.submit(&springs(cfg))
+    }
+
     pub fn submit(&self, cfg: &serde_json::Value) -> String {
         let r = crate::http::post_json(self.addr, "/api/runs", cfg);
         assert_eq!(r.status, 201, "POST /api/runs: {}", r.text());
@@ -270,25 +275,43 @@ impl Drop for Server {
     }
 }
 
-/// A small, quick run: impact loading, N nodes, `max_time` in R/c.
+/// configs/springs.json, the paper's original model (central springs, E0/E* = 1.2): the base
+/// of the tests that need bonds to break within a few R/c at small N, as the server's default
+/// (the crack-forming model of configs/paper-impact.json) does not.
+pub fn springs_config_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/springs.json")
+}
+
+/// `cfg` with the top-level fields it leaves out taken from configs/springs.json.
+pub fn springs(cfg: &serde_json::Value) -> serde_json::Value {
+    let text = std::fs::read_to_string(springs_config_path()).expect("read configs/springs.json");
+    let mut out: serde_json::Value = serde_json::from_str(&text).expect("springs.json is JSON");
+    for (k, v) in cfg.as_object().expect("a config is an object") {
+        out[k] = v.clone();
+    }
+    out
+}
+
+/// A small, quick run of the paper's springs: impact loading, N nodes, `max_time` in R/c.
 pub fn small_run(nodes: usize, max_time: f64, energy_ratio: f64) -> serde_json::Value {
-    serde_json::json!({
+    springs(&serde_json::json!({
         "nodes": nodes,
         "seed": 7,
         "max_time": max_time,
         "loading": {"kind": "impact", "energy_ratio": energy_ratio},
-    })
+    }))
 }
 
-/// A run that goes on until cancelled: a load too weak to break bonds (E0 = 0.1 E*), and a
-/// quiet window as long as the time limit (900 R/c, about 20 s at N = 3000).
+/// A run of the paper's springs that goes on until cancelled: a load too weak to break bonds
+/// (E0 = 0.1 E*), and a quiet window as long as the time limit (900 R/c, about 20 s at
+/// N = 3000).
 pub fn endless_run(nodes: usize) -> serde_json::Value {
-    serde_json::json!({
+    springs(&serde_json::json!({
         "nodes": nodes,
         "max_time": 900,
         "quiet_time": 900,
         "loading": {"kind": "impact", "energy_ratio": 0.1},
-    })
+    }))
 }
 
 /// Files of a run directory that only an interrupted write leaves: temporary files of atomic

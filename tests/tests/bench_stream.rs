@@ -70,7 +70,7 @@ fn one_run(s: &Server, cfg: &serde_json::Value, clients: usize, query: &str) -> 
     let (cpu0_server, cpu0_self) = (cpu_s(&pid), cpu_s("self"));
     let threads0 = cpu_by_thread(&pid);
     let t0 = Instant::now();
-    let id = s.submit(cfg);
+    let id = s.submit_springs(cfg);
     let threads: Vec<_> = (0..clients)
         .map(|_| {
             let (addr, id, query) = (s.addr, id.clone(), query.to_string());

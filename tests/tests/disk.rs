@@ -73,7 +73,7 @@ fn a_recording_cut_by_a_full_disk_is_not_served_and_the_state_says_what_is_on_di
     let data = disk.path().join("data");
     let mut s = Server::start(&data, &[]);
     // About 40 MB of recording on a 6 MiB disk.
-    let id = s.submit(&json!({"nodes": 3000, "max_time": 8, "record": true,
+    let id = s.submit_springs(&json!({"nodes": 3000, "max_time": 8, "record": true,
         "record_interval": 0.01, "loading": {"kind": "impact", "energy_ratio": 1.2}}));
     let st = s.wait_done(&id, Duration::from_secs(120));
     assert_eq!(st["has_recording"], false, "{st}");

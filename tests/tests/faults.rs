@@ -119,7 +119,7 @@ fn sigterm_ends_a_running_server_and_a_second_signal_ends_it_at_once() {
     // While a large mesh is being built (seconds) the first signal waits for it; the second
     // exits at once.
     let mut s = Server::start(data.path(), &["--max-nodes", "400000"]);
-    let big = s.submit(&json!({"nodes": 400000, "max_time": 1}));
+    let big = s.submit_springs(&json!({"nodes": 400000, "max_time": 1}));
     let t0 = Instant::now();
     while s.run_status(&big)["state"] != "running" {
         assert!(t0.elapsed() < Duration::from_secs(30));

@@ -26,7 +26,7 @@ fn both_layouts(s: &Server, id: &str) -> [StreamLog; 2] {
 }
 
 fn finished(s: &Server, cfg: serde_json::Value) -> String {
-    let id = s.submit(&cfg);
+    let id = s.submit_springs(&cfg);
     let status = s.wait_done(&id, Duration::from_secs(120));
     assert_eq!(status["state"], "completed", "{status}");
     id

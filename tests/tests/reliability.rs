@@ -121,7 +121,7 @@ fn runs_that_would_fill_memory_or_the_disk_or_never_end_are_refused_naming_the_f
     );
     assert!(m.contains("--max-series-rows"), "{m}");
     // The defaults and a README-sized run pass.
-    s.submit(&json!({"nodes": 500, "max_time": 0.5}));
+    s.submit_springs(&json!({"nodes": 500, "max_time": 0.5}));
     let health = get(s.addr, "/api/health").json();
     assert_eq!(health["limits"]["max_steps"], 10_000_000);
     assert_eq!(health["limits"]["max_series_rows"], 200_000);
@@ -134,7 +134,7 @@ fn a_run_over_the_bound_once_its_mesh_is_built_fails_before_its_first_step() {
     // the POST passes (about 900 steps estimated) and the exact check refuses (about 3700).
     let data = TempDir::new("exact");
     let s = Server::start(data.path(), &["--max-steps", "2000"]);
-    let id = s.submit(
+    let id = s.submit_springs(
         &json!({"nodes": 1000, "placement": "uniform", "max_time": 5,
                               "loading": {"kind": "impact", "energy_ratio": 0}}),
     );
@@ -171,11 +171,14 @@ fn the_cli_checks_out_and_the_cost_before_it_simulates() {
     assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
     assert!(took < Duration::from_secs(5), "{took:?}");
     let out = tmp.path().join("o");
-    // A bound of about 250k series rows (one per step), over the default 200k; with --force
-    // it runs, and its quiet stop ends it long before max_time.
+    // A bound of about 250k series rows (one per step of the paper's springs), over the
+    // default 200k; with --force it runs, and its quiet stop ends it long before max_time.
+    let springs = shellfrag_e2e::server::springs_config_path();
     let args = [
         "run",
         "-q",
+        "--config",
+        springs.to_str().unwrap(),
         "--set",
         "nodes=50",
         "--set",

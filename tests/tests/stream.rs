@@ -25,7 +25,7 @@ fn fifty_clients_one_stalled() {
         "loading": {"kind": "impact", "energy_ratio": 1.0},
     });
     let rss0 = s.rss_kib();
-    let id = s.submit(&cfg);
+    let id = s.submit_springs(&cfg);
 
     // The stalled client: upgrades, then never reads a byte.
     let stalled = connect(s.addr, &id, "fps=60").unwrap();
@@ -118,7 +118,7 @@ fn no_client_no_frames_and_fps_is_respected() {
     // Without a client the stream builds no frame: the only frames are the replay's stored key
     // frames (at most 128 whatever the run's length), so the sinks cost a small share of the
     // kernel's time.
-    let id = s.submit(
+    let id = s.submit_springs(
         &serde_json::json!({"nodes": 3000, "max_time": 20, "quiet_time": 20,
         "loading": {"kind": "impact", "energy_ratio": 1.5}}),
     );
@@ -182,7 +182,7 @@ fn run_watched_by(
     cfg: &serde_json::Value,
     queries: &[&str],
 ) -> (String, Vec<StreamLog>, serde_json::Value) {
-    let id = s.submit(cfg);
+    let id = s.submit_springs(cfg);
     let clients: Vec<_> = queries
         .iter()
         .map(|q| {
@@ -415,7 +415,7 @@ fn page_decoder_agrees(dir: &TempDir, reference: &StreamLog, compact: &StreamLog
 fn bad_stream_options_are_rejected_before_the_upgrade() {
     let dir = TempDir::new("opts");
     let s = Server::start(dir.path(), &[]);
-    let id = s.submit(&serde_json::json!({"nodes": 300, "max_time": 1}));
+    let id = s.submit_springs(&serde_json::json!({"nodes": 300, "max_time": 1}));
     for (q, field) in [
         ("positions=f16", "positions"),
         ("ids=diff", "ids"),

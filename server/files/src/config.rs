@@ -6,7 +6,9 @@
 //! REST API answers 400 for the text and the shape, 422 for the ranges and the limits.
 
 use crate::cost::{CostLimits, RunCost};
-use sim_core::config::{apply_override, format_number, ConfigError, RunConfig};
+use sim_core::config::{
+    apply_override, format_number, with_product_defaults, ConfigError, RunConfig,
+};
 use std::path::{Path, PathBuf};
 
 /// Why a configuration was refused, by the step that refused it.
@@ -171,13 +173,29 @@ pub fn check_config(cfg: &RunConfig, limits: &Limits) -> Result<(), ConfigLoadEr
     }
 }
 
-/// The whole path: text, overrides, shape, ranges, limits.
+/// The whole path: text, overrides, shape, ranges, limits; a field left out gets the library's
+/// default ([`RunConfig::default`], the paper's springs: what the studies build on).
 pub fn load_config(
     text: &str,
     overrides: &[String],
     limits: &Limits,
 ) -> Result<RunConfig, ConfigLoadError> {
     let cfg = config_shape(config_value(text, overrides)?)?;
+    check_config(&cfg, limits)?;
+    Ok(cfg)
+}
+
+/// The whole path of a run the CLI's `run` or the API is asked for: as [`load_config`], but a
+/// top-level field left out gets the product's default (configs/paper-impact.json, the
+/// crack-forming model), after the overrides.
+pub fn load_product_config(
+    text: &str,
+    overrides: &[String],
+    limits: &Limits,
+) -> Result<RunConfig, ConfigLoadError> {
+    let mut value = config_value(text, overrides)?;
+    with_product_defaults(&mut value).map_err(ConfigLoadError::Syntax)?;
+    let cfg = config_shape(value)?;
     check_config(&cfg, limits)?;
     Ok(cfg)
 }

@@ -17,7 +17,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{any, get};
 use axum::{Json, Router};
 use serde_json::{json, Value};
-use shellfrag_files::config::{body_text, load_config, Limits};
+use shellfrag_files::config::{body_text, load_product_config, Limits};
 use shellfrag_files::series::{read_series, series_column_names};
 use shellfrag_wire::protocol::PROTOCOL_VERSION;
 use sim_core::RunConfig;
@@ -29,6 +29,7 @@ use tower_http::trace::TraceLayer;
 pub fn router(app: Arc<App>) -> Router {
     let api = Router::new()
         .route("/health", get(health))
+        .route("/schema", get(config_schema))
         .route("/runs", get(list_runs).post(create_run))
         .route("/runs/{id}", get(get_run).delete(delete_run))
         .route("/runs/{id}/fragments", get(get_fragments))
@@ -89,6 +90,13 @@ async fn health(State(app): State<Arc<App>>) -> Json<Value> {
             "max_data_bytes": s.max_data_bytes,
         },
     }))
+}
+
+/// The JSON Schema of a run config, from the fields' one declaration: with the defaults a run
+/// gets for the fields it leaves out, the ranges the server checks, units and meanings. The
+/// page builds its form from it.
+async fn config_schema() -> Json<Value> {
+    Json(sim_core::config::schema())
 }
 
 fn links(id: &str) -> Value {
@@ -355,7 +363,7 @@ pub fn parse_config(bytes: &[u8], app: &App) -> Result<RunConfig, ApiError> {
         cost: Some(app.settings.cost),
     };
     body_text(bytes)
-        .and_then(|text| load_config(text, &[], &limits))
+        .and_then(|text| load_product_config(text, &[], &limits))
         .map_err(|e| {
             let status = match e.is_malformed() {
                 true => StatusCode::BAD_REQUEST,

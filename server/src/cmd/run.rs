@@ -3,7 +3,7 @@
 
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
-use shellfrag_files::config::{load_config, read_config_file, Limits};
+use shellfrag_files::config::{load_product_config, read_config_file, Limits};
 use shellfrag_files::cost::{CostLimits, RunCost};
 use shellfrag_files::export::Exporter;
 use shellfrag_files::output::RunFiles;
@@ -14,7 +14,8 @@ use std::path::PathBuf;
 /// Options of `shellfrag run`.
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    /// Run configuration (JSON). Without it, the defaults are used.
+    /// Run configuration (JSON). A field it leaves out gets the default of
+    /// configs/paper-impact.json (docs/config.md); configs/springs.json is the paper's model.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Override a field: `--set nodes=20000`, `--set loading.pressure_ratio=1.5` (repeatable).
@@ -56,7 +57,7 @@ pub struct RunArgs {
 
 pub fn main(args: RunArgs) -> Result<(), CliError> {
     let text = read_config_file(args.config.as_deref())?;
-    let cfg = load_config(&text, &args.set, &Limits::default())?;
+    let cfg = load_product_config(&text, &args.set, &Limits::default())?;
     // Before any work: an --out that cannot be a directory is bad input, not a late failure.
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::bad_input(format!("--out {}: {e}", args.out.display())))?;
