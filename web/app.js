@@ -5,7 +5,7 @@ import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY,
 import { ShellView } from './view3d.js';
 import { PlateView } from './plate.js';
 import { SeriesPlots, MassPlot } from './plots.js';
-import { buildConfig, clearErrors, showError, updateStrengthLabel } from './form.js';
+import { buildConfig, clearErrors, initForm, showError } from './form.js';
 import { Replay, showDownloads } from './replay.js';
 import { energyUnit } from './units.js';
 import { RunState } from './run_state.js';
@@ -32,7 +32,9 @@ const stream = new RunStream();
 const fragments = new FragmentUpdates(view, run);
 const counters = new Counters();
 const frameRate = new FrameRate(view, !params.has('fullres'));
-installTestHooks({ run, counters, view, plate, series, massPlot, replay, frameRate, showReplayFrame });
+// Whether the New run form has been built from GET /api/schema.
+const form = { built: false };
+installTestHooks({ run, counters, view, plate, series, massPlot, replay, frameRate, form, showReplayFrame });
 
 // ---------------------------------------------------------------- run state
 function resetRun(id) {
@@ -267,8 +269,6 @@ async function loadSeries(id, summary) {
 }
 
 // ---------------------------------------------------------------- form
-$('f-kind').addEventListener('change', updateStrengthLabel);
-$('f-strength-as').addEventListener('change', updateStrengthLabel);
 
 $('run-form').addEventListener('submit', async (ev) => {
   ev.preventDefault();
@@ -397,7 +397,11 @@ function startRenderLoop() {
 }
 startRenderLoop();
 
-updateStrengthLabel();
+// The form is built from the server's schema; Start waits for it.
+$('start').disabled = true;
+initForm()
+  .then(() => { $('start').disabled = false; form.built = true; })
+  .catch((e) => { showError(null, `the form could not be built: ${e}`); reportError(`form: ${e}`); });
 checkHealth();
 loadRuns();
 setInterval(checkHealth, 15000);

@@ -1,10 +1,15 @@
-// The "New run" form: the RunConfig it sends (POST /api/runs) and the server's errors shown
-// next to the inputs they name. The advanced fields sit behind a <details> disclosure; their
-// defaults are the paper's impact config (configs/paper-impact.json). The plate's own fields
-// (gap, contact stiffness, friction) show only for the plate loading; venting and the gas leak
-// apply to pressure only.
+// The "New run" form, built from the run config's JSON Schema that the server serves
+// (GET /api/schema, generated from the one declaration of the fields): one input per field with
+// the server's default, its range and unit as a hint and its meaning as a tooltip. The fields
+// marked `x-basic` come first, the others sit behind the Advanced disclosure; each loading kind
+// has its own group of fields, shown when it is chosen. The RunConfig it sends (POST /api/runs)
+// leaves an empty input out (the server's default), and the server's errors are shown next to
+// the inputs they name.
 
 const $ = (id) => document.getElementById(id);
+
+/** The loaded schema (set by initForm). */
+let schema = null;
 
 function numberOrRaw(text) {
   const s = text.trim();
@@ -13,44 +18,179 @@ function numberOrRaw(text) {
   return Number.isFinite(x) ? x : s;
 }
 
-/** Number inputs of the form: RunConfig field -> input id. */
-const NUMBER_FIELDS = {
-  nodes: 'f-nodes', seed: 'f-seed', breaking_strain: 'f-strain', damping: 'f-damping',
-  max_time: 'f-max-time', quiet_time: 'f-quiet-time', thickness: 'f-thickness',
-  rotational_damping: 'f-rot-damping', fragment_damping: 'f-frag-damping',
-  fragment_damping_start: 'f-frag-damping-start', dt_fraction: 'f-dt-fraction',
-  relax_fraction: 'f-relax-fraction',
-};
-/** Choices of the form: RunConfig field -> select id. */
-const CHOICE_FIELDS = { bond_model: 'f-bond-model', cross_section: 'f-cross-section', integrator: 'f-integrator' };
-/** The plate's inputs: loading field -> input id. */
-const PLATE_FIELDS = { gap: 'f-gap', contact_stiffness: 'f-contact-stiffness', friction: 'f-friction' };
+/** `f-` and the dotted field path with `-` for `_` and `.`: `f-breaking-strain`, `f-pressure-leak-speed`. */
+export function inputId(path) {
+  return 'f-' + path.replace(/[._]/g, '-');
+}
 
-/** The `loading` of the form: impact and plate by energy ratio or speed (`f-strength-as`). */
+function types(prop) {
+  return Array.isArray(prop.type) ? prop.type : [prop.type];
+}
+
+/** The choices of an enumerated field: [value, meaning] pairs, or null. */
+function choices(prop) {
+  if (Array.isArray(prop.oneOf) && prop.oneOf.every((v) => typeof v.const === 'string')) {
+    return prop.oneOf.map((v) => [v.const, v.description || '']);
+  }
+  if (Array.isArray(prop.enum)) return prop.enum.map((v) => [v, '']);
+  return null;
+}
+
+function short(x) {
+  return Math.abs(x) >= 1e5 ? x.toExponential().replace('e+', 'e') : String(x);
+}
+
+/** `(0, 1]` from minimum / exclusiveMinimum / maximum, as docs/config.md writes it. */
+function rangeText(prop) {
+  const lo = prop.exclusiveMinimum ?? prop.minimum;
+  const hi = prop.exclusiveMaximum ?? prop.maximum;
+  if (lo === undefined && hi === undefined) return '';
+  if (types(prop).includes('integer') && hi === undefined) return '';
+  const lb = prop.exclusiveMinimum !== undefined ? '(' : '[';
+  const rb = prop.exclusiveMaximum !== undefined ? ')' : ']';
+  return `${lb}${lo === undefined ? '-∞' : short(lo)}, ${hi === undefined ? '∞' : short(hi)}${rb}`;
+}
+
+function element(tag, attrs = {}, text = '') {
+  const el = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) if (v !== undefined && v !== null) el.setAttribute(k, v);
+  if (text) el.textContent = text;
+  return el;
+}
+
+/** One field: a select, a checkbox or a text input, with the default `value` filled in. */
+function fieldElement(path, prop, value) {
+  const id = inputId(path);
+  const name = path.split('.').pop();
+  const label = name.replace(/_/g, ' ');
+  const field = element('div', { class: 'field', 'data-field': path, title: prop.description || '' });
+  const list = choices(prop);
+  let input;
+  if (list) {
+    field.append(element('label', { for: id }, label));
+    input = element('select', { id, name });
+    for (const [v, about] of list) {
+      const option = element('option', { value: v, title: about }, v.replace(/_/g, ' '));
+      if (v === value) option.selected = true;
+      input.append(option);
+    }
+    field.append(input);
+  } else if (types(prop).includes('boolean')) {
+    field.classList.add('check');
+    input = element('input', { id, name, type: 'checkbox' });
+    input.checked = value === true;
+    const l = element('label');
+    l.append(input, ` ${label}`);
+    field.append(l);
+  } else {
+    field.append(element('label', { for: id }, label));
+    const numeric = types(prop).includes('integer') ? 'numeric' : 'decimal';
+    input = element('input', { id, name, type: 'text', inputmode: numeric, placeholder: value === null ? 'default' : undefined });
+    input.value = value === null || value === undefined ? '' : String(value);
+    field.append(input);
+  }
+  const hint = [rangeText(prop), prop['x-unit']].filter(Boolean).join(' ');
+  if (hint) field.append(element('div', { class: 'hint' }, hint));
+  field.append(element('div', { class: 'field-error', role: 'alert' }));
+  return field;
+}
+
+function loadingVariants() {
+  return schema.properties.loading.oneOf;
+}
+
+function variantKind(variant) {
+  return variant.properties.kind.const;
+}
+
+/** The kind select and, per kind, its group of fields (the served default's kind chosen). */
+function buildLoadingFields(container) {
+  const loading = schema.properties.loading;
+  const byDefault = loading.default || {};
+  const kindField = element('div', { class: 'field', 'data-field': 'loading.kind loading', title: loading.description || '' });
+  kindField.append(element('label', { for: 'f-kind' }, 'loading'));
+  const select = element('select', { id: 'f-kind', name: 'kind' });
+  for (const variant of loadingVariants()) {
+    const kind = variantKind(variant);
+    const option = element('option', { value: kind, title: variant.description || '' }, kind);
+    if (kind === byDefault.kind) option.selected = true;
+    select.append(option);
+  }
+  kindField.append(select, element('div', { class: 'field-error', role: 'alert' }));
+  container.append(kindField);
+  for (const variant of loadingVariants()) {
+    const kind = variantKind(variant);
+    const group = element('div', { id: `loading-${kind}`, class: 'row2 loading-kind', 'data-kind': kind });
+    for (const [name, prop] of Object.entries(variant.properties)) {
+      if (name === 'kind') continue;
+      const value = kind === byDefault.kind && name in byDefault ? byDefault[name] : prop.default ?? null;
+      const field = fieldElement(`loading.${name}`, prop, value);
+      field.querySelector('input, select').id = inputId(`${kind}.${name}`);
+      field.querySelector('label').setAttribute('for', inputId(`${kind}.${name}`));
+      group.append(field);
+    }
+    container.append(group);
+  }
+  select.addEventListener('change', showChosenKind);
+}
+
+/** Shows the chosen loading kind's fields only. */
+function showChosenKind() {
+  const kind = $('f-kind').value;
+  for (const group of document.querySelectorAll('.loading-kind')) group.hidden = group.dataset.kind !== kind;
+}
+
+/** Builds the form from the served schema into #basic-fields and #advanced-fields. */
+export async function initForm() {
+  const r = await fetch('/api/schema');
+  if (!r.ok) throw new Error(`GET /api/schema: HTTP ${r.status}`);
+  schema = await r.json();
+  const basic = $('basic-fields');
+  const advanced = $('advanced-fields');
+  basic.replaceChildren();
+  advanced.replaceChildren();
+  for (const name of schema['x-order']) {
+    const prop = schema.properties[name];
+    if (name === 'loading') {
+      buildLoadingFields($('loading-fields'));
+      continue;
+    }
+    (prop['x-basic'] ? basic : advanced).append(fieldElement(name, prop, prop.default ?? null));
+  }
+  showChosenKind();
+}
+
+/** The value of a field's input, or undefined for an empty one. */
+function inputValue(input) {
+  if (input.type === 'checkbox') return input.checked;
+  if (input.tagName === 'SELECT') return input.value || undefined;
+  return numberOrRaw(input.value);
+}
+
+/** The `loading` of the form: the chosen kind and the non-empty fields of its group. */
 function buildLoading() {
   const kind = $('f-kind').value;
-  const strength = numberOrRaw($('f-strength').value);
-  if (kind === 'pressure') {
-    const loading = { kind, pressure_ratio: strength, vent: $('f-vent').checked, leak_speed: numberOrRaw($('f-leak-speed').value) };
-    // A sealed gas (0, the default) is left out, as the server writes it.
-    if (loading.leak_speed === undefined || loading.leak_speed === 0) delete loading.leak_speed;
-    return loading;
+  const loading = { kind };
+  for (const input of $(`loading-${kind}`).querySelectorAll('input, select')) {
+    const v = inputValue(input);
+    if (v !== undefined) loading[input.name] = v;
   }
-  const loading = { kind, [$('f-strength-as').value]: strength };
-  if (kind === 'plate') for (const [field, id] of Object.entries(PLATE_FIELDS)) loading[field] = numberOrRaw($(id).value);
-  for (const k of Object.keys(loading)) if (loading[k] === undefined) delete loading[k];
+  // A sealed gas (a leak speed of 0, the default) is left out, as the server writes it.
+  if (loading.leak_speed === 0) delete loading.leak_speed;
   return loading;
 }
 
 /** The RunConfig the form would send; an empty input is left out (the server's default). */
 export function buildConfig() {
-  const loading = buildLoading();
   const cfg = {};
-  for (const [field, id] of Object.entries(NUMBER_FIELDS)) cfg[field] = numberOrRaw($(id).value);
-  for (const [field, id] of Object.entries(CHOICE_FIELDS)) cfg[field] = $(id).value || undefined;
-  cfg.record = $('f-record').checked;
-  cfg.loading = loading;
-  for (const k of Object.keys(cfg)) if (cfg[k] === undefined) delete cfg[k];
+  for (const name of schema['x-order']) {
+    if (name === 'loading') {
+      cfg.loading = buildLoading();
+      continue;
+    }
+    const v = inputValue($(inputId(name)));
+    if (v !== undefined) cfg[name] = v;
+  }
   // A missing strength is left for the server to name.
   return cfg;
 }
@@ -65,7 +205,8 @@ export function showError(field, message) {
   let target = null;
   if (field) {
     const f = String(field).replace(/^\./, '');
-    const fields = [...document.querySelectorAll('.field[data-field]')];
+    // Of a loading field, the one of the chosen kind (the others are hidden).
+    const fields = [...document.querySelectorAll('.field[data-field]')].filter((el) => !el.closest('[hidden]'));
     target = fields.find((el) => el.dataset.field.split(' ').includes(f))
       || fields.find((el) => el.dataset.field.split(' ').some((n) => f.startsWith(n + '.') || f.startsWith(n + '[')))
       || null;
@@ -79,18 +220,4 @@ export function showError(field, message) {
   } else {
     $('form-error').textContent = field ? `${field}: ${message}` : message;
   }
-}
-
-/** The strength input's label and hint for the loading, and which inputs apply to it. */
-export function updateStrengthLabel() {
-  const kind = $('f-kind').value;
-  const pressure = kind === 'pressure';
-  const speed = !pressure && $('f-strength-as').value === 'velocity';
-  $('f-strength-label').textContent = pressure ? 'Pressure P0 / P*' : speed ? 'Speed v0 (m/s)' : 'Energy E0 / E*';
-  $('f-strength-hint').textContent = pressure ? 'P* = 2 E h εc / R (ideal burst pressure)'
-    : speed ? (kind === 'plate' ? 'toward the plate' : 'radial, outward') : 'E* = M v*² / 2, v* = εc √(2E/ρ)';
-  $('f-strength-as-field').hidden = pressure;
-  $('plate-fields').hidden = kind !== 'plate';
-  $('f-vent').disabled = !pressure;
-  $('f-leak-speed').disabled = !pressure;
 }

@@ -9,7 +9,7 @@ import { pageErrors } from './page_errors.js';
 
 /** `page`: the page's parts (app.js); `showReplayFrame` draws a frame message as the replay does. */
 export function installTestHooks(page) {
-  const { run, counters, view, plate, series, massPlot, replay, frameRate, showReplayFrame } = page;
+  const { run, counters, view, plate, series, massPlot, replay, frameRate, form, showReplayFrame } = page;
   window.__shellfrag = {
     get state() { return run.state; },
     get runId() { return run.id; },
@@ -28,6 +28,8 @@ export function installTestHooks(page) {
     },
     get lastSummary() { return run.summary; },
     get endMessage() { return run.endMessage; },
+    // The New run form has been built from GET /api/schema.
+    get formBuilt() { return form.built; },
     // The F(m) plot of the summary's fragment masses.
     get fm() { return run.summary ? { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y } : { points: 0 }; },
     get errors() { return pageErrors(); },

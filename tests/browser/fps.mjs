@@ -6,7 +6,7 @@
 // the rendering throughput, not the rate frames arrive at), starts a run through the form and
 // samples window.__stats once per second while the run streams.
 
-import { launch } from './lib.mjs';
+import { launch, strengthInput } from './lib.mjs';
 
 const [base = 'http://127.0.0.1:3000', nodes = '100000', seconds = '10', energy = '1.2'] = process.argv.slice(2);
 const { context, close } = await launch({ width: 1400, height: 860 });
@@ -14,9 +14,9 @@ try {
   const page = context.pages()[0] || (await context.newPage());
   page.on('pageerror', (e) => console.error('pageerror:', e.message));
   await page.goto(`${base.replace(/\/$/, '')}/?${process.env.FPS_NOBENCH ? '' : 'bench'}${process.env.FPS_QUERY || ''}`);
-  await page.waitForFunction(() => window.__stats && window.__stats.rafCount > 2);
+  await page.waitForFunction(() => window.__stats && window.__stats.rafCount > 2 && window.__shellfrag.formBuilt);
   await page.fill('#f-nodes', nodes);
-  await page.fill('#f-strength', energy);
+  await page.fill(strengthInput('impact'), energy);
   await page.click('#start');
   await page.waitForFunction(() => window.__shellfrag.frames > 0, null, { timeout: 300_000 });
   // Optionally wait for the break-up (FPS_WAIT_BROKEN broken bonds) before measuring.

@@ -47,7 +47,7 @@ try {
 /** The live part: the default scene at `nodes` through the form, fps during the break-up. */
 async function measureLive(page) {
   await page.goto(`${base}/?bench`);
-  await page.waitForFunction(() => window.__stats && window.__stats.rafCount > 2);
+  await page.waitForFunction(() => window.__stats && window.__stats.rafCount > 2 && window.__shellfrag.formBuilt);
   await page.fill('#f-nodes', nodes);
   await page.click('#start');
   await page.waitForFunction(() => window.__shellfrag.topology && window.__shellfrag.frames > 0, null, { timeout: 300_000 });

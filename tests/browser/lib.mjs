@@ -98,6 +98,9 @@ export async function openViewer(browser, url, pageErrors) {
   page.on('pageerror', (e) => pageErrors.push(e.message));
   page.on('console', (m) => { if (m.type() === 'error') console.log(`[page] ${m.text()}`); });
   await page.goto(url);
-  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2);
+  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2 && window.__shellfrag.formBuilt);
   return page;
 }
+
+/** The form's input of a loading kind's strength in natural units (E0/E* or P0/P*). */
+export const strengthInput = (kind) => (kind === 'pressure' ? '#f-pressure-pressure-ratio' : `#f-${kind}-energy-ratio`);

@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { launch, countNonBackground, api as request, finishedRun, openViewer } from './lib.mjs';
+import { launch, countNonBackground, api as request, finishedRun, openViewer, strengthInput } from './lib.mjs';
 
 const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -62,12 +62,12 @@ async function lowestNode(id) {
 
 test('the form submits a plate throw and the page draws the plate under the shell, at its height', { timeout: 180_000 }, async () => {
   await page.selectOption('#f-kind', 'plate');
-  assert.equal(await page.isVisible('#plate-fields'), true, 'the plate fields show for the plate loading');
-  await page.fill('#f-strength', '0.3');
+  assert.equal(await page.isVisible('#loading-plate'), true, 'the plate fields show for the plate loading');
+  await page.fill(strengthInput('plate'), '0.3');
   await page.fill('#f-nodes', '2000');
-  await page.fill('#f-gap', String(GAP));
-  await page.fill('#f-contact-stiffness', '2');
-  await page.fill('#f-friction', '0.2');
+  await page.fill('#f-plate-gap', String(GAP));
+  await page.fill('#f-plate-contact-stiffness', '2');
+  await page.fill('#f-plate-friction', '0.2');
   await page.evaluate(() => { document.getElementById('advanced').open = true; });
   await page.fill('#f-max-time', '6');
   const want = { kind: 'plate', energy_ratio: 0.3, gap: GAP, contact_stiffness: 2, friction: 0.2 };
@@ -130,16 +130,15 @@ test('an impact run opened after the plate throw shows no plate', { timeout: 120
   assert.equal((await page.evaluate(() => window.__shellfrag.plate)).shown, true, 'the reopened plate throw shows its plate');
 });
 
-for (const [label, fill, field, as] of [
-  ['gap -1', ['#f-gap', '-1'], 'loading.gap', 'energy_ratio'],
-  ['contact stiffness 0', ['#f-contact-stiffness', '0'], 'loading.contact_stiffness', 'energy_ratio'],
-  ['friction 2', ['#f-friction', '2'], 'loading.friction', 'energy_ratio'],
-  ['speed -1', ['#f-strength', '-1'], 'loading.velocity', 'velocity'],
+for (const [label, fill, field] of [
+  ['gap -1', ['#f-plate-gap', '-1'], 'loading.gap'],
+  ['contact stiffness 0', ['#f-plate-contact-stiffness', '0'], 'loading.contact_stiffness'],
+  ['friction 2', ['#f-plate-friction', '2'], 'loading.friction'],
+  ['speed -1', ['#f-plate-velocity', '-1'], 'loading.velocity'],
 ]) {
   test(`invalid plate input (${label}) shows the server's error next to the field`, { timeout: 30_000 }, async () => {
     await page.selectOption('#f-kind', 'plate');
-    await page.selectOption('#f-strength-as', as);
-    await page.fill('#f-strength', '0.3');
+    await page.fill(strengthInput('plate'), '0.3');
     await page.fill('#f-nodes', '2000');
     await page.fill(fill[0], fill[1]);
     const cfg = await page.evaluate(() => window.__shellfragBuildConfig());
@@ -152,8 +151,7 @@ for (const [label, fill, field, as] of [
     await err.waitFor({ state: 'visible', timeout: 10_000 });
     assert.equal((await err.textContent()).trim(), direct.body.error);
     await page.screenshot({ path: path.join(ARTIFACTS, `plate-error-${field}.png`) });
-    await page.fill(fill[0], { 'loading.gap': String(GAP), 'loading.contact_stiffness': '1', 'loading.friction': '0' }[field] || '0.3');
-    await page.selectOption('#f-strength-as', 'energy_ratio');
+    await page.fill(fill[0], { 'loading.gap': String(GAP), 'loading.contact_stiffness': '1', 'loading.friction': '0' }[field] || '');
   });
 }
 

@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { launch, api as request, finishedRun as finishedRunAt } from './lib.mjs';
+import { launch, api as request, finishedRun as finishedRunAt, strengthInput } from './lib.mjs';
 
 const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -252,8 +252,8 @@ test('each frame drawn shows its positions and fragment colours, as a fresh page
 
 test('the advanced fields sit behind a closed disclosure and reach the config', { timeout: 30_000 }, async () => {
   await page.goto(`${BASE}/`);
-  await page.waitForFunction(() => window.__shellfrag && window.__stats.rafCount > 2);
-  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rot-damping', '#f-frag-damping', '#f-frag-damping-start', '#f-dt-fraction', '#f-relax-fraction', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-vent', '#f-leak-speed'];
+  await page.waitForFunction(() => window.__shellfrag && window.__stats.rafCount > 2 && window.__shellfrag.formBuilt);
+  const advanced = ['#f-max-time', '#f-quiet-time', '#f-thickness', '#f-rotational-damping', '#f-fragment-damping', '#f-fragment-damping-start', '#f-dt-fraction', '#f-relax-fraction', '#f-bond-model', '#f-cross-section', '#f-integrator', '#f-placement', '#f-poisson-ratio', '#f-weibull-shape', '#f-radius'];
   assert.equal(await page.evaluate(() => document.getElementById('advanced').open), false, 'closed by default');
   for (const sel of advanced) {
     assert.ok(await page.evaluate((s) => !!document.querySelector(`details#advanced ${s}`), sel), `${sel} inside the disclosure`);
@@ -267,21 +267,22 @@ test('the advanced fields sit behind a closed disclosure and reach the config', 
   }
   assert.deepEqual(cfg.loading, paper.loading);
   await page.click('#advanced summary');
-  for (const sel of advanced.slice(0, 11)) assert.ok(await page.isVisible(sel), `${sel} shown when open`);
+  for (const sel of advanced) assert.ok(await page.isVisible(sel), `${sel} shown when open`);
   await page.fill('#f-max-time', '7');
   await page.selectOption('#f-integrator', 'gear');
   // Gear cannot take the fragment damping: the server says so at that field.
   await page.click('#start');
   await page.waitForFunction(() => document.querySelector('[data-field="fragment_damping"] .field-error').textContent.includes('velocity_verlet'), null, { timeout: 10_000 });
-  await page.fill('#f-frag-damping', '0');
+  await page.fill('#f-fragment-damping', '0');
   await page.selectOption('#f-bond-model', 'spring');
   await page.selectOption('#f-kind', 'pressure');
-  await page.check('#f-vent');
-  await page.fill('#f-leak-speed', '2000');
+  await page.fill(strengthInput('pressure'), '0.5');
+  await page.check('#f-pressure-vent');
+  await page.fill('#f-pressure-leak-speed', '2000');
   // Out of range: the server names the field, and the form shows it there.
   await page.click('#start');
   await page.waitForFunction(() => document.querySelector('[data-field="loading.leak_speed"] .field-error').textContent.includes('1000'), null, { timeout: 10_000 });
-  await page.fill('#f-leak-speed', '0.5');
+  await page.fill('#f-pressure-leak-speed', '0.5');
   const changed = await page.evaluate(() => window.__shellfragBuildConfig());
   assert.equal(changed.max_time, 7);
   assert.equal(changed.integrator, 'gear');

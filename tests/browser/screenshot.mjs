@@ -8,7 +8,7 @@
 // docs/img/plate_page.png `... 2000 2 plate`, each reduced to 256 colours with
 // `pngquant --quality 70-95 --speed 1` (Debian package pngquant).
 
-import { launch } from './lib.mjs';
+import { launch, strengthInput } from './lib.mjs';
 
 const [base = 'http://127.0.0.1:3000', out = 'viewer.png', nodes = '20000', strength = '1.2', kind = 'impact'] =
   process.argv.slice(2);
@@ -17,9 +17,9 @@ const browser = await launch({ width: 1280, height: 760 });
 try {
   const page = browser.context.pages()[0] || (await browser.context.newPage());
   await page.goto(`${base.replace(/\/$/, '')}/`);
-  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2);
+  await page.waitForFunction(() => window.__shellfrag && window.__stats && window.__stats.rafCount > 2 && window.__shellfrag.formBuilt);
   await page.selectOption('#f-kind', kind);
-  await page.fill('#f-strength', strength);
+  await page.fill(strengthInput(kind), strength);
   await page.fill('#f-nodes', nodes);
   const before = await page.evaluate(() => window.__shellfrag.runId);
   await page.click('#start');

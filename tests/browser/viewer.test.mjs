@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { launch, countNonBackground, countHoles, api as request, finishedRun as finishedRunAt, openViewer } from './lib.mjs';
+import { launch, countNonBackground, countHoles, api as request, finishedRun as finishedRunAt, openViewer, strengthInput } from './lib.mjs';
 
 const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$/, '');
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -42,7 +42,7 @@ const finishedRun = (config) => finishedRunAt(BASE, config);
 
 test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, async () => {
   await page.selectOption('#f-kind', 'impact');
-  await page.fill('#f-strength', '0.9');
+  await page.fill(strengthInput('impact'), '0.9');
   await page.fill('#f-nodes', '20000');
   const before = await page.evaluate(() => window.__shellfrag.runId);
   await page.click('#start');
@@ -71,10 +71,10 @@ test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, asy
 
 test('a run started through the form streams, finishes and shows the REST summary', { timeout: 150_000 }, async () => {
   await page.selectOption('#f-kind', RUN.kind);
-  await page.fill('#f-strength', RUN.strength);
+  await page.fill(strengthInput(RUN.kind), RUN.strength);
   await page.fill('#f-nodes', String(RUN.nodes));
   await page.fill('#f-seed', '1');
-  await page.fill('#f-strain', '0.02');
+  await page.fill('#f-breaking-strain', '0.02');
   await page.fill('#f-damping', '0');
   const before = await page.evaluate(() => window.__shellfrag.runId);
   await page.click('#start');
@@ -236,15 +236,15 @@ test('each coarse level of detail draws the whole shell, with fewer triangles', 
 });
 
 for (const [label, fill, field, kind] of [
-  ['breaking strain -1', ['#f-strain', '-1'], 'breaking_strain', 'impact'],
+  ['breaking strain -1', ['#f-breaking-strain', '-1'], 'breaking_strain', 'impact'],
   ['nodes 1', ['#f-nodes', '1'], 'nodes', 'impact'],
-  ['pressure ratio -1', ['#f-strength', '-1'], 'loading.pressure_ratio', 'pressure'],
+  ['pressure ratio -1', [strengthInput('pressure'), '-1'], 'loading.pressure_ratio', 'pressure'],
 ]) {
   test(`invalid input (${label}) shows the server's error next to the field`, { timeout: 30_000 }, async () => {
     await page.selectOption('#f-kind', kind);
     await page.fill('#f-nodes', '3000');
-    await page.fill('#f-strain', '0.02');
-    await page.fill('#f-strength', '1.2');
+    await page.fill('#f-breaking-strain', '0.02');
+    await page.fill(strengthInput(kind), '1.2');
     await page.fill(fill[0], fill[1]);
     // What the server says about this config, asked directly.
     const cfg = await page.evaluate(() => window.__shellfragBuildConfig());
