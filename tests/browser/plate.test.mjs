@@ -147,7 +147,7 @@ for (const [label, fill, field] of [
     assert.equal(direct.body.field, field);
     assert.match(direct.body.error, /must be in [[(]/, 'the message gives the allowed range');
     await page.click('#start');
-    const err = page.locator(`.field[data-field~="${field}"] .field-error`);
+    const err = page.locator(`#loading-plate .field[data-field~="${field}"] .field-error`);
     await err.waitFor({ state: 'visible', timeout: 10_000 });
     assert.equal((await err.textContent()).trim(), direct.body.error);
     await page.screenshot({ path: path.join(ARTIFACTS, `plate-error-${field}.png`) });
