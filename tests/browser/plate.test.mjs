@@ -63,6 +63,7 @@ async function lowestNode(id) {
 test('the form submits a plate throw and the page draws the plate under the shell, at its height', { timeout: 180_000 }, async () => {
   await page.selectOption('#f-kind', 'plate');
   assert.equal(await page.isVisible('#loading-plate'), true, 'the plate fields show for the plate loading');
+  assert.equal(await page.isVisible('#loading-impact'), false, 'the other kinds\' fields do not');
   await page.fill(strengthInput('plate'), '0.3');
   await page.fill('#f-nodes', '2000');
   await page.fill('#f-plate-gap', String(GAP));
