@@ -2,9 +2,10 @@
 //! free port and a temporary data directory ([`server`]), a small blocking HTTP/1.1 client
 //! ([`http`]) and a reference client of the stream protocol of docs/protocol.md that decodes
 //! every message byte by byte ([`protocol`], [`client`]); the workspace's import graph from
-//! its `use` lines ([`module_graph`]).
+//! its `use` lines ([`module_graph`]); the repository paths the documents name ([`doc_paths`]).
 
 pub mod client;
+pub mod doc_paths;
 pub mod http;
 pub mod module_graph;
 pub mod protocol;
