@@ -87,7 +87,11 @@ pub fn named_paths(text: &str, doc: &Path) -> Vec<NamedPath> {
                 on_line.push(path);
             }
         }
-        found.extend(on_line.into_iter().map(|path| NamedPath { line: i + 1, path }));
+        found.extend(
+            on_line
+                .into_iter()
+                .map(|path| NamedPath { line: i + 1, path }),
+        );
     }
     found
 }
