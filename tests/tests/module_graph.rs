@@ -1,9 +1,9 @@
 //! The house rules for imports, read from every crate's `use` lines: no cycle between the
-//! modules of a crate, none between the folders of one parent, and no crate importing one of
-//! its own layer or above.
+//! modules of a crate, none between the folders of one parent, no module importing its own
+//! ancestor, and no crate importing one of its own layer or above.
 
 use shellfrag_e2e::module_graph::{
-    crates_used, cycles, folder_cycles, imports, read_crate, Import,
+    crates_used, cycles, folder_cycles, imports, read_crate, upward_imports, Import,
 };
 use std::path::{Path, PathBuf};
 
@@ -85,6 +85,22 @@ fn no_module_imports_form_a_cycle() {
 #[test]
 fn no_folders_of_one_parent_need_each_other() {
     assert_no_cycles("folders that import each other", folder_cycles);
+}
+
+#[test]
+fn no_module_imports_its_own_ancestor() {
+    let mut found = Vec::new();
+    for (name, imports) in all_imports() {
+        for i in upward_imports(&imports) {
+            found.push(format!("{name}: {} -> {} ({})", i.from, i.to, i.at));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "modules importing their parent or the crate root (import from the module that \
+         defines the item):\n{}",
+        found.join("\n")
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! file in web/ is not that text, and `cargo run -p shellfrag-palette --example palette_js >
 //! web/palette.js` rewrites it.
 
-use crate::{hex, FRAGMENT_COLOURS, LARGEST_COLOUR};
+use crate::colours::{hex, FRAGMENT_COLOURS, LARGEST_COLOUR};
 use std::fmt::Write;
 
 /// Colours per line of the generated array.
