@@ -61,8 +61,12 @@ class Frame:
 def main() -> int:
     out, export = WORK / "out", WORK / "export"
     cfg = WORK / "c.json"
-    cfg.write_text(json.dumps({"nodes": NODES, "seed": SEED, "max_time": 8,
-                               "loading": {"kind": "impact", "energy_ratio": 1.2}}))
+    # The paper's springs (configs/springs.json), whose thickness `shellfrag mesh`'s default
+    # areal density assumes, shattered at E0/E* = 1.2.
+    springs = json.loads((Path(__file__).resolve().parents[2] / "configs" / "springs.json").read_text())
+    springs.update({"nodes": NODES, "seed": SEED, "max_time": 8,
+                    "loading": {"kind": "impact", "energy_ratio": 1.2}})
+    cfg.write_text(json.dumps(springs))
     p = run(["run", "--config", str(cfg), "--out", str(out), "--quiet",
              "--export", str(export), "--export-interval", str(INTERVAL)])
     if p.returncode != 0:
