@@ -34,7 +34,10 @@ pub const MAX_NODES: usize = 4_000_000;
 /// units of the elastic transit time with c = sqrt(E/rho).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
-#[schemars(title = "RunConfig")]
+#[schemars(
+    title = "RunConfig",
+    description = "One shellfrag run. Lengths in m and times in s unless a field's unit says otherwise; times in R/c are in units of the elastic transit time, c = sqrt(E / rho)."
+)]
 pub struct RunConfig {
     /// Number of nodes N (and what fits in free memory).
     #[schemars(extend("minimum" = 4, "maximum" = MAX_NODES, "x-basic" = true))]
