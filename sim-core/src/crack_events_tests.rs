@@ -1,22 +1,11 @@
 use super::*;
+use crate::cracks::tests::broken as log;
 use crate::cracks::CrackStats;
 use crate::fragments::label_fragments;
 use crate::geometry::Placement;
 
 fn mesh() -> Mesh {
     Mesh::generate(600, 1.0, Placement::PoissonDisk, 0.5, 4).unwrap()
-}
-
-fn log(bonds: &[u32]) -> Vec<BrokenBond> {
-    bonds
-        .iter()
-        .enumerate()
-        .map(|(k, &bond)| BrokenBond {
-            bond,
-            step: k as u64,
-            time: k as f64,
-        })
-        .collect()
 }
 
 fn kinds(events: &[CrackEvent]) -> Vec<EventKind> {

@@ -154,12 +154,13 @@ impl CrackStats {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::fragments::label_fragments;
     use crate::geometry::Placement;
 
-    fn broken(bonds: &[u32]) -> Vec<BrokenBond> {
+    /// A log that breaks `bonds` in this order, one per step (also the crack events' tests').
+    pub(crate) fn broken(bonds: &[u32]) -> Vec<BrokenBond> {
         bonds
             .iter()
             .enumerate()
