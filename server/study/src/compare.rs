@@ -119,8 +119,9 @@ fn mean_se(v: &[f64]) -> (f64, f64) {
 fn histogram(masses: &[f64]) -> Vec<f64> {
     let mut h = vec![0.0; BINS];
     for &m in masses.iter().filter(|m| **m > 0.0) {
+        // Bin 0 holds (10^-0.5, 1], the last bin everything below 10^-6.5.
         let bin = (-2.0 * m.log10()).floor().max(0.0) as usize;
-        h[(BINS - 1).saturating_sub(bin.min(BINS - 1))] += 1.0;
+        h[bin.min(BINS - 1)] += 1.0;
     }
     h
 }
