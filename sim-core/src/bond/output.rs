@@ -1,7 +1,7 @@
 //! What one chunk's force evaluation hands back: the bonds it found broken or softened, its
 //! energy sums, and the scratch accumulators the kernels reuse from step to step.
 
-use crate::geometry::voronoi::V3;
+use super::accumulate::Slot;
 
 /// Results of one chunk of nodes; reused from step to step, so the kernel does not allocate.
 #[derive(Clone, Debug, Default)]
@@ -27,11 +27,11 @@ pub struct ChunkOutput {
     pub non_finite: bool,
     /// Spring and dashpot forces from lower nodes of the chunk, one slot per node plus one
     /// that takes the shares of nodes in other chunks (scratch).
-    pub(crate) spring_acc: Vec<V3>,
-    pub(crate) damp_acc: Vec<V3>,
+    pub(crate) spring_acc: Vec<Slot>,
+    pub(crate) damp_acc: Vec<Slot>,
     /// Torques and dashpot torques of the beams, the same way (scratch).
-    pub(crate) torque_acc: Vec<V3>,
-    pub(crate) torque_damp_acc: Vec<V3>,
+    pub(crate) torque_acc: Vec<Slot>,
+    pub(crate) torque_damp_acc: Vec<Slot>,
 }
 
 impl ChunkOutput {

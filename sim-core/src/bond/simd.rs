@@ -188,6 +188,18 @@ pub mod avx {
             unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
             a
         }
+        /// Writes the four values to `a` (one vector store).
+        #[inline(always)]
+        pub fn store(self, a: &mut [f64; 4]) {
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+        }
+    }
+
+    /// The four lanes of `v` as four rows (x_l, y_l, z_l, 0), one per lane, in registers.
+    #[inline(always)]
+    pub fn rows(v: super::V<F4>) -> [F4; 4] {
+        // SAFETY: see the module's note.
+        unsafe { transpose4([v.x.0, v.y.0, v.z.0, _mm256_setzero_pd()]) }
     }
 }
 
@@ -196,7 +208,7 @@ pub mod avx {
 pub struct F4([f64; 4]);
 
 #[cfg(not(target_arch = "x86_64"))]
-mod plain {
+pub(crate) mod plain {
     use super::{Real, F4};
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -263,6 +275,17 @@ mod plain {
         pub fn lanes(self) -> [f64; 4] {
             self.0
         }
+        /// Writes the four values to `a`.
+        pub fn store(self, a: &mut [f64; 4]) {
+            *a = self.0;
+        }
+    }
+
+    /// The four lanes of `v` as four rows (x_l, y_l, z_l, 0), one per lane.
+    pub fn rows(v: super::V<F4>) -> [F4; 4] {
+        let (x, y, z) = (v.x.0, v.y.0, v.z.0);
+        let row = |l: usize| F4([x[l], y[l], z[l], 0.0]);
+        [row(0), row(1), row(2), row(3)]
     }
 }
 
@@ -357,6 +380,15 @@ impl V<F4> {
             F4::new([a[0][1], a[1][1], a[2][1], a[3][1]]),
             F4::new([a[0][2], a[1][2], a[2][2], a[3][2]]),
         )
+    }
+    /// The four lanes as rows (x_l, y_l, z_l, 0), in registers where AVX2 runs: what the
+    /// accumulators add with one instruction per lane.
+    #[inline(always)]
+    pub fn rows(self) -> [F4; 4] {
+        #[cfg(target_arch = "x86_64")]
+        return avx::rows(self);
+        #[cfg(not(target_arch = "x86_64"))]
+        return plain::rows(self);
     }
     /// The four lanes as arrays.
     #[inline(always)]

@@ -6,12 +6,11 @@ use super::formulas::{
     axial_energy2, breaks, criterion, geometry, loads, rule_parts, Geometry, Loads, Params,
 };
 use super::row::BeamEntry;
-use crate::bond::accumulate::{add, energy_fraction, slots, sub};
+use crate::bond::accumulate::{add, energy_fraction, slots, sub, Slot};
 use crate::bond::dashpot::dashpot_force;
 use crate::bond::node_pass::NodeView;
 use crate::bond::simd::{M, V};
 use crate::bond::table::{BondTable, Entry};
-use crate::geometry::voronoi::V3;
 use glam::{DMat3, DQuat, DVec3};
 
 /// What the beam kernel reads.
@@ -30,10 +29,10 @@ pub(super) struct Inputs<'a, L> {
 /// The accumulators of a chunk's bond loop (see the spring kernel's `BondSums`).
 pub(super) struct Acc<'a> {
     pub(super) first: usize,
-    pub(super) force: &'a mut [V3],
-    pub(super) damp: &'a mut [V3],
-    pub(super) torque: &'a mut [V3],
-    pub(super) torque_damp: &'a mut [V3],
+    pub(super) force: &'a mut [Slot],
+    pub(super) damp: &'a mut [Slot],
+    pub(super) torque: &'a mut [Slot],
+    pub(super) torque_damp: &'a mut [Slot],
     pub(super) elastic: f64,
     pub(super) broken: &'a mut Vec<(u32, f64)>,
     pub(super) softened: &'a mut Vec<(u32, f64, f64)>,
@@ -137,7 +136,7 @@ pub(super) fn scatter<L, const DAMP: bool, const DIAG: bool>(
 
 /// The elastic part of [`scatter`]: forces, torques and the energy share (`keep` = 1 - D).
 #[inline(always)]
-pub(super) fn scatter_loads<const DIAG: bool, L>(
+fn scatter_loads<const DIAG: bool, L>(
     inp: &Inputs<L>,
     k: usize,
     l: &Loads<f64>,
@@ -170,13 +169,7 @@ pub(super) fn scatter_loads<const DIAG: bool, L>(
 /// The dashpot part of [`scatter`]: the axial dashpot force `fd` and the rotational dashpot
 /// torque `td` on the lower node (the higher one gets the opposite).
 #[inline(always)]
-pub(super) fn scatter_dashpots<L>(
-    inp: &Inputs<L>,
-    k: usize,
-    fd: [f64; 3],
-    td: DVec3,
-    acc: &mut Acc,
-) {
+fn scatter_dashpots<L>(inp: &Inputs<L>, k: usize, fd: [f64; 3], td: DVec3, acc: &mut Acc) {
     let en = &inp.bonds.entries[k];
     let (me, other) = (en.me as usize, en.other as usize);
     let (lo, _) = lo_hi(en);

@@ -2,6 +2,7 @@
 //! one at a time), then its nodes' translational and rotational kick-drift.
 
 use super::entry::{beam_entry, Acc, Inputs};
+use crate::bond::accumulate::{vector, zeroed};
 use crate::bond::node_pass::{translate, Sums};
 use crate::bond::output::ChunkOutput;
 use crate::dynamics::{Evaluation, NodeUpdate, CHUNK};
@@ -64,8 +65,7 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         std::mem::take(&mut out.torque_damp_acc),
     ];
     for b in bufs.iter_mut() {
-        b.clear();
-        b.resize(n + 1, [0.0; 3]);
+        zeroed(b, n + 1);
     }
     let [force, damp, torque, torque_damp] = &mut bufs;
     let mut acc = Acc {
@@ -100,16 +100,16 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         translate::<L, DAMP, DIAG>(
             &inp.nodes,
             i,
-            force[local],
-            damp[local],
+            vector(&force[local]),
+            vector(&damp[local]),
             &mut o.x[local],
             &mut o.v[local],
             &mut sums,
             e,
         );
         let spin = Spin {
-            torque: DVec3::from_array(torque[local]),
-            damping: DVec3::from_array(torque_damp[local]),
+            torque: DVec3::from_array(vector(&torque[local])),
+            damping: DVec3::from_array(vector(&torque_damp[local])),
         };
         rotational += rotate::<L, DAMP, DIAG>(inp, i, spin, &mut o, local, &mut sums, e);
     }

@@ -3,11 +3,10 @@
 //! (so bit-identical results).
 #![cfg(target_arch = "x86_64")]
 
-use super::entry::{beam_entry, lo_hi, scatter_dashpots, scatter_loads, Acc, Inputs};
-use super::formulas::{
-    axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Loads, Params,
-};
+use super::entry::{beam_entry, lo_hi, Acc, Inputs};
+use super::formulas::{axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Params};
 use super::row::BeamEntry;
+use crate::bond::accumulate::{add_row, energy_fraction, slots, sub_row, Slot};
 use crate::bond::dashpot::dashpot;
 use crate::bond::simd::{pointers3, F4, M, V};
 use crate::bond::table::Entry;
@@ -64,25 +63,30 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
         }
         let l4 = loads(&g, &p);
         let axial2 = axial_energy2(&g, &p).lanes();
-        let (force, ta, tb) = (l4.force_a.lanes(), l4.torque_a.lanes(), l4.torque_b.lanes());
         let energy = l4.energy.lanes();
+        let (force, ta, tb) = (l4.force_a.rows(), l4.torque_a.rows(), l4.torque_b.rows());
+        for l in 0..4 {
+            let (s_me, s_other, inside, lower) = entry_slots(&b.entries[k + l], acc);
+            let (force, ta, tb) = (force[l], ta[l], tb[l]);
+            let (t_me, t_other) = if lower { (ta, tb) } else { (tb, ta) };
+            add_pair(acc.force, s_me, s_other, force, lower);
+            add_row(&mut acc.torque[s_me], t_me);
+            add_row(&mut acc.torque[s_other], t_other);
+            if DIAG {
+                let share = energy_fraction(inside);
+                acc.elastic += share * axial2[l] + 2.0 * share * energy[l];
+            }
+        }
         // The dashpots of intact bonds (keep = 1), on four lanes like the loads.
-        let (mut fd, mut td) = ([[0.0; 3]; 4], [[0.0; 3]; 4]);
         if DAMP {
             // SAFETY: AVX2 is available (this function's contract); lo and hi are node
             // indices below n_nodes (checked when the table was built).
-            (fd, td) = unsafe { dashpots_four(inp, k, lo, hi, &g) };
-        }
-        for l in 0..4 {
-            let one = Loads {
-                force_a: V::from_array(force[l]),
-                torque_a: V::from_array(ta[l]),
-                torque_b: V::from_array(tb[l]),
-                energy: energy[l],
-            };
-            scatter_loads::<DIAG, L>(inp, k + l, &one, 1.0, [axial2[l], energy[l]], acc);
-            if DAMP {
-                scatter_dashpots(inp, k + l, fd[l], DVec3::from_array(td[l]), acc);
+            let (fd, td) = unsafe { dashpots_four(inp, k, lo, hi, &g) };
+            let (fd, td) = (fd.rows(), td.rows());
+            for l in 0..4 {
+                let (s_me, s_other, _, lower) = entry_slots(&b.entries[k + l], acc);
+                add_pair(acc.damp, s_me, s_other, fd[l], lower);
+                add_pair(acc.torque_damp, s_me, s_other, td[l], lower);
             }
         }
         k += 4;
@@ -178,7 +182,7 @@ unsafe fn dashpots_four<L>(
     lo: [usize; 4],
     hi: [usize; 4],
     g: &Geometry<F4>,
-) -> ([[f64; 3]; 4], [[f64; 3]; 4]) {
+) -> (V<F4>, V<F4>) {
     use crate::bond::simd::avx::gather3;
     let b = inp.bonds;
     let (v, w) = (inp.nodes.v, inp.w);
@@ -208,7 +212,30 @@ unsafe fn dashpots_four<L>(
     };
     let fd = dashpot(c, g.d, v_lo, v_hi, g.inv_len);
     let td = (w_hi - w_lo).scale(rd);
-    (fd.lanes(), td.lanes())
+    (fd, td)
 }
 
 const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
+
+/// The accumulator slots of an entry's own node and of the other one, whether the other is in
+/// the chunk, and whether the entry's own node is the bond's lower one (whose point of view the
+/// loads take).
+#[inline(always)]
+fn entry_slots(en: &Entry, acc: &Acc) -> (usize, usize, bool, bool) {
+    let (me, other) = (en.me as usize, en.other as usize);
+    let (s_me, s_other, inside) = slots(me, other, acc.first, acc.force.len() - 1);
+    (s_me, s_other, inside, me < other)
+}
+
+/// A bond's vector `r` on its lower node and -r on its higher one, as the one-at-a-time
+/// path adds them (x - r is x + (-r) exactly, so either order of signs is bit-identical).
+#[inline(always)]
+fn add_pair(acc: &mut [Slot], s_me: usize, s_other: usize, r: F4, lower: bool) {
+    if lower {
+        add_row(&mut acc[s_me], r);
+        sub_row(&mut acc[s_other], r);
+    } else {
+        sub_row(&mut acc[s_me], r);
+        add_row(&mut acc[s_other], r);
+    }
+}

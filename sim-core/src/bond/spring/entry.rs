@@ -3,7 +3,7 @@
 //! chunks, [`super::vector`] four entries at a time.
 
 use super::formulas::{energy_share, scaled_stretch, spring_force};
-use crate::bond::accumulate::{add, energy_fraction, slots, sub};
+use crate::bond::accumulate::{add, energy_fraction, slots, sub, Slot};
 use crate::bond::dashpot::dashpot_force;
 use crate::bond::simd::V;
 use crate::bond::table::{BondTable, Entry};
@@ -29,8 +29,8 @@ pub struct KernelInputs<'a, L> {
 /// energy and the bonds found broken (with their energy).
 pub(super) struct BondSums<'a> {
     pub(super) first: usize,
-    pub(super) spring: &'a mut [V3],
-    pub(super) damp: &'a mut [V3],
+    pub(super) spring: &'a mut [Slot],
+    pub(super) damp: &'a mut [Slot],
     pub(super) elastic: f64,
     pub(super) broken: &'a mut Vec<(u32, f64)>,
     pub(super) softened: &'a mut Vec<(u32, f64, f64)>,

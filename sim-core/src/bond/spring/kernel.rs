@@ -15,6 +15,7 @@
 //! instruction, with the operations and order of the scalar loop (bit-identical results).
 
 use super::entry::{bond_entry, BondSums, KernelInputs};
+use crate::bond::accumulate::{vector, zeroed};
 use crate::bond::node_pass::{translate, NodeView, Sums};
 use crate::bond::output::ChunkOutput;
 use crate::dynamics::{Evaluation, CHUNK};
@@ -82,11 +83,9 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     let first = c * CHUNK;
     let mut spring_acc = std::mem::take(&mut out.spring_acc);
     let mut damp_acc = std::mem::take(&mut out.damp_acc);
-    spring_acc.clear();
-    spring_acc.resize(n + 1, [0.0; 3]);
+    zeroed(&mut spring_acc, n + 1);
     if DAMP {
-        damp_acc.clear();
-        damp_acc.resize(n + 1, [0.0; 3]);
+        zeroed(&mut damp_acc, n + 1);
     }
     let mut acc = BondSums {
         first,
@@ -99,11 +98,15 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     chunk_bonds::<L, DAMP, DIAG>(inp, c, &mut acc, e.half);
     sums.elastic = acc.elastic;
     for local in 0..n {
-        let fd = if DAMP { damp_acc[local] } else { [0.0; 3] };
+        let fd = if DAMP {
+            vector(&damp_acc[local])
+        } else {
+            [0.0; 3]
+        };
         translate::<L, DAMP, DIAG>(
             &nodes,
             first + local,
-            spring_acc[local],
+            vector(&spring_acc[local]),
             fd,
             &mut xo[local],
             &mut vo[local],
