@@ -11,8 +11,8 @@ use std::cell::Cell;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 thread_local! {
-    /// add/sub, mul, div, sqrt, max (compare-select), neg.
-    static OPS: Cell<[u64; 6]> = const { Cell::new([0; 6]) };
+    /// add/sub, mul, div, sqrt, max (compare-select), neg, fused multiply-add.
+    static OPS: Cell<[u64; 7]> = const { Cell::new([0; 7]) };
 }
 
 fn count(k: usize) {
@@ -23,8 +23,8 @@ fn count(k: usize) {
     });
 }
 
-fn take() -> [u64; 6] {
-    OPS.with(|c| c.replace([0; 6]))
+fn take() -> [u64; 7] {
+    OPS.with(|c| c.replace([0; 7]))
 }
 
 /// A number that counts the operations done on it.
@@ -70,17 +70,32 @@ impl Real for Counted {
         count(4);
         Counted(if self.0 > o.0 { self.0 } else { o.0 })
     }
+    fn mul_add(self, a: Counted, b: Counted) -> Counted {
+        count(6);
+        Counted(self.0.mul_add(a.0, b.0))
+    }
+    // One instruction each on the four-lane path (vfmsub, vfnmadd).
+    fn mul_sub(self, a: Counted, b: Counted) -> Counted {
+        count(6);
+        Counted(self.0.mul_add(a.0, -b.0))
+    }
+    fn neg_mul_add(self, a: Counted, b: Counted) -> Counted {
+        count(6);
+        Counted((-self.0).mul_add(a.0, b.0))
+    }
 }
 
 fn v(x: f64, y: f64, z: f64) -> V<Counted> {
     V::new(Counted(x), Counted(y), Counted(z))
 }
 
-fn row(name: &str, ops: [u64; 6]) {
-    let flops = ops[0] + ops[1] + ops[2] + ops[3];
+/// One table row; a fused multiply-add counts as two flops and one instruction.
+fn row(name: &str, ops: [u64; 7]) {
+    let flops = ops[0] + ops[1] + ops[2] + ops[3] + 2 * ops[6];
+    let instructions: u64 = ops.iter().sum();
     println!(
-        "| {name} | {} | {} | {} | {} | {} | {} | {flops} |",
-        ops[0], ops[1], ops[2], ops[3], ops[4], ops[5]
+        "| {name} | {} | {} | {} | {} | {} | {} | {} | {flops} | {instructions} |",
+        ops[0], ops[1], ops[2], ops[3], ops[4], ops[5], ops[6]
     );
 }
 
@@ -103,8 +118,10 @@ fn main() {
         inv_strain_threshold: c(50.0),
         inv_bending_threshold: c(25.0),
     };
-    println!("| part | add/sub | mul | div | sqrt | max | neg | flops (add + mul + div + sqrt) |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!(
+        "| part | add/sub | mul | div | sqrt | max | neg | fma | flops (add + mul + div + sqrt + 2 fma) | operations |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     take();
     let g = geometry(
         &p,
@@ -123,7 +140,7 @@ fn main() {
     row("beam: forces, torques, bending energy", loads_ops);
     let _ = axial_energy2(&g, &p);
     row("beam: axial energy (diagnostic steps)", take());
-    let sum = |a: [u64; 6], b: [u64; 6], d: [u64; 6]| std::array::from_fn(|k| a[k] + b[k] + d[k]);
+    let sum = |a: [u64; 7], b: [u64; 7], d: [u64; 7]| std::array::from_fn(|k| a[k] + b[k] + d[k]);
     row("beam: every step", sum(geometry_ops, rule_ops, loads_ops));
     let d = v(1.01, 0.01, 0.0);
     let r2 = d.length_squared();

@@ -73,7 +73,9 @@ pub struct AppliedLoad {
 /// for the same config and seed (a new time step rule, a new bond formula, a new stop rule),
 /// so that summaries and sweeps say which numbers they hold and no analysis pools two
 /// versions. 1: the numbers of the crack-forming model as first released (commit fde228c).
-pub const MODEL_VERSION: u32 = 1;
+/// 2: the bond formulas with fused multiply-adds (the same formulas, rounded once where they
+/// were rounded twice).
+pub const MODEL_VERSION: u32 = 2;
 
 /// Everything summary.json holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -1,8 +1,10 @@
 //! Numbers that are one value or four: each bond model's formulas are written once over
 //! [`Real`], and run on `f64` (one bond) and on [`F4`] (four bonds, one per lane). The lanes
-//! do the same operations in the same order as the scalar code (no fused multiply-add, no
-//! reassociation), so both paths give bit-identical results; inside a function compiled for
-//! AVX2 the per-lane loops of [`F4`] become one vector instruction each.
+//! do the same operations in the same order as the scalar code (no reassociation; fused
+//! multiply-adds only where a formula writes `mul_add`, on both paths: a fused operation is
+//! rounded once, in hardware or not), so both paths give bit-identical results; inside a
+//! function compiled for AVX2 and FMA the per-lane loops of [`F4`] become one vector
+//! instruction each.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -22,6 +24,19 @@ pub trait Real:
     fn max0(self) -> Self;
     /// The larger of the two, `if self > o { self } else { o }`.
     fn max(self, o: Self) -> Self;
+    /// self * a + b with one rounding (a fused multiply-add: the same result on every path,
+    /// in hardware or not).
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// self * a - b with one rounding (`mul_add` of -b: negation is exact).
+    #[inline(always)]
+    fn mul_sub(self, a: Self, b: Self) -> Self {
+        self.mul_add(a, -b)
+    }
+    /// b - self * a with one rounding.
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        (-self).mul_add(a, b)
+    }
 }
 
 impl Real for f64 {
@@ -44,6 +59,10 @@ impl Real for f64 {
         } else {
             o
         }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64) -> f64 {
+        f64::mul_add(self, a, b)
     }
 }
 
@@ -103,6 +122,21 @@ pub mod avx {
         #[inline(always)]
         fn max(self, o: F4) -> F4 {
             F4(unsafe { _mm256_max_pd(self.0, o.0) })
+        }
+        /// vfmadd: used only inside functions compiled for FMA, after the CPU was checked.
+        #[inline(always)]
+        fn mul_add(self, a: F4, b: F4) -> F4 {
+            F4(unsafe { _mm256_fmadd_pd(self.0, a.0, b.0) })
+        }
+        /// vfmsub: the same result as `mul_add` of -b, without the negation.
+        #[inline(always)]
+        fn mul_sub(self, a: F4, b: F4) -> F4 {
+            F4(unsafe { _mm256_fmsub_pd(self.0, a.0, b.0) })
+        }
+        /// vfnmadd: the same result as `mul_add` of -self.
+        #[inline(always)]
+        fn neg_mul_add(self, a: F4, b: F4) -> F4 {
+            F4(unsafe { _mm256_fnmadd_pd(self.0, a.0, b.0) })
         }
     }
 
@@ -262,6 +296,16 @@ pub(crate) mod plain {
                 Real::max(a[3], b[3]),
             ])
         }
+        #[inline(always)]
+        fn mul_add(self, a: F4, b: F4) -> F4 {
+            let (s, a, b) = (self.0, a.0, b.0);
+            F4([
+                s[0].mul_add(a[0], b[0]),
+                s[1].mul_add(a[1], b[1]),
+                s[2].mul_add(a[2], b[2]),
+                s[3].mul_add(a[3], b[3]),
+            ])
+        }
     }
 
     impl F4 {
@@ -289,6 +333,13 @@ pub(crate) mod plain {
     }
 }
 
+/// Whether this CPU runs the four-lane paths: AVX2 for the lanes and FMA for their fused
+/// multiply-adds (every x86-64 CPU with AVX2 in use today has both).
+#[cfg(target_arch = "x86_64")]
+pub fn lanes_available() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
 /// Pointers to the 3-vectors `s[n[l]]` of four lanes (bounds-checked), for the gathers.
 #[inline(always)]
 pub fn pointers3(s: &[[f64; 3]], n: [usize; 4]) -> [*const f64; 4] {
@@ -313,16 +364,18 @@ impl<R: Real> V<R> {
     pub fn new(x: R, y: R, z: R) -> V<R> {
         V { x, y, z }
     }
+    /// x x' + y y' + z z', with fused multiply-adds.
     #[inline(always)]
     pub fn dot(self, o: V<R>) -> R {
-        self.x * o.x + self.y * o.y + self.z * o.z
+        self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
     }
+    /// With one fused multiply-subtract per component.
     #[inline(always)]
     pub fn cross(self, o: V<R>) -> V<R> {
         V::new(
-            self.y * o.z - o.y * self.z,
-            self.z * o.x - o.z * self.x,
-            self.x * o.y - o.x * self.y,
+            self.y.mul_sub(o.z, o.y * self.z),
+            self.z.mul_sub(o.x, o.z * self.x),
+            self.x.mul_sub(o.y, o.x * self.y),
         )
     }
     #[inline(always)]
@@ -332,6 +385,33 @@ impl<R: Real> V<R> {
     #[inline(always)]
     pub fn scale(self, s: R) -> V<R> {
         V::new(self.x * s, self.y * s, self.z * s)
+    }
+    /// self s + b, fused.
+    #[inline(always)]
+    pub fn mul_add(self, s: R, b: V<R>) -> V<R> {
+        V::new(
+            self.x.mul_add(s, b.x),
+            self.y.mul_add(s, b.y),
+            self.z.mul_add(s, b.z),
+        )
+    }
+    /// self s - b, fused.
+    #[inline(always)]
+    pub fn mul_sub(self, s: R, b: V<R>) -> V<R> {
+        V::new(
+            self.x.mul_sub(s, b.x),
+            self.y.mul_sub(s, b.y),
+            self.z.mul_sub(s, b.z),
+        )
+    }
+    /// b - self s, fused.
+    #[inline(always)]
+    pub fn neg_mul_add(self, s: R, b: V<R>) -> V<R> {
+        V::new(
+            self.x.neg_mul_add(s, b.x),
+            self.y.neg_mul_add(s, b.y),
+            self.z.neg_mul_add(s, b.z),
+        )
     }
 }
 
@@ -405,11 +485,15 @@ pub struct M<R> {
 }
 
 impl<R: Real> M<R> {
-    /// The matrix times v, summed column by column as glam does.
+    /// The matrix times v, summed column by column with fused multiply-adds.
     #[inline(always)]
     pub fn apply(&self, v: V<R>) -> V<R> {
         let [a, b, c] = self.cols;
-        a.scale(v.x) + b.scale(v.y) + c.scale(v.z)
+        V::new(
+            c.x.mul_add(v.z, b.x.mul_add(v.y, a.x * v.x)),
+            c.y.mul_add(v.z, b.y.mul_add(v.y, a.y * v.x)),
+            c.z.mul_add(v.z, b.z.mul_add(v.y, a.z * v.x)),
+        )
     }
 }
 
@@ -451,7 +535,7 @@ mod tests {
     #[test]
     fn lanes_equal_scalars_bit_for_bit() {
         #[cfg(target_arch = "x86_64")]
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !crate::bond::simd::lanes_available() {
             return;
         }
         let a = [0.3, -1.7, 2.5e-7, f64::NAN];
@@ -481,14 +565,22 @@ mod tests {
         }
     }
 
-    /// The matrix product agrees with glam's to the bit (so a rotation matrix from glam turns
-    /// vectors here exactly as glam would).
+    /// The matrix product is glam's to round-off (it fuses the multiply-adds glam rounds twice)
+    /// and its fused sums to the bit.
     #[test]
     fn matrix_times_vector_is_glams() {
         let q = glam::DQuat::from_axis_angle(glam::DVec3::new(1.0, 2.0, 3.0).normalize(), 0.3);
         let m = glam::DMat3::from_quat(q);
         let v = glam::DVec3::new(0.2, -0.7, 1.9);
         let ours = M::from_cols_array(&m.to_cols_array()).apply(V::from_array(v.to_array()));
-        assert_eq!(ours.to_array(), (m * v).to_array());
+        let glams = (m * v).to_array();
+        for r in 0..3 {
+            let fused = m.z_axis[r].mul_add(v.z, m.y_axis[r].mul_add(v.y, m.x_axis[r] * v.x));
+            assert_eq!(ours.to_array()[r].to_bits(), fused.to_bits(), "row {r}");
+            assert!(
+                (ours.to_array()[r] - glams[r]).abs() <= 4.0 * f64::EPSILON,
+                "row {r}"
+            );
+        }
     }
 }

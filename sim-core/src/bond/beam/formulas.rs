@@ -88,8 +88,8 @@ pub fn geometry<R: Real>(p: &Params<R>, xa: V<R>, xb: V<R>, ra: &M<R>, rb: &M<R>
 pub fn rule_parts<R: Real>(g: &Geometry<R>, p: &Params<R>) -> (R, R) {
     let one = R::splat(1.0);
     let strain = (g.len / p.rest_length - one).max0() * p.inv_strain_threshold;
-    let bend_a = one - g.ca * g.ca;
-    let bend_b = one - g.cb * g.cb;
+    let bend_a = g.ca.neg_mul_add(g.ca, one);
+    let bend_b = g.cb.neg_mul_add(g.cb, one);
     (strain * strain, bend_a.max(bend_b))
 }
 
@@ -130,37 +130,49 @@ impl Loads<f64> {
 pub fn loads<R: Real>(g: &Geometry<R>, p: &Params<R>) -> Loads<R> {
     let e = g.e;
     let m = g.na + g.nb;
-    let mp = m - e.scale(m.dot(e));
+    let mp = e.neg_mul_add(m.dot(e), m);
     let nh = mp.scale(R::splat(1.0) / mp.length_squared().sqrt());
     let bh = e.cross(nh);
     // phi = e x t in the frame: phi . n^ = -t . b^, phi . b^ = t . n^.
     let (ta_dn, ta_db, tb_dn, tb_db) = (g.ta.dot(nh), g.ta.dot(bh), g.tb.dot(nh), g.tb.dot(bh));
     let (pan, pab, pbn, pbb) = (-ta_db, ta_dn, -tb_db, tb_dn);
-    let (man, mbn) = (p.cn1 * pan + p.cn2 * pbn, p.cn2 * pan + p.cn1 * pbn);
-    let (mab, mbb) = (p.ct1 * pab + p.ct2 * pbb, p.ct2 * pab + p.ct1 * pbb);
+    let (man, mbn) = (
+        p.cn2.mul_add(pbn, p.cn1 * pan),
+        p.cn1.mul_add(pbn, p.cn2 * pan),
+    );
+    let (mab, mbb) = (
+        p.ct2.mul_add(pbb, p.ct1 * pab),
+        p.ct1.mul_add(pbb, p.ct2 * pab),
+    );
     let nanb = g.na.cross(g.nb);
     let psi = nanb.dot(e);
     let twist = p.torsion * psi;
     // t x n^ and t x b^ = e (t . n^) - n^ (t . e) of both ends: in the torques (a x e is -b^
     // for n^, n^ for b^) and in dU/de.
-    let (ta_n, ta_b) = (g.ta.cross(nh), e.scale(ta_dn) - nh.scale(g.ca));
-    let (tb_n, tb_b) = (g.tb.cross(nh), e.scale(tb_dn) - nh.scale(g.cb));
+    let (ta_n, ta_b) = (g.ta.cross(nh), e.mul_sub(ta_dn, nh.scale(g.ca)));
+    let (tb_n, tb_b) = (g.tb.cross(nh), e.mul_sub(tb_dn, nh.scale(g.cb)));
     // n_a x (n_b x e) and n_b x (e x n_a), expanded.
     let (nae, nbe, nab) = (g.na.dot(e), g.nb.dot(e), g.na.dot(g.nb));
-    let twist_a = g.nb.scale(nae) - e.scale(nab);
-    let twist_b = e.scale(nab) - g.na.scale(nbe);
-    let torque_a = ta_b.scale(man) - ta_n.scale(mab) - twist_a.scale(twist);
-    let torque_b = tb_b.scale(mbn) - tb_n.scale(mbb) - twist_b.scale(twist);
-    let du_de =
-        ta_n.scale(man) + ta_b.scale(mab) + tb_n.scale(mbn) + tb_b.scale(mbb) + nanb.scale(twist);
-    let bending = (du_de - e.scale(du_de.dot(e))).scale(g.inv_len);
-    let axial = g.d.scale(p.k - p.k_l0 * g.inv_len);
+    let twist_a = g.nb.mul_sub(nae, e.scale(nab));
+    let twist_b = e.mul_sub(nab, g.na.scale(nbe));
+    let torque_a = twist_a.neg_mul_add(twist, ta_n.neg_mul_add(mab, ta_b.scale(man)));
+    let torque_b = twist_b.neg_mul_add(twist, tb_n.neg_mul_add(mbb, tb_b.scale(mbn)));
+    let du_de = nanb.mul_add(
+        twist,
+        tb_b.mul_add(mbb, tb_n.mul_add(mbn, ta_b.mul_add(mab, ta_n.scale(man)))),
+    );
+    let bending = e.neg_mul_add(du_de.dot(e), du_de).scale(g.inv_len);
+    let axial = g.d.scale(p.k_l0.neg_mul_add(g.inv_len, p.k));
     let half = R::splat(0.5);
     Loads {
         force_a: axial + bending,
         torque_a,
         torque_b,
-        energy: half * (man * pan + mbn * pbn + mab * pab + mbb * pbb + twist * psi),
+        energy: half
+            * twist.mul_add(
+                psi,
+                mbb.mul_add(pbb, mab.mul_add(pab, mbn.mul_add(pbn, man * pan))),
+            ),
     }
 }
 
@@ -168,6 +180,6 @@ pub fn loads<R: Real>(g: &Geometry<R>, p: &Params<R>) -> Loads<R> {
 /// dl = k L - k l0.
 #[inline(always)]
 pub fn axial_energy2<R: Real>(g: &Geometry<R>, p: &Params<R>) -> R {
-    let dl = p.k * g.len - p.k_l0;
+    let dl = p.k.mul_sub(g.len, p.k_l0);
     dl * dl / p.k
 }

@@ -19,13 +19,13 @@ const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
 
 /// The entries of `range` four at a time with AVX2: the formulas of [`super::formulas`] on four lanes
 /// (the same operations in the same order as one at a time, so bit-identical results); a group
-/// with a damaged or breaking bond goes to [`beam_entry`] whole. Returns where the one-at-a-time
-/// loop takes over.
+/// with a damaged or breaking bond goes to [`beam_entry`] whole, and so do the last entries
+/// that fill no group. Returns the end of the range.
 ///
 /// # Safety
-/// AVX2 must be available.
+/// AVX2 and FMA must be available.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,
     range: std::ops::Range<usize>,
@@ -91,7 +91,11 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
         }
         k += 4;
     }
-    k
+    // The last few entries here too, so that their fused multiply-adds run in hardware.
+    for k in k..range.end {
+        beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
+    }
+    range.end
 }
 
 /// The geometry and parameters of the four bonds at entries k .. k + 4, loaded and gathered

@@ -53,7 +53,8 @@ pub(super) fn bond_entry<L, const DAMP: bool, const DIAG: bool>(
     let (i, j) = (en.me as usize, en.other as usize);
     let (xi, xj) = (x[i], x[j]);
     let d = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    // As the four-lane path computes it (fused multiply-adds).
+    let r2 = V::from_array(d).length_squared();
     if r2 > en.break_len2 {
         if b.softening > 0.0 {
             softening::<L, DAMP, DIAG>(inp, e, d, r2, acc, half);

@@ -8,14 +8,14 @@ use crate::bond::simd::{Real, V};
 #[inline(always)]
 pub fn spring_force<R: Real>(k: R, k_l0: R, d: V<R>, r2: R) -> (V<R>, R) {
     let inv_r = R::splat(1.0) / r2.sqrt();
-    let fs = k - k_l0 * inv_r;
+    let fs = k_l0.neg_mul_add(inv_r, k);
     (d.scale(fs), inv_r)
 }
 
 /// k (r - l0), the stretch scaled by the stiffness (so its square over k is twice the energy).
 #[inline(always)]
 pub fn scaled_stretch<R: Real>(k: R, k_l0: R, r2: R, inv_r: R) -> R {
-    k * r2 * inv_r - k_l0
+    (k * r2).mul_sub(inv_r, k_l0)
 }
 
 /// The elastic energy one evaluation books, `share` dl^2 / k with the share of

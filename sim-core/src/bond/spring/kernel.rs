@@ -135,8 +135,8 @@ fn chunk_bonds<L, const DAMP: bool, const DIAG: bool>(
     let range = inp.bonds.chunk_entries(c);
     let mut e = range.start;
     #[cfg(target_arch = "x86_64")]
-    if inp.vector && std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 was detected.
+    if inp.vector && crate::bond::simd::lanes_available() {
+        // SAFETY: AVX2 and FMA were detected.
         e = unsafe {
             super::vector::four_at_a_time::<L, DAMP, DIAG>(inp, range.clone(), acc, half)
         };

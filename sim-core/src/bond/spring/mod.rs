@@ -19,6 +19,7 @@ mod vector;
 
 use super::dashpot::dashpot_force;
 use super::output::ChunkOutput;
+use super::simd::V;
 use super::table::{BondData, BondTable};
 use crate::dynamics::{Evaluation, ForceField, State};
 use crate::geometry::voronoi::V3;
@@ -86,7 +87,7 @@ impl ForceField for SpringForces<'_> {
 /// kernel's formulas.
 fn bond_force(d: &BondData, b: usize, xi: V3, xj: V3, vi: V3, vj: V3) -> V3 {
     let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-    let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+    let r2 = V::from_array(dx).length_squared();
     let k = d.stiffness[b];
     let (f, inv_r) = entry::scalar_spring_force(k, k * d.rest_length[b], dx, r2);
     let fd = dashpot_force(d.damping[b], dx, vi, vj, inv_r);

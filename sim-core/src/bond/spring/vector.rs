@@ -17,12 +17,12 @@ const _: () = assert!(std::mem::size_of::<Entry>() == 32);
 /// The spring entries of `range` four at a time with AVX2, with their dashpots when `DAMP`:
 /// the formulas of [`super::formulas`] and [`crate::bond::dashpot`] on four lanes, so the
 /// results are bit-identical to [`bond_entry`]'s; a group with a breaking bond goes to
-/// [`bond_entry`] whole. Returns where the scalar loop takes
-/// over.
+/// [`bond_entry`] whole, and so do the last entries that fill no group. Returns the end of
+/// the range.
 ///
 /// # Safety
-/// AVX2 must be available.
-#[target_feature(enable = "avx2")]
+/// AVX2 and FMA must be available.
+#[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
     inp: &KernelInputs<L>,
     range: std::ops::Range<usize>,
@@ -113,5 +113,9 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
         let lanes = energy.lanes();
         acc.elastic += ((lanes[0] + lanes[1]) + lanes[2]) + lanes[3];
     }
-    e
+    // The last few entries here too, so that their fused multiply-adds run in hardware.
+    for e in e..range.end {
+        bond_entry::<L, DAMP, DIAG>(inp, e, acc, half);
+    }
+    range.end
 }
