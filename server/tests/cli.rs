@@ -386,7 +386,8 @@ fn variants_study_writes_its_report_and_pictures() {
 }
 
 /// `shellfrag compare`: two small sweeps of one physics agree, a sweep with other settings is
-/// refused naming the setting, and a missing masses file is named.
+/// refused naming the setting (and compared with `--vary` it), files on one side are pooled,
+/// and a missing masses file is named.
 #[test]
 fn compare_checks_two_sweeps_and_refuses_other_settings() {
     let dir = temp_dir("compare");
@@ -439,6 +440,31 @@ fn compare_checks_two_sweeps_and_refuses_other_settings() {
     let err = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(2), "{err}");
     assert!(err.contains("damping: 0.0") && err.contains("0.1"), "{err}");
+    // A setting named by --vary is compared, and said to be varied.
+    let varied = bin()
+        .args(["compare", "--reference", a.to_str().unwrap()])
+        .args([
+            "--candidate",
+            other.to_str().unwrap(),
+            "--permutations",
+            "500",
+        ])
+        .args(["--vary", "damping"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&varied.stderr);
+    assert_ne!(varied.status.code(), Some(2), "{err}");
+    assert!(err.contains("settings varied: damping"), "{err}");
+    // Files on one side are pooled: 12 realizations against the same 12.
+    let both = format!("{},{}", a.display(), b.display());
+    let pooled = bin()
+        .args(["compare", "--reference", &both, "--candidate", &both])
+        .args(["--permutations", "500"])
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&pooled.stdout);
+    assert!(pooled.status.success(), "{table}");
+    assert!(table.contains("| 12 / 12 |"), "{table}");
     std::fs::remove_file(dir.join("b.masses.jsonl")).unwrap();
     let missing = compare(&a, &b);
     let err = String::from_utf8_lossy(&missing.stderr);

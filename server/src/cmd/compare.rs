@@ -11,13 +11,18 @@ use std::path::{Path, PathBuf};
 /// Options of this sub-command.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CompareArgs {
-    /// The reference sweep CSV (its `.masses.jsonl` beside it).
-    #[arg(long)]
-    pub reference: PathBuf,
-    /// The candidate sweep CSV: the same settings, loads and number of realizations, made by
+    /// The reference sweep CSV (its `.masses.jsonl` beside it); several files (comma
+    /// separated or the flag repeated) are pooled, e.g. two seed ranges of one sweep.
+    #[arg(long, required = true, value_delimiter = ',')]
+    pub reference: Vec<PathBuf>,
+    /// The candidate sweep CSV(s): the same settings, loads and number of realizations, made by
     /// the build under test (other seeds are fine).
-    #[arg(long)]
-    pub candidate: PathBuf,
+    #[arg(long, required = true, value_delimiter = ',')]
+    pub candidate: Vec<PathBuf>,
+    /// Settings the two sides may differ in (dotted names, comma separated, e.g. dt_fraction):
+    /// the check then tests those settings rather than a build.
+    #[arg(long, value_delimiter = ',')]
+    pub vary: Vec<String>,
     /// Random relabellings per permutation test.
     #[arg(long, default_value_t = 10_000)]
     pub permutations: usize,
@@ -29,8 +34,17 @@ pub struct CompareArgs {
     pub seed: u64,
 }
 
-/// The runs of one sweep file, refusing one without its masses.
-fn runs_of(csv: &Path) -> Result<Vec<SweepRun>, CliError> {
+/// The runs of one side's sweep files (pooled; their records must agree), refusing a file
+/// without its masses.
+fn runs_of(files: &[PathBuf]) -> Result<Vec<SweepRun>, CliError> {
+    for csv in files {
+        masses_of(csv)?;
+    }
+    Ok(read_runs(files).map_err(CliError::bad_input)?.runs)
+}
+
+/// Refuses a sweep file whose masses file is missing, naming it (and its compressed copy).
+fn masses_of(csv: &Path) -> Result<(), CliError> {
     let masses = masses_path(csv);
     if !masses.exists() {
         let gz = masses.with_extension("jsonl.gz");
@@ -45,9 +59,13 @@ fn runs_of(csv: &Path) -> Result<Vec<SweepRun>, CliError> {
             masses.display()
         )));
     }
-    Ok(read_runs(&[csv.to_path_buf()])
-        .map_err(CliError::bad_input)?
-        .runs)
+    Ok(())
+}
+
+/// The files of one side as one name for the messages.
+fn names(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    names.join(" + ")
 }
 
 pub fn main(a: CompareArgs) -> Result<(), CliError> {
@@ -63,19 +81,18 @@ pub fn main(a: CompareArgs) -> Result<(), CliError> {
             a.permutations
         )));
     }
-    let (r, c) = (
-        a.reference.display().to_string(),
-        a.candidate.display().to_string(),
-    );
+    let (r, c) = (names(&a.reference), names(&a.candidate));
     match (
-        SweepRecord::read(&a.reference).map_err(CliError::bad_input)?,
-        SweepRecord::read(&a.candidate).map_err(CliError::bad_input)?,
+        SweepRecord::read(&a.reference[0]).map_err(CliError::bad_input)?,
+        SweepRecord::read(&a.candidate[0]).map_err(CliError::bad_input)?,
     ) {
         (Some(x), Some(y)) => {
-            let diffs = x.differences(&y, &["model_version"]);
+            let mut ignore = vec!["model_version"];
+            ignore.extend(a.vary.iter().map(String::as_str));
+            let diffs = x.differences(&y, &ignore);
             if !diffs.is_empty() {
                 return Err(CliError::bad_input(format!(
-                    "the sweeps differ in more than the build, comparing them would test the settings: {}",
+                    "the sweeps differ in more than the build, comparing them would test the settings: {} (--vary NAME compares them anyway)",
                     describe(&diffs, &r, &c)
                 )));
             }
@@ -85,6 +102,10 @@ pub fn main(a: CompareArgs) -> Result<(), CliError> {
                 version(x.model_version),
                 version(y.model_version)
             );
+            let varied = x.differences(&y, &["model_version"]);
+            if !varied.is_empty() {
+                eprintln!("settings varied: {}", describe(&varied, &r, &c));
+            }
         }
         _ => eprintln!("warning: a sweep without a record: its settings are not checked"),
     }
