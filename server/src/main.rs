@@ -32,7 +32,8 @@ struct Cli {
 enum Command {
     /// Serve the REST API, the WebSocket stream and the viewer page (the default).
     Serve(cmd::serve::ServeArgs),
-    /// Run one simulation and write summary.json, series.csv, fragments.json and figure3.svg.
+    /// Run one simulation and write summary.json, series.csv, fragments.json, events.json and
+    /// figure3.svg.
     Run(cmd::run::RunArgs),
     /// Export a tessellation as JSON.
     Mesh(cmd::mesh::MeshArgs),

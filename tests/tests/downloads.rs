@@ -1,5 +1,5 @@
-//! The files a finished run offers for download: fragments.json, summary.json and series.csv
-//! over REST are the ones `shellfrag run` writes for the same config and seed, and the series
+//! The files a finished run offers for download: fragments.json, events.json, summary.json and
+//! series.csv over REST are the ones `shellfrag run` writes for the same config and seed, and the series
 //! route answers CSV or JSON by the request's `Accept`.
 
 use shellfrag_e2e::http::{get, raw_request, Resp};
@@ -41,14 +41,19 @@ fn rest_files_equal_the_cli_files_and_series_negotiates_csv() {
         .unwrap();
     assert!(st.success());
     let cli = |name: &str| std::fs::read(out.join(name)).unwrap();
+    // The JSON file behind `links[key]`: 200, JSON, the bytes of the CLI's file `name`.
+    let json_file = |key: &str, name: &str| {
+        let r = get(s.addr, links[key].as_str().unwrap());
+        assert_eq!(r.status, 200, "{name}");
+        assert_eq!(r.header("content-type"), Some("application/json"));
+        assert!(
+            r.body == cli(name),
+            "{name} over REST differs from the CLI's"
+        );
+        r
+    };
 
-    let fragments = get(s.addr, links["fragments"].as_str().unwrap());
-    assert_eq!(fragments.status, 200);
-    assert_eq!(fragments.header("content-type"), Some("application/json"));
-    assert!(
-        fragments.body == cli("fragments.json"),
-        "fragments.json over REST differs from the CLI's"
-    );
+    let fragments = json_file("fragments", "fragments.json");
     let v = fragments.json();
     assert!(v["fragments"].as_array().unwrap().len() > 1);
     assert!(v["fragments"][0]["internal_kinetic"].as_f64().is_some());
@@ -58,6 +63,26 @@ fn rest_files_equal_the_cli_files_and_series_negotiates_csv() {
     let summary = get(s.addr, links["summary"].as_str().unwrap());
     assert_eq!(summary.status, 200);
     assert_eq!(summary.json(), done["summary"]);
+
+    // The events: the CLI's file, with the summary's counts, one entry per break and
+    // separation, and a length history per crack.
+    assert_eq!(links["events"], format!("/api/runs/{id}/events.json"));
+    let e = json_file("events", "events.json").json();
+    let counts = &done["summary"]["events"];
+    assert_eq!(&e["counts"], counts);
+    let n = |k: &str| counts[k].as_u64().unwrap();
+    let breaks = n("nucleations") + n("growths") + n("mergers");
+    assert_eq!(breaks, done["summary"]["broken_bonds"].as_u64().unwrap());
+    assert!(breaks > 0, "the run breaks bonds");
+    let list = e["events"].as_array().unwrap();
+    assert_eq!(list.len() as u64, breaks + n("separations"));
+    let cracks = e["cracks"].as_array().unwrap();
+    assert_eq!(cracks.len() as u64, n("nucleations"));
+    let merged = cracks
+        .iter()
+        .filter(|c| !c["merged_into"].is_null())
+        .count();
+    assert_eq!(merged as u64, n("mergers"));
 
     let csv = get(s.addr, links["series_csv"].as_str().unwrap());
     assert_eq!(csv.status, 200);
@@ -92,7 +117,12 @@ fn rest_files_equal_the_cli_files_and_series_negotiates_csv() {
 fn download_routes_of_an_unknown_run_are_404() {
     let dir = TempDir::new("downloads404");
     let s = Server::start(dir.path(), &[]);
-    for route in ["fragments.json", "summary.json", "series.csv"] {
+    for route in [
+        "fragments.json",
+        "events.json",
+        "summary.json",
+        "series.csv",
+    ] {
         let r = get(s.addr, &format!("/api/runs/1797236445116-eb7eb5/{route}"));
         assert_eq!(r.status, 404, "{route}");
         assert_eq!(r.json()["field"], "id", "{route}");

@@ -76,6 +76,7 @@ fn rest_life_cycle() {
         "summary.json",
         "series.csv",
         "fragments.json",
+        "events.json",
         "figure3.svg",
     ] {
         assert!(rd.join(name).is_file(), "{name} missing");

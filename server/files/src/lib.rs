@@ -9,13 +9,15 @@
 //!   its reader.
 //! - [`strict_json`]: JSON text with duplicate keys refused.
 //! - [`fragments`]: fragments.json, the final fragments with their motion.
+//! - [`events`]: events.json, the crack events of a run and each crack's length against time.
 //! - [`export`]: `run --export`, the frames as VTK PolyData and extended XYZ.
 //! - [`figure3`]: the paper's Figure 3 picture of a finished run, as SVG.
 //! - [`output`]: writing files atomically, and a run's summary.json, series.csv,
-//!   fragments.json and figure3.svg.
+//!   fragments.json, events.json and figure3.svg.
 
 pub mod config;
 pub mod cost;
+pub mod events;
 pub mod export;
 pub mod figure3;
 pub mod fragments;

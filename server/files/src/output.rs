@@ -1,6 +1,7 @@
-//! Writing run results: summary.json, series.csv, fragments.json and figure3.svg, each written
-//! atomically (temp file + rename) so that a reader never sees half a file.
+//! Writing run results: summary.json, series.csv, fragments.json, events.json and figure3.svg,
+//! each written atomically (temp file + rename) so that a reader never sees half a file.
 
+use crate::events::run_events;
 use crate::figure3::run_picture;
 use crate::fragments::run_fragments;
 use crate::series::series_csv;
@@ -38,6 +39,8 @@ pub struct RunFiles {
     pub series: Vec<u8>,
     /// fragments.json text ([`crate::fragments::run_fragments`]).
     pub fragments: Vec<u8>,
+    /// events.json text ([`crate::events::run_events`]).
+    pub events: Vec<u8>,
     /// The Figure 3 picture, SVG text.
     pub figure3: Vec<u8>,
 }
@@ -49,21 +52,24 @@ impl RunFiles {
             summary: serde_json::to_vec_pretty(summary)?,
             series: series_csv(sim.series()).into_bytes(),
             fragments: run_fragments(sim),
+            events: run_events(sim, summary.natural_units.transit_time),
             figure3: run_picture(sim, summary).into_bytes(),
         })
     }
 
     /// The files by name, in the order they are written.
-    pub fn named(&self) -> [(&'static str, &[u8]); 4] {
+    pub fn named(&self) -> [(&'static str, &[u8]); 5] {
         [
             ("summary.json", &self.summary),
             ("series.csv", &self.series),
             ("fragments.json", &self.fragments),
+            ("events.json", &self.events),
             ("figure3.svg", &self.figure3),
         ]
     }
 
-    /// The file called `name` (summary.json, series.csv, fragments.json or figure3.svg).
+    /// The file called `name` (summary.json, series.csv, fragments.json, events.json or
+    /// figure3.svg).
     pub fn file(&self, name: &str) -> Option<&[u8]> {
         self.named()
             .into_iter()

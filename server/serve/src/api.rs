@@ -34,6 +34,7 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs/{id}", get(get_run).delete(delete_run))
         .route("/runs/{id}/fragments", get(get_fragments))
         .route("/runs/{id}/fragments.json", get(get_fragments))
+        .route("/runs/{id}/events.json", get(get_events))
         .route("/runs/{id}/series", get(get_series))
         .route("/runs/{id}/series.csv", get(get_series_csv))
         .route("/runs/{id}/figure3.svg", get(get_figure3))
@@ -104,6 +105,7 @@ fn links(id: &str) -> Value {
         "self": format!("/api/runs/{id}"),
         "stream": format!("/api/runs/{id}/stream"),
         "fragments": format!("/api/runs/{id}/fragments.json"),
+        "events": format!("/api/runs/{id}/events.json"),
         "series": format!("/api/runs/{id}/series"),
         "series_csv": format!("/api/runs/{id}/series.csv"),
         "recording": format!("/api/runs/{id}/recording.rrd"),
@@ -145,7 +147,7 @@ fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
     v
 }
 
-/// summary.json, fragments.json, series.csv or figure3.svg: from memory until written, then
+/// summary.json, fragments.json, events.json, series.csv or figure3.svg: from memory until written, then
 /// from disk.
 fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
     if let Some(files) = run.artifacts() {
@@ -183,6 +185,12 @@ async fn get_fragments(
 ) -> Result<Response, ApiError> {
     let bytes =
         finished_artifact(&app, &id, "fragments.json", "fragments are", "no fragments").await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+}
+
+/// events.json of a finished run: its crack events and each crack's length against time.
+async fn get_events(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Response, ApiError> {
+    let bytes = finished_artifact(&app, &id, "events.json", "its events are", "no events").await?;
     Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
 }
 

@@ -199,9 +199,9 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
     }
 }
 
-/// Writes the run's result files (summary.json, series.csv, fragments.json, figure3.svg, the
-/// stream's topology and last frame, the replay frames); the first failure is returned, naming
-/// the file.
+/// Writes the run's result files (summary.json, series.csv, fragments.json, events.json,
+/// figure3.svg, the stream's topology and last frame, the replay frames); the first failure is
+/// returned, naming the file.
 fn save_files(
     run: &Run,
     live: &Live,

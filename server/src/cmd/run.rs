@@ -1,5 +1,5 @@
-//! `shellfrag run`: one simulation, written as summary.json, series.csv, fragments.json and
-//! figure3.svg.
+//! `shellfrag run`: one simulation, written as summary.json, series.csv, fragments.json,
+//! events.json and figure3.svg.
 
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -21,7 +21,8 @@ pub struct RunArgs {
     /// Override a field: `--set nodes=20000`, `--set loading.pressure_ratio=1.5` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Output directory for summary.json, series.csv, fragments.json and figure3.svg.
+    /// Output directory for summary.json, series.csv, fragments.json, events.json and
+    /// figure3.svg.
     #[arg(long)]
     pub out: PathBuf,
     /// Also write the paper's Figure 3 picture of the final state (SVG) to this file.
@@ -161,8 +162,8 @@ fn simulate(
     Ok(summary)
 }
 
-/// Writes summary.json, series.csv, fragments.json and figure3.svg into --out, and the
-/// picture where --figure3 says.
+/// Writes summary.json, series.csv, fragments.json, events.json and figure3.svg into --out,
+/// and the picture where --figure3 says.
 fn write_results(
     sim: &mut Simulation,
     summary: &RunSummary,
