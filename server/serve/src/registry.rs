@@ -183,7 +183,7 @@ impl App {
         }
         run.write_state();
         if let Some(live) = run.live() {
-            live.set_end(end_message(state, &error, None));
+            live.set_end(end_message(state, &error, None, None));
         }
         *lock(&run.live) = None;
         tracing::info!(run = %run.id, "{} ({error})", state.as_str());

@@ -78,22 +78,37 @@ pub struct Status {
 }
 
 /// The stream's closing text message: the summary of a completed run, else the end state with
-/// the error (and the summary if the simulation ran). `summary` is summary.json's text, put in
-/// as it is (the summary is serialised once, when the run ends).
-pub fn end_message(state: RunState, error: &str, summary: Option<&[u8]>) -> String {
+/// the error (and the summary if the simulation ran). `summary` is summary.json's text and
+/// `events` events.json's, put in as they are (each is serialised once, when the run ends);
+/// the events come only with a summary.
+pub fn end_message(
+    state: RunState,
+    error: &str,
+    summary: Option<&[u8]>,
+    events: Option<&[u8]>,
+) -> String {
     let head = match (state, summary) {
         (RunState::Completed, Some(_)) => serde_json::json!({"type": "summary"}),
         (st, _) => serde_json::json!({"type": "end", "state": st.as_str(), "error": error}),
     }
     .to_string();
-    match summary.and_then(|s| std::str::from_utf8(s).ok()) {
-        // A JSON object's text ends with its closing brace: the summary becomes its last member.
-        Some(text) => format!(
-            "{},\"summary\":{text}}}",
-            head.strip_suffix('}').unwrap_or(&head)
-        ),
-        None => head,
+    fn text(b: Option<&[u8]>) -> Option<&str> {
+        b.and_then(|s| std::str::from_utf8(s).ok())
     }
+    let Some(summary) = text(summary) else {
+        return head;
+    };
+    // A JSON object's text ends with its closing brace: the files become its last members.
+    let mut out = format!(
+        "{},\"summary\":{summary}",
+        head.strip_suffix('}').unwrap_or(&head)
+    );
+    if let Some(events) = text(events) {
+        out.push_str(",\"events\":");
+        out.push_str(events);
+    }
+    out.push('}');
+    out
 }
 
 #[cfg(test)]
@@ -109,20 +124,32 @@ mod tests {
     fn the_end_message_carries_the_summary_text_as_json() {
         let summary = b"{\n  \"steps\": 12,\n  \"masses\": [1.5, 2]\n}";
         assert_eq!(
-            parsed(&end_message(RunState::Completed, "", Some(summary))),
+            parsed(&end_message(RunState::Completed, "", Some(summary), None)),
             json!({"type": "summary", "summary": {"steps": 12, "masses": [1.5, 2]}})
+        );
+        let events = br#"{"counts": {"nucleations": 1}, "events": [{"kind": "nucleation"}]}"#;
+        assert_eq!(
+            parsed(&end_message(
+                RunState::Completed,
+                "",
+                Some(summary),
+                Some(events)
+            )),
+            json!({"type": "summary", "summary": {"steps": 12, "masses": [1.5, 2]},
+                   "events": {"counts": {"nucleations": 1}, "events": [{"kind": "nucleation"}]}})
         );
         assert_eq!(
             parsed(&end_message(
                 RunState::Cancelled,
                 "by \"you\"",
-                Some(summary)
+                Some(summary),
+                None
             )),
             json!({"type": "end", "state": "cancelled", "error": "by \"you\"",
                    "summary": {"steps": 12, "masses": [1.5, 2]}})
         );
         assert_eq!(
-            parsed(&end_message(RunState::Failed, "setup", None)),
+            parsed(&end_message(RunState::Failed, "setup", None, Some(b"{}"))),
             json!({"type": "end", "state": "failed", "error": "setup"})
         );
     }

@@ -540,14 +540,16 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
                 false => Some(t),
             });
         let last = std::fs::read(dir.join("final_frame.bin")).ok();
-        // Sent as it is, once it is known to be JSON.
-        let summary = std::fs::read(dir.join("summary.json"))
-            .ok()
-            .filter(|b| serde_json::from_slice::<serde::de::IgnoredAny>(b).is_ok());
-        (topo, last, summary)
+        // Sent as they are, once they are known to be JSON.
+        let json = |name: &str| {
+            std::fs::read(dir.join(name))
+                .ok()
+                .filter(|b| serde_json::from_slice::<serde::de::IgnoredAny>(b).is_ok())
+        };
+        (topo, last, json("summary.json"), json("events.json"))
     })
     .await;
-    let (topo, last, summary) = files.unwrap_or((None, None, None));
+    let (topo, last, summary, events) = files.unwrap_or((None, None, None, None));
     // Files of an older protocol version (written by an older server) are not replayed.
     let current = |m: &Vec<u8>| m.get(1) == Some(&PROTOCOL_VERSION);
     if let (Some(t), Some(l)) = (topo.filter(current), last.filter(current)) {
@@ -560,6 +562,7 @@ async fn send_from_disk(tx: &mut Tx, run: &Arc<Run>, compact: bool) -> bool {
         status.state,
         status.error.as_deref().unwrap_or(""),
         summary.as_deref(),
+        events.as_deref(),
     );
     if !send(tx, Message::text(text)).await {
         return false;

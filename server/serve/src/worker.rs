@@ -128,6 +128,7 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         state,
         error.as_deref().unwrap_or(""),
         Some(&files.summary),
+        Some(&files.events),
     ));
     tracing::info!(
         run = %run.id,
