@@ -7,6 +7,8 @@ import { PlateView } from './plate.js';
 import { SeriesPlots, MassPlot } from './plots.js';
 import { buildConfig, clearErrors, initForm, showError } from './form.js';
 import { Replay, showDownloads } from './replay.js';
+import { EventMarkers } from './event_markers.js';
+import { EventStrip } from './event_strip.js';
 import { energyUnit } from './units.js';
 import { RunState } from './run_state.js';
 import { RunStream } from './run_stream.js';
@@ -27,6 +29,8 @@ const plate = new PlateView(view);
 const series = new SeriesPlots($('plot-energy'), $('plot-frags'));
 const massPlot = new MassPlot($('plot-fm'));
 const replay = new Replay(showReplayFrame);
+const markers = new EventMarkers(view);
+const strip = new EventStrip((k) => { replay.pause(); replay.seek(k); });
 const run = new RunState();
 const stream = new RunStream();
 const fragments = new FragmentUpdates(view, run);
@@ -34,7 +38,7 @@ const counters = new Counters();
 const frameRate = new FrameRate(view, !params.has('fullres'));
 // Whether the New run form has been built from GET /api/schema.
 const form = { built: false };
-installTestHooks({ run, counters, view, plate, series, massPlot, replay, frameRate, form, showReplayFrame });
+installTestHooks({ run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame });
 
 // ---------------------------------------------------------------- run state
 function resetRun(id) {
@@ -42,6 +46,8 @@ function resetRun(id) {
   run.reset(id);
   fragments.clear();
   replay.clear();
+  markers.clear();
+  strip.clear();
   showDownloads(null);
   view.clear();
   plate.clear();
@@ -130,10 +136,12 @@ function onText(msg) {
       if (msg.state === 'queued') setProgress(0, 'queued…', '');
       break;
     case 'summary':
+      showEvents(msg.events);
       onSummary(msg.summary);
       break;
     case 'end':
       run.endMessage = msg;
+      showEvents(msg.events);
       if (msg.summary) loadSeries(run.id, msg.summary);
       loadFinished(run.id);
       view.setResolutionScale(1);
@@ -219,12 +227,24 @@ function onSummary(s) {
   loadRuns();
 }
 
-/** A finished run's download links (from its `links`) and the index of its replay frames. */
+/** The crack events of the summary or end message (events.json) as markers on the view. */
+function showEvents(file) {
+  run.events = Array.isArray(file?.events) ? file.events : null;
+  markers.set(run.events);
+  markers.setTime(Infinity);
+}
+
+/**
+ * A finished run's download links (from its `links`), the index of its replay frames and the
+ * strip of its events on their time axis.
+ */
 async function loadFinished(id) {
   const status = await fetchRun(id);
   if (!status || id !== run.id) return;
   run.downloads = showDownloads(status);
-  if (status.links?.frames) await replay.load(id, status.links.frames);
+  if (status.links?.frames && (await replay.load(id, status.links.frames)) && run.id === id) {
+    strip.set(run.events, replay.frames, run.topo?.transitTime);
+  }
 }
 
 /**
@@ -247,6 +267,7 @@ function showReplayFrame(buf) {
     run.positionsSample = Array.from(f.positions.subarray(0, 6));
   }
   counters.show(frameCounters(f.scalars, f.t / topo.transitTime));
+  markers.setTime(f.t);
 }
 
 /**

@@ -25,6 +25,7 @@ export class RunState {
     this.q16ChangeFrames = 0;
     this.summary = null;
     this.endMessage = null;
+    this.events = null; // the crack events of the summary or end message (events.json's)
     this.downloads = []; // the keys of the run's `links` shown as download links
     this.positionsSample = null; // the first nodes' coordinates of the replay frame shown last
   }

@@ -2,7 +2,7 @@
 // the state texture (one RGB32F texel per node, uploaded once per frame): the whole triangles
 // by their vertex index, the corner tiles and the cracks by the node attributes they carry.
 
-const STATE_GLSL = /* glsl */ `
+export const STATE_GLSL = /* glsl */ `
   uniform highp sampler2D uState;   // per node: current x, y, z
   uniform int uTexWidth;
   uniform float uProject;           // 1: project onto the initial sphere

@@ -9,7 +9,7 @@ import { pageErrors } from './page_errors.js';
 
 /** `page`: the page's parts (app.js); `showReplayFrame` draws a frame message as the replay does. */
 export function installTestHooks(page) {
-  const { run, counters, view, plate, series, massPlot, replay, frameRate, form, showReplayFrame } = page;
+  const { run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame } = page;
   window.__shellfrag = {
     get state() { return run.state; },
     get runId() { return run.id; },
@@ -47,6 +47,14 @@ export function installTestHooks(page) {
       return { frames: replay.frames.length, index: replay.index, shown: replay.shown, playing: replay.playing,
         t: replay.frames[replay.index]?.t ?? null, positionsSample: run.positionsSample };
     },
+    // The crack events: received, marked on the view, shown at the time on screen, ticks.
+    get events() {
+      return { received: run.events?.length ?? null, marked: markers.events.length, shown: markers.shown,
+        ticks: strip.events.length };
+    },
+    setMarkersHidden: (on) => markers.setHidden(on),
+    // The view drawn now (RGBA rows, bottom row first).
+    drawnPixels: () => view.pixels(),
     get resolutionScale() { return view.resolutionScale; },
     // The dynamic-resolution step the frame loop takes under load.
     setResolutionScale: (s) => view.setResolutionScale(s),

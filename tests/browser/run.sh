@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The browser test of the viewer: installs Chromium (Debian) and the npm packages if missing,
 # builds and starts the real server on a free loopback port with a temporary data directory,
-# runs tests/browser/viewer.test.mjs, replay.test.mjs and plate.test.mjs with node's test runner,
-# and stops the server. Screenshots go to tests/artifacts/.
+# runs tests/browser/viewer.test.mjs, replay.test.mjs, events.test.mjs and plate.test.mjs with
+# node's test runner, and stops the server. Screenshots go to tests/artifacts/.
 #
 # `run.sh perf [nodes] [seconds]` instead measures the page's cost per frame and its frame rate
 # during the break-up (tests/browser/frame_cost.mjs, default 10^5 nodes; on demand, not in CI).
@@ -58,6 +58,6 @@ if [ "${1:-}" = perf ]; then
   exit
 fi
 status=0
-SHELLFRAG_URL="$URL" node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs plate.test.mjs || status=$?
+SHELLFRAG_URL="$URL" node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs || status=$?
 if [ "$status" -ne 0 ]; then echo "== server log"; tail -n 50 "$LOG"; fi
 exit "$status"
