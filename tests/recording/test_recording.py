@@ -151,7 +151,7 @@ def checks_for(label: str, run: Run) -> None:
         }
         # One plot per scalar of series.csv (the simulation's table), and no other.
         assert {"kinetic", "broken_bonds", "n_fragments"} <= set(run.scalar_names), run.scalar_names
-        plots = {run.plot(name) for name in run.scalar_names}
+        plots = {run.plot(name) for name in run.scalar_names} | set(CRACK_PLOTS)
         assert plots == {e for e in run.data if e.startswith("/plots/")}, plots
         for e in plots:
             want[e] = ["Scalars:scalars", "SeriesLines:names"]
@@ -319,12 +319,18 @@ def checks_for(label: str, run: Run) -> None:
     def scalars():
         series = {int(r["step"]): r for r in run.series}
         matched = 0
+        # A dimensionless run's energies are in E*.
+        cfg = run.summary["config"]
+        dimensionless = cfg["radius"] == 1 and cfg["young"] == 1 and cfg["density"] == 1
+        e_star_scale = 1.0 / run.summary["natural_units"]["e_star"] if dimensionless else 1.0
         for e in run.scalar_names:
             rows = run.rows(run.plot(e), "Scalars:scalars")
             assert len(rows) >= final["frames"], (e, len(rows))
+            scale = e_star_scale if run.plot(e).startswith("/plots/energy/") else 1.0
             for step, _, v in rows:
                 if step in series and step != final["step"]:
-                    assert v.as_py() == [float(series[step][e])], (e, step, v.as_py(), series[step][e])
+                    want = float(series[step][e]) * scale
+                    assert v.as_py() == [want], (e, step, v.as_py(), want)
                     matched += 1
         assert matched >= 5 * len(run.scalar_names), f"only {matched} samples matched series.csv"
         last = run.last(run.plot("n_fragments"), "Scalars:scalars")
@@ -343,10 +349,67 @@ def checks_for(label: str, run: Run) -> None:
                 if not pa.types.is_timestamp(rb.schema.field(name).type):
                     text.append(name + "=" + str(rb.column(name).to_pylist()))
         blob = "\n".join(text)
-        for needle in ["3D", "TimeSeries", "Mesh3D:vertex_positions", "Points3D:positions", "sim_time"]:
+        unit = "E*" if run.summary["config"]["radius"] == 1 else "J"
+        for needle in ["3D", "TimeSeries", "TextLog", "Mesh3D:vertex_positions", "Points3D:positions", "sim_time",
+                       f"Energy ({unit})", "/events/nucleations/**"]:
             assert needle in blob, f"{needle!r} not in the blueprint"
 
     check(f"{label}: blueprint with 3D views, plots and the mesh mapping", blueprint)
+
+
+CRACK_PLOTS = ["/plots/cracks/count", "/plots/cracks/length"]
+
+
+def story_checks(label: str, run: Run) -> None:
+    """The crack events of events.json in the recording: a log line per nucleation, merger and
+    separation at its step, the nucleations' and mergers' points on the reference sphere at the
+    first recorded frame that shows their break, and the crack count and length as plots."""
+    events = json.loads((run.dir / "events.json").read_text())
+    radius = run.summary["config"]["radius"]
+    recorded = [r[0] for r in run.rows("/shell", "Points3D:positions")]
+
+    def log():
+        rows = run.rows("/events/log", "TextLog:text")
+        told = [e for e in events["events"] if e["kind"] != "growth"]
+        assert len(rows) == len(told), (len(rows), len(told))
+        assert sorted(r[0] for r in rows) == sorted(e["step"] for e in told)
+        merges = [r[2].as_py()[0] for r in rows if "merges" in r[2].as_py()[0]]
+        assert len(merges) == events["counts"]["mergers"], merges[:3]
+
+    check(f"{label}: an event log line per nucleation, merger and separation", log)
+
+    def points():
+        for kind, key in [("nucleation", "nucleations"), ("merger", "mergers")]:
+            want = [e for e in events["events"] if e["kind"] == kind]
+            got = []
+            for entity in (e for e in run.data if e.startswith(f"/events/{key}/")):
+                rows = run.rows(entity, "Points3D:positions")
+                assert len(rows) == 1, entity
+                step, _, v = rows[0]
+                assert step in recorded, (entity, step)
+                got += [(step, tuple(p)) for p in vec3(v)]
+            assert len(got) == len(want) == events["counts"][key], (kind, len(got), len(want))
+            # Each at the first recorded frame at or after its break, where it was.
+            first_seen = [(next(s for s in recorded if s >= e["step"]), e["position"]) for e in want]
+            assert sorted(s for s, _ in got) == sorted(s for s, _ in first_seen), kind
+            pts = np.asarray([p for _, p in got], dtype=np.float64)
+            if len(pts):
+                assert np.allclose(np.linalg.norm(pts, axis=1), radius, rtol=1e-5), "off the sphere"
+                want_pts = np.asarray(sorted(tuple(np.float32(x) for x in p) for _, p in first_seen))
+                assert np.allclose(np.asarray(sorted(map(tuple, pts))), want_pts, atol=1e-6)
+
+    check(f"{label}: nucleations and mergers as points where and when they happen", points)
+
+    def plots():
+        count = run.rows(CRACK_PLOTS[0], "Scalars:scalars")
+        length = run.rows(CRACK_PLOTS[1], "Scalars:scalars")
+        assert len(count) == len(length) == run.summary["broken_bonds"], (len(count), run.summary["broken_bonds"])
+        assert count[-1][2].as_py() == [float(run.summary["cracks"]["clusters"])], count[-1][2]
+        open_cracks = [c for c in events["cracks"] if c["merged_into"] is None]
+        total = sum(c["length"][-1] for c in open_cracks) / radius
+        assert abs(length[-1][2].as_py()[0] - total) < 1e-9 * max(total, 1), (length[-1][2], total)
+
+    check(f"{label}: crack count and total length plots", plots)
 
 
 def vec3_u32(value) -> np.ndarray:
@@ -435,6 +498,7 @@ def main() -> int:
               f"{run.summary['broken_bonds']} broken, {run.summary['n_fragments']} fragments, "
               f"{run.rrd.stat().st_size / 1e6:.2f} MB)", flush=True)
         checks_for(label, run)
+        story_checks(label, run)
         done.append(run)
 
     plate_checks(done)

@@ -2,9 +2,10 @@
 //! follow [`Scalars::FIELDS`], so a scalar added there is recorded and plotted without a change
 //! here.
 
+use crate::story::{COUNT_PATH, LENGTH_PATH};
 use rerun::blueprint::{
-    Blueprint, Horizontal, Spatial3DView, TimePanel, TimeSeriesView, Vertical, Visualizer,
-    VisualizerComponentMapping,
+    Blueprint, Horizontal, Spatial3DView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+    Visualizer, VisualizerComponentMapping,
 };
 use sim_core::{ScalarField, ScalarGroup, Scalars};
 
@@ -22,8 +23,9 @@ fn group_name(g: ScalarGroup) -> String {
 }
 
 /// The time-series views: one per group, the counts of a group apart from its other values
-/// (broken bonds and fragments on one axis, M_max / M_tot on another), in table order.
-fn plot_views() -> Vec<TimeSeriesView> {
+/// (broken bonds and fragments on one axis, M_max / M_tot on another), in table order, with
+/// energies in `energy_unit`; then the cracks' count and total length.
+fn plot_views(energy_unit: &str) -> Vec<TimeSeriesView> {
     let mut keys: Vec<(ScalarGroup, bool)> = Vec::new();
     for f in &Scalars::FIELDS {
         if !keys.contains(&(f.group, f.integer)) {
@@ -37,7 +39,7 @@ fn plot_views() -> Vec<TimeSeriesView> {
                 .filter(|f| f.group == group && f.integer == integer)
                 .collect();
             let title = match group {
-                ScalarGroup::Energy => "Energy (J)".to_string(),
+                ScalarGroup::Energy => format!("Energy ({energy_unit})"),
                 _ => capitalised(
                     &fields
                         .iter()
@@ -52,6 +54,8 @@ fn plot_views() -> Vec<TimeSeriesView> {
                 .collect();
             TimeSeriesView::new(title).with_contents(paths)
         })
+        .chain([TimeSeriesView::new("Cracks: count, total length (R)")
+            .with_contents([format!("/{COUNT_PATH}"), format!("/{LENGTH_PATH}")])])
         .collect()
 }
 
@@ -64,8 +68,10 @@ fn capitalised(s: &str) -> String {
 
 /// The viewer layout. The `shell` entity holds the nodes (`Points3D`) and the static
 /// triangles (`Mesh3D:triangle_indices`); the mesh visualizer takes its vertex positions
-/// and class ids from the points' components, so the positions are stored once.
-pub fn blueprint(playback_speed: f64) -> Blueprint {
+/// and class ids from the points' components, so the positions are stored once. Only the
+/// surface is drawn: the nodes' points over it would hide the fragments' colours (the viewer
+/// can turn their visualizer on).
+pub fn blueprint(playback_speed: f64, energy_unit: &str) -> Blueprint {
     let mesh = Visualizer::new("Mesh3D").with_mappings([
         VisualizerComponentMapping::new_source_component(
             "Mesh3D:vertex_positions",
@@ -75,9 +81,17 @@ pub fn blueprint(playback_speed: f64) -> Blueprint {
     ]);
     let shell = Spatial3DView::new("Shell (coloured by fragment)")
         .with_origin("/shell")
-        .with_overrides("/shell", [Visualizer::new("Points3D"), mesh]);
-    let cracks = Spatial3DView::new("Cracks (reference sphere)").with_origin("/cracks");
-    let plots = Vertical::new(plot_views().into_iter().map(Into::into));
+        .with_overrides("/shell", [mesh]);
+    let cracks = Spatial3DView::new("Cracks, nucleations and mergers (reference sphere)")
+        .with_origin("/")
+        .with_contents(["/cracks/**", "/events/nucleations/**", "/events/mergers/**"]);
+    let log = TextLogView::new("Crack events").with_origin("/events/log");
+    let plots = Vertical::new(
+        plot_views(energy_unit)
+            .into_iter()
+            .map(Into::into)
+            .chain([log.into()]),
+    );
     Blueprint::new(
         Horizontal::new([shell.into(), cracks.into(), plots.into()])
             .with_column_shares([2.0, 2.0, 1.5]),
@@ -105,8 +119,8 @@ mod tests {
         ] {
             assert!(paths.iter().any(|q| q == p), "{p} not in {paths:?}");
         }
-        let views = plot_views().len();
-        assert!(views >= 3, "{views} plot views");
+        let views = plot_views("E*");
+        assert!(views.len() >= 4, "{} plot views", views.len());
         assert_eq!(
             capitalised("broken bonds, fragments"),
             "Broken bonds, fragments"

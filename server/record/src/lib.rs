@@ -18,8 +18,14 @@
 //!   `plots/energy/kinetic`, `plots/fragments/n_fragments`, `plots/shape/mean_radius`):
 //!   `Scalars`, at the simulation's series sampling times (where it computes energies anyway)
 //!   and at every recorded frame;
-//! - a blueprint: the shell and the crack network in 3D side by side with the plots (one per
-//!   group, the fragment counts apart from the fragment shares).
+//! - the crack events, logged when the run ends ([`story`]): nucleations and mergers as points
+//!   under `events/`, an event log (`events/log`), the crack count and total length as plots
+//!   (`plots/cracks/count`, `plots/cracks/length`);
+//! - energies in E* for a dimensionless run (R = E = rho = 1, where `sim_time` is also in R/c),
+//!   else in J;
+//! - a blueprint: the shell (its surface; the nodes' points are in the recording but not drawn)
+//!   and the crack network with the events in 3D side by side with the plots (one per group,
+//!   the fragment counts apart from the fragment shares, the cracks) and the event log.
 //!
 //! Fragments are coloured by class ids derived from their fragment ids ([`palette`]); the
 //! annotation context never changes, only the per-node class ids are re-logged when the labels
@@ -33,6 +39,8 @@ mod blueprint;
 pub mod palette;
 #[cfg(feature = "rerun")]
 mod recorder;
+#[cfg(feature = "rerun")]
+mod story;
 
 #[cfg(feature = "rerun")]
 pub use recorder::FINAL_STATE_ENV;

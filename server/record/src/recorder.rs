@@ -3,6 +3,7 @@
 
 use crate::blueprint::{blueprint, scalar_path};
 use crate::palette::{class_colour, class_of, PALETTE};
+use crate::story::{log_story, Scene};
 use glam::DVec3;
 use rerun::external::arrow::array::{ArrayRef, UInt32Array};
 use rerun::{
@@ -10,9 +11,10 @@ use rerun::{
     RecordingStream, Rgba32, Scalars, SeriesLines,
 };
 use serde::Serialize;
+use sim_core::crack_events::crack_events;
 use sim_core::{
-    schedule_after, Frame, FrameNeed, RunConfig, RunSummary, Scalars as RunScalars, Sink, Topology,
-    PLATE_DRAWN_HALF_WIDTH,
+    schedule_after, Frame, FrameNeed, Mesh, RunConfig, RunSummary, ScalarGroup,
+    Scalars as RunScalars, Sink, Topology, PLATE_DRAWN_HALF_WIDTH,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -44,7 +46,8 @@ pub struct Recorder {
     /// What the last `need` asked for.
     frame_due: bool,
     sample_due: bool,
-    /// Copies of the topology needed later.
+    /// Copies of the topology needed later (the mesh for the crack events at the end).
+    mesh: Option<Mesh>,
     mass: Vec<f64>,
     circumcentres: Vec<[f32; 3]>,
     bond_triangles: Vec<[u32; 2]>,
@@ -53,8 +56,16 @@ pub struct Recorder {
     fragments_version: Option<u64>,
     frames: u64,
     recorded_steps: Vec<u64>,
+    recorded_times: Vec<f64>,
     positions: Vec<[f32; 3]>,
     crack_radius: f32,
+    /// Energies are logged times this: 1 / E* for a dimensionless run (plotted in E*), else 1
+    /// (in J).
+    energy_scale: f64,
+    /// R/c (s), R (m) and the shell's mass (kg), for the story's units.
+    transit_time: f64,
+    radius: f64,
+    total_mass: f64,
     /// Colour of each class id (the annotation context's).
     colours: Vec<Rgba32>,
     /// Wall time spent in this sink (start, frames, finish with the final flush).
@@ -96,9 +107,14 @@ impl Recorder {
             cfg.seed,
             serde_json::to_string(&cfg.loading).unwrap_or_default()
         );
+        let dimensionless = cfg.radius == 1.0 && cfg.young == 1.0 && cfg.density == 1.0;
+        let (energy_scale, energy_unit) = match dimensionless && units.e_star > 0.0 {
+            true => (1.0 / units.e_star, "E*"),
+            false => (1.0, "J"),
+        };
         let rec = rerun::RecordingStreamBuilder::new("shellfrag")
             .recording_name(name)
-            .with_blueprint(blueprint(max_time / PLAYBACK_SECONDS))
+            .with_blueprint(blueprint(max_time / PLAYBACK_SECONDS, energy_unit))
             .save(path)
             .map_err(|e| format!("cannot write the recording {}: {e}", path.display()))?;
         Ok(Recorder {
@@ -109,6 +125,7 @@ impl Recorder {
             next_sample: 0.0,
             frame_due: false,
             sample_due: false,
+            mesh: None,
             mass: Vec::new(),
             circumcentres: Vec::new(),
             bond_triangles: Vec::new(),
@@ -116,8 +133,13 @@ impl Recorder {
             fragments_version: None,
             frames: 0,
             recorded_steps: Vec::new(),
+            recorded_times: Vec::new(),
             positions: Vec::new(),
             crack_radius: 0.0,
+            energy_scale,
+            transit_time: units.transit_time,
+            radius: cfg.radius,
+            total_mass: units.total_mass,
             colours: (0..=PALETTE)
                 .map(|k| {
                     let [r, g, b] = class_colour(k);
@@ -213,6 +235,7 @@ impl Recorder {
         }
         self.frames += 1;
         self.recorded_steps.push(f.step);
+        self.recorded_times.push(f.time);
     }
 
     fn log_scalars(&mut self, f: &Frame) {
@@ -220,6 +243,10 @@ impl Recorder {
         rec.set_time_sequence("step", f.step as i64);
         rec.set_duration_secs("sim_time", f.time);
         for (field, v) in RunScalars::FIELDS.iter().zip(f.scalars.values()) {
+            let v = match field.group {
+                ScalarGroup::Energy => v * self.energy_scale,
+                _ => v,
+            };
             let r = rec.log(scalar_path(field), &Scalars::single(v));
             self.check(r);
         }
@@ -268,6 +295,7 @@ impl Sink for Recorder {
         let t0 = std::time::Instant::now();
         self.log_scalars(last);
         self.log_frame(last);
+        self.log_events(last);
         if let Some(rec) = self.rec.take() {
             if let Err(e) = rec.flush_blocking() {
                 self.error.get_or_insert(e.to_string());
@@ -327,6 +355,7 @@ impl Recorder {
         self.interval = self.interval.max(topo.dt);
         self.sample_interval = self.sample_interval.max(topo.dt);
         self.mass = topo.mass.to_vec();
+        self.mesh = Some(mesh.clone());
         self.circumcentres = mesh.circumcentres.iter().map(|c| f32_point(*c)).collect();
         self.bond_triangles = mesh.bond_triangles.clone();
         let n = mesh.positions.len().max(1) as f64;
@@ -355,6 +384,29 @@ impl Recorder {
             );
             self.check(r);
         }
+    }
+
+    /// The crack events of the run that ended with `last` ([`crate::story`]).
+    fn log_events(&mut self, last: &Frame) {
+        let (Some(rec), Some(mesh)) = (self.rec.clone(), self.mesh.as_ref()) else {
+            return;
+        };
+        let events = crack_events(mesh, &self.mass, last.broken);
+        let frames: Vec<(u64, f64)> = self
+            .recorded_steps
+            .iter()
+            .copied()
+            .zip(self.recorded_times.iter().copied())
+            .collect();
+        let scene = Scene {
+            frames: &frames,
+            radius: self.radius,
+            transit_time: self.transit_time,
+            total_mass: self.total_mass,
+            point_radius: 4.0 * self.crack_radius,
+        };
+        let r = log_story(&rec, &events, &scene);
+        self.check(r);
     }
 
     fn log_any(&mut self, f: &Frame) {
