@@ -28,15 +28,20 @@ fn run_seed3(
         .unwrap()
 }
 
+/// A directory `name` with c.json: an impact at E0/E* = 1.2 on `nodes` nodes to `max_time`.
+fn impact_config(name: &str, nodes: u32, max_time: f64) -> (PathBuf, PathBuf) {
+    let dir = temp_dir(name);
+    let cfg = dir.join("c.json");
+    let text = format!(
+        r#"{{"nodes": {nodes}, "loading": {{"kind": "impact", "energy_ratio": 1.2}}, "max_time": {max_time}}}"#
+    );
+    std::fs::write(&cfg, text).unwrap();
+    (dir, cfg)
+}
+
 #[test]
 fn run_writes_summary_and_series() {
-    let dir = temp_dir("run");
-    let cfg = dir.join("c.json");
-    std::fs::write(
-        &cfg,
-        r#"{"nodes": 3000, "loading": {"kind": "impact", "energy_ratio": 1.2}, "max_time": 8}"#,
-    )
-    .unwrap();
+    let (dir, cfg) = impact_config("run", 3000, 8.0);
     let out = dir.join("out");
     let picture = dir.join("picture.svg");
     let st = run_seed3(&cfg, &out, &["--figure3", picture.to_str().unwrap()]);
@@ -116,6 +121,45 @@ fn run_writes_summary_and_series() {
     assert!(
         read(&out) == read(&out2),
         "fragments.json differs with --threads 1"
+    );
+}
+
+/// `--figure3-at`: a strip with a panel per time, the bonds broken since the panel before
+/// counted and drawn in red; times out of order are bad input naming the option.
+#[test]
+fn run_figure3_at_writes_a_strip_of_panels() {
+    let (dir, cfg) = impact_config("figure3-at", 1000, 3.0);
+    let out = dir.join("out");
+    assert!(run_seed3(&cfg, &out, &["--figure3-at", "0.5,1,3"]).success());
+    let svg = std::fs::read_to_string(out.join("figure3-at.svg")).unwrap();
+    assert_eq!(svg.matches(" R/c: ").count(), 3, "three panels");
+    assert!(svg.contains("t = 0.5 R/c") && svg.contains("t = 3 R/c"));
+    let new: Vec<u64> = svg
+        .split(" new broken bonds")
+        .filter_map(|p| p.rsplit(": ").next()?.parse().ok())
+        .collect();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // The run ends by 3 R/c: the panels' new bonds add up to all of them.
+    assert_eq!(
+        new.iter().sum::<u64>(),
+        s["broken_bonds"].as_u64().unwrap(),
+        "{new:?}"
+    );
+    assert!(new[1] + new[2] > 0, "{new:?}");
+    assert!(svg.contains("#d7191c"), "new cracks in red");
+
+    let bad = bin()
+        .args(["run", "--config", cfg.to_str().unwrap(), "-q", "--out"])
+        .arg(dir.join("bad"))
+        .args(["--figure3-at", "2,1"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("--figure3-at") && err.contains("ascending"),
+        "{err}"
     );
 }
 

@@ -9,8 +9,12 @@ use sim_core::{Loading, Mesh, RunSummary, Simulation};
 use std::fmt::Write;
 
 /// Pixels of one hemisphere's view.
-const VIEW: f64 = 420.0;
-const MARGIN: f64 = 16.0;
+pub(crate) const VIEW: f64 = 420.0;
+pub(crate) const MARGIN: f64 = 16.0;
+/// The direction the front hemisphere is seen from.
+pub(crate) fn front() -> DVec3 {
+    DVec3::new(1.0, 0.6, 0.8).normalize()
+}
 
 /// The picture's inputs: the mesh at rest, the final fragment id of every node, and the
 /// bonds that broke.
@@ -81,10 +85,7 @@ impl Figure3<'_> {
             s,
             r##"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif" font-size="13"><rect width="100%" height="100%" fill="#ffffff"/>"##
         );
-        let views = [
-            DVec3::new(1.0, 0.6, 0.8).normalize(),
-            DVec3::new(-1.0, -0.6, -0.8).normalize(),
-        ];
+        let views = [front(), -front()];
         for (k, view) in views.into_iter().enumerate() {
             let ox = MARGIN + k as f64 * (VIEW + MARGIN);
             let p = Projection::new(view, mesh.radius, ox, MARGIN);
@@ -96,7 +97,7 @@ impl Figure3<'_> {
                 VIEW / 2.0
             );
             self.draw_cells(&mut s, &p, &cells, &size);
-            self.draw_cracks(&mut s, &p);
+            self.draw_cracks(&mut s, &p, self.broken, "#000", 1.1);
         }
         let _ = write!(
             s,
@@ -107,7 +108,15 @@ impl Figure3<'_> {
         s
     }
 
-    fn draw_cells(&self, s: &mut String, p: &Projection, cells: &[Vec<DVec3>], size: &[u32]) {
+    /// The cells of the hemisphere `p` sees, each in its fragment's colour (`size`: nodes per
+    /// fragment id).
+    pub(crate) fn draw_cells(
+        &self,
+        s: &mut String,
+        p: &Projection,
+        cells: &[Vec<DVec3>],
+        size: &[u32],
+    ) {
         for (i, cell) in cells.iter().enumerate() {
             let centre = DVec3::from_array(self.mesh.positions[i]);
             if centre.dot(p.view) <= 0.0 {
@@ -127,11 +136,20 @@ impl Figure3<'_> {
         }
     }
 
-    fn draw_cracks(&self, s: &mut String, p: &Projection) {
-        s.push_str(
-            r##"<path stroke="#000" stroke-width="1.1" fill="none" stroke-linecap="round" d=""##,
+    /// The dual Voronoi edges of `bonds` that `p` sees, as one path.
+    pub(crate) fn draw_cracks(
+        &self,
+        s: &mut String,
+        p: &Projection,
+        bonds: &[u32],
+        colour: &str,
+        width: f64,
+    ) {
+        let _ = write!(
+            s,
+            r#"<path stroke="{colour}" stroke-width="{width}" fill="none" stroke-linecap="round" d=""#
         );
-        for &b in self.broken {
+        for &b in bonds {
             let [t1, t2] = self.mesh.bond_triangles[b as usize];
             let (a, c) = (
                 DVec3::from_array(self.mesh.circumcentres[t1 as usize]),
@@ -148,7 +166,7 @@ impl Figure3<'_> {
 }
 
 /// Orthographic view along `view` onto a square of side VIEW at (ox, oy).
-struct Projection {
+pub(crate) struct Projection {
     view: DVec3,
     right: DVec3,
     up: DVec3,
@@ -158,7 +176,7 @@ struct Projection {
 }
 
 impl Projection {
-    fn new(view: DVec3, radius: f64, ox: f64, oy: f64) -> Projection {
+    pub(crate) fn new(view: DVec3, radius: f64, ox: f64, oy: f64) -> Projection {
         let right = DVec3::Z.cross(view).normalize();
         let up = view.cross(right);
         Projection {
@@ -180,7 +198,7 @@ impl Projection {
 }
 
 /// Each node's Voronoi cell: the circumcentres of its triangles in angular order about it.
-fn voronoi_cells(mesh: &Mesh) -> Vec<Vec<DVec3>> {
+pub(crate) fn voronoi_cells(mesh: &Mesh) -> Vec<Vec<DVec3>> {
     let mut around: Vec<Vec<u32>> = vec![Vec::new(); mesh.n_nodes()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for &c in tri {
@@ -209,7 +227,7 @@ fn voronoi_cells(mesh: &Mesh) -> Vec<Vec<DVec3>> {
         .collect()
 }
 
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -12,6 +12,7 @@
 //! - [`events`]: events.json, the crack events of a run and each crack's length against time.
 //! - [`export`]: `run --export`, the frames as VTK PolyData and extended XYZ.
 //! - [`figure3`]: the paper's Figure 3 picture of a finished run, as SVG.
+//! - [`figure3_strip`]: `run --figure3-at`, Figure 3 at chosen times as a strip of panels.
 //! - [`output`]: writing files atomically, and a run's summary.json, series.csv,
 //!   fragments.json, events.json and figure3.svg.
 
@@ -20,6 +21,7 @@ pub mod cost;
 pub mod events;
 pub mod export;
 pub mod figure3;
+pub mod figure3_strip;
 pub mod fragments;
 pub mod output;
 pub mod series;

@@ -403,7 +403,7 @@ impl Recorder {
             radius: self.radius,
             transit_time: self.transit_time,
             total_mass: self.total_mass,
-            point_radius: 4.0 * self.crack_radius,
+            point_radius: 2.5 * self.crack_radius,
         };
         let r = log_story(&rec, &events, &scene);
         self.check(r);

@@ -12,7 +12,7 @@ use rerun::{
     Points3D, RecordingStream, RecordingStreamError, Rgba32, Scalars, SeriesLines, TextLog,
 };
 use sim_core::crack_events::{CrackEvent, EventKind};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 pub const NUCLEATION_COLOUR: Rgba32 = Rgba32::from_rgb(245, 158, 11);
 pub const MERGER_COLOUR: Rgba32 = Rgba32::from_rgb(192, 38, 211);
@@ -50,7 +50,7 @@ pub fn log_story(
         rec.set_duration_secs("sim_time", time);
     };
     // Points by (kind, recorded frame).
-    let mut points: Vec<((&str, usize), Vec<[f32; 3]>)> = Vec::new();
+    let mut points: BTreeMap<(&str, usize), Vec<[f32; 3]>> = BTreeMap::new();
     let mut lengths: HashMap<u32, f64> = HashMap::new();
     let (mut count, mut total) = (0i64, 0.0f64);
     for e in events {
@@ -82,10 +82,7 @@ pub fn log_story(
         if let Some(kind) = kind {
             let frame = scene.frames.partition_point(|&(s, _)| s < e.step);
             let p = e.position.map(|c| c as f32);
-            match points.iter_mut().find(|(key, _)| *key == (kind, frame)) {
-                Some((_, list)) => list.push(p),
-                None => points.push(((kind, frame), vec![p])),
-            }
+            points.entry((kind, frame)).or_default().push(p);
         }
         if matches!(e.kind, EventKind::Separation { .. }) {
             continue;

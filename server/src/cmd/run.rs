@@ -6,7 +6,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use shellfrag_files::config::{load_product_config, read_config_file, Limits};
 use shellfrag_files::cost::{CostLimits, RunCost};
 use shellfrag_files::export::Exporter;
-use shellfrag_files::output::RunFiles;
+use shellfrag_files::figure3_strip::{check_times, run_strip};
+use shellfrag_files::output::{write_atomic, RunFiles};
 use sim_core::{RunConfig, RunControl, RunSummary, Simulation, Sink, StopReason};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -28,6 +29,16 @@ pub struct RunArgs {
     /// Also write the paper's Figure 3 picture of the final state (SVG) to this file.
     #[arg(long, value_name = "FILE.svg")]
     pub figure3: Option<PathBuf>,
+    /// Also write Figure 3 at these times (R/c, ascending, e.g. `1,2,4,8`) as a strip of the
+    /// front hemisphere's projections, the cracks born since the panel before in red, to
+    /// DIR/figure3-at.svg.
+    #[arg(
+        long,
+        value_name = "T,...",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub figure3_at: Option<Vec<f64>>,
     /// Also write a Rerun recording to this file.
     #[arg(long)]
     pub rrd: Option<PathBuf>,
@@ -62,6 +73,9 @@ pub fn main(args: RunArgs) -> Result<(), CliError> {
     // Before any work: an --out that cannot be a directory is bad input, not a late failure.
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::bad_input(format!("--out {}: {e}", args.out.display())))?;
+    if let Some(times) = &args.figure3_at {
+        check_times(times).map_err(|e| CliError::bad_input(format!("--figure3-at: {e}")))?;
+    }
     let mut exporter = match &args.export {
         Some(dir) => {
             Some(Exporter::create(dir, args.export_interval, &cfg).map_err(CliError::bad_input)?)
@@ -177,6 +191,12 @@ fn write_results(
     if let Some(path) = &args.figure3 {
         std::fs::write(path, &files.figure3)
             .map_err(|e| CliError::failure(format!("--figure3 {}: {e}", path.display())))?;
+    }
+    if let Some(times) = &args.figure3_at {
+        let caption = format!("N = {}, seed {}", summary.n_nodes, summary.config.seed);
+        let path = args.out.join("figure3-at.svg");
+        write_atomic(&path, run_strip(sim, times, &caption).as_bytes())
+            .map_err(|e| CliError::failure(format!("--figure3-at {}: {e}", path.display())))?;
     }
     Ok(())
 }
