@@ -17,6 +17,7 @@ import { Counters, frameCounters, fmtTime } from './counters.js';
 import { FrameRate } from './frame_rate.js';
 import { reportError } from './page_errors.js';
 import { installTestHooks } from './test_hooks.js';
+import { ensureAccess } from './access.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -418,8 +419,10 @@ function startRenderLoop() {
 }
 startRenderLoop();
 
-// The form is built from the server's schema; Start waits for it.
+// The form is built from the server's schema; Start waits for it, and everything that asks the
+// API waits for access (a server with --token asks for it first).
 $('start').disabled = true;
+await ensureAccess();
 initForm()
   .then(() => { $('start').disabled = false; form.built = true; })
   .catch((e) => { showError(null, `the form could not be built: ${e}`); reportError(`form: ${e}`); });

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The browser test of the viewer: installs Chromium (Debian) and the npm packages if missing,
-# builds and starts the real server on a free loopback port with a temporary data directory,
-# runs tests/browser/viewer.test.mjs, replay.test.mjs, events.test.mjs and plate.test.mjs with
-# node's test runner, and stops the server. Screenshots go to tests/artifacts/.
+# builds and starts the real server on a free loopback port with a temporary data directory
+# (and a second one that needs a token), runs tests/browser/viewer.test.mjs, replay.test.mjs,
+# events.test.mjs, plate.test.mjs and access.test.mjs with node's test runner, and stops the
+# servers. Screenshots go to tests/artifacts/.
 #
 # `run.sh perf [nodes] [seconds]` instead measures the page's cost per frame and its frame rate
 # during the break-up (tests/browser/frame_cost.mjs, default 10^5 nodes; on demand, not in CI).
@@ -33,31 +34,46 @@ else
   BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/shellfrag"
 fi
 
-PORT="$(node -e "const s=require('net').createServer();s.listen(0,'127.0.0.1',()=>{console.log(s.address().port);s.close()})")"
+free_port() { node -e "const s=require('net').createServer();s.listen(0,'127.0.0.1',()=>{console.log(s.address().port);s.close()})"; }
 DATA="$(mktemp -d /tmp/shellfrag-browser-data.XXXXXX)"
-LOG="$DATA/server.log"
-"$BIN" serve --addr "127.0.0.1:$PORT" --data-dir "$DATA" --web-dir "$ROOT/web" --no-npm-install >"$LOG" 2>&1 &
-SERVER_PID=$!
+PIDS=()
 cleanup() {
-  kill "$SERVER_PID" 2>/dev/null || true
-  wait "$SERVER_PID" 2>/dev/null || true
+  for pid in "${PIDS[@]}"; do kill "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; done
   rm -rf "$DATA"
 }
 trap cleanup EXIT
 
-URL="http://127.0.0.1:$PORT"
-for _ in $(seq 1 100); do
-  if node -e "fetch('$URL/api/health').then(r=>process.exit(r.ok?0:1),()=>process.exit(1))"; then break; fi
-  if ! kill -0 "$SERVER_PID" 2>/dev/null; then echo "server exited:"; cat "$LOG"; exit 1; fi
-  sleep 0.2
-done
+# start_server NAME [ARGS...]: a server on a free port with its own data directory and log
+# ($DATA/NAME.log); sets URL once its health answers (any HTTP status: 401 with --token).
+start_server() {
+  local name="$1"; shift
+  local port; port="$(free_port)"
+  "$BIN" serve --addr "127.0.0.1:$port" --data-dir "$DATA/$name" --web-dir "$ROOT/web" --no-npm-install "$@" >"$DATA/$name.log" 2>&1 &
+  local pid=$!
+  PIDS+=("$pid")
+  URL="http://127.0.0.1:$port"
+  for _ in $(seq 1 100); do
+    if node -e "fetch('$URL/api/health').then(()=>process.exit(0),()=>process.exit(1))"; then return; fi
+    if ! kill -0 "$pid" 2>/dev/null; then echo "server $name exited:"; cat "$DATA/$name.log"; exit 1; fi
+    sleep 0.2
+  done
+}
 
+start_server open
 cd "$HERE"
 if [ "${1:-}" = perf ]; then
   node frame_cost.mjs "$URL" "${2:-100000}" "${3:-10}"
   exit
 fi
+OPEN_URL="$URL"
+# A second server that needs a token, for the page's token prompt (access.test.mjs).
+TOKEN_VALUE="$(node -e "console.log(require('crypto').randomBytes(24).toString('hex'))")"
+printf '%s\n' "$TOKEN_VALUE" >"$DATA/token"
+start_server guarded --token "$DATA/token"
 status=0
-SHELLFRAG_URL="$URL" node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs || status=$?
-if [ "$status" -ne 0 ]; then echo "== server log"; tail -n 50 "$LOG"; fi
+SHELLFRAG_URL="$OPEN_URL" SHELLFRAG_TOKEN_URL="$URL" SHELLFRAG_TOKEN_VALUE="$TOKEN_VALUE" \
+  node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs access.test.mjs || status=$?
+if [ "$status" -ne 0 ]; then
+  for log in "$DATA"/*.log; do echo "== server log $log"; tail -n 50 "$log"; done
+fi
 exit "$status"

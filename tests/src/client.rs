@@ -53,12 +53,33 @@ pub type Ws = WebSocket<TcpStream>;
 
 /// Opens the stream of a run (`query` e.g. "fps=10").
 pub fn connect(addr: SocketAddr, id: &str, query: &str) -> Result<Ws, String> {
-    let stream = TcpStream::connect(addr).map_err(|e| e.to_string())?;
-    stream
-        .set_read_timeout(Some(Duration::from_secs(60)))
-        .map_err(|e| e.to_string())?;
+    connect_with(addr, id, query, &[]).map_err(|e| e.to_string())
+}
+
+/// Opens the stream of a run with extra headers on the upgrade request (a token, a cookie);
+/// the handshake's error as tungstenite gives it (a refusal holds its HTTP answer).
+pub fn connect_with(
+    addr: SocketAddr,
+    id: &str,
+    query: &str,
+    headers: &[(&str, &str)],
+) -> Result<Ws, tungstenite::Error> {
+    use tungstenite::client::IntoClientRequest;
+    let stream = TcpStream::connect(addr)?;
+    stream.set_read_timeout(Some(Duration::from_secs(60)))?;
     let url = format!("ws://{addr}/api/runs/{id}/stream?{query}");
-    let (ws, _) = tungstenite::client(url.as_str(), stream).map_err(|e| e.to_string())?;
+    let mut req = url.into_client_request()?;
+    for (name, value) in headers {
+        let name = tungstenite::http::HeaderName::from_bytes(name.as_bytes())
+            .map_err(tungstenite::http::Error::from)?;
+        let value = tungstenite::http::HeaderValue::from_str(value)
+            .map_err(tungstenite::http::Error::from)?;
+        req.headers_mut().insert(name, value);
+    }
+    let (ws, _) = tungstenite::client(req, stream).map_err(|e| match e {
+        tungstenite::HandshakeError::Failure(e) => e,
+        tungstenite::HandshakeError::Interrupted(_) => tungstenite::Error::ConnectionClosed,
+    })?;
     Ok(ws)
 }
 

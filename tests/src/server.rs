@@ -129,6 +129,7 @@ impl Server {
             .arg("--web-dir")
             .arg(web.path())
             .args(extra)
+            .env_remove("SHELLFRAG_TOKEN")
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()

@@ -1,6 +1,7 @@
 //! REST handlers and the JSON error type. Every endpoint is documented in docs/api.md.
 
 use crate::accept::prefers_csv;
+use crate::access::{close_session, cors_layer, open_session, require_token};
 use crate::api_error::ApiError;
 use crate::frames_api;
 use crate::lookup::{find, not_finished};
@@ -14,7 +15,7 @@ use axum::body::Body;
 use axum::extract::State;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
-use axum::routing::{any, get};
+use axum::routing::{any, get, post};
 use axum::{Json, Router};
 use serde_json::{json, Value};
 use shellfrag_files::config::{body_text, load_product_config, Limits};
@@ -45,14 +46,32 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs/{id}/stream", get(stream::handler))
         .fallback(api_not_found)
         .method_not_allowed_fallback(method_not_allowed)
+        .layer(axum::middleware::from_fn_with_state(
+            app.clone(),
+            require_token,
+        ))
+        .with_state(app.clone());
+    // Trading the token for the page's cookie needs no token.
+    let session = Router::new()
+        .route("/session", post(open_session).delete(close_session))
         .with_state(app.clone());
     let web = ServeDir::new(&app.settings.web_dir).append_index_html_on_directories(true);
     // `/api/` is no page of the viewer: its 404 is JSON like every other API answer.
-    Router::new()
-        .route("/api/", any(api_not_found))
-        .nest("/api", api)
+    let router = Router::new()
+        .route(
+            "/api/",
+            any(api_not_found).layer(axum::middleware::from_fn_with_state(
+                app.clone(),
+                require_token,
+            )),
+        )
+        .nest("/api", api.merge(session))
         .fallback_service(web)
-        .layer(TraceLayer::new_for_http())
+        .layer(TraceLayer::new_for_http());
+    match cors_layer(&app.settings.allow_origins) {
+        Some(cors) => router.layer(cors),
+        None => router,
+    }
 }
 
 async fn api_not_found() -> ApiError {

@@ -13,12 +13,14 @@
 //!   run id of a path; [`retention`]: removing finished runs (on request, and the oldest
 //!   over `--max-data-bytes`); `accept`: JSON or CSV by the request's `Accept`;
 //! - [`settings`], [`server`]: the limits, and serving until a signal; `connections`: the
-//!   accept loop with its header timeout and connection limit.
+//!   accept loop with its header timeout and connection limit;
+//! - [`access`]: who may use the API (the token of [`token`], the page's cookie, CORS).
 //!
 //! The bytes on the wire are shellfrag-wire's (docs/protocol.md); endpoints, status codes,
 //! limits and defaults: docs/api.md.
 
 mod accept;
+pub mod access;
 pub mod api;
 pub mod api_error;
 mod connections;
@@ -40,6 +42,7 @@ pub mod settings;
 pub mod status;
 pub mod stream;
 mod sync;
+pub mod token;
 pub mod worker;
 
 pub use error::ServeError;

@@ -60,6 +60,8 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
     })?;
     crate::retention::enforce_limit(&app);
     let workers = start_workers(&app);
+    // Built before the address is announced: a client that reads it finds the routes ready.
+    let router = router(app.clone());
     let listener = tokio::net::TcpListener::bind(settings.addr)
         .await
         .map_err(|e| ServeError::Failure(format!("--addr {}: {e}", settings.addr)))?;
@@ -79,8 +81,21 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         settings.queue_len,
         settings.web_dir.display()
     );
+    if let Some(w) = exposure_warning(local.ip(), settings.token.is_some()) {
+        tracing::warn!("{w}");
+    }
+    tracing::info!(
+        "access: {}; cross-origin pages: {}",
+        match settings.token {
+            Some(_) => "the token is required on /api",
+            None => "open (no --token)",
+        },
+        match settings.allow_origins.is_empty() {
+            true => "none".to_string(),
+            false => settings.allow_origins.join(", "),
+        }
+    );
     tracing::info!("listening on http://{local}");
-    let router = router(app.clone());
     let shutdown_app = app.clone();
     let limits = ConnectionLimits {
         max_connections: settings.max_connections,
@@ -127,6 +142,17 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
     Ok(())
 }
 
+/// The warning for a server that anyone on the network may use: bound beyond loopback
+/// without a token.
+fn exposure_warning(ip: std::net::IpAddr, has_token: bool) -> Option<String> {
+    (!ip.is_loopback() && !has_token).then(|| {
+        format!(
+            "listening on {ip}, beyond loopback, without --token: anyone who can reach this \
+             address may start, read and delete runs"
+        )
+    })
+}
+
 async fn wait_for_signal() {
     let ctrl_c = async {
         let _ = tokio::signal::ctrl_c().await;
@@ -145,5 +171,25 @@ async fn wait_for_signal() {
     tokio::select! {
         _ = ctrl_c => {},
         _ = term => {},
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exposure_warning;
+
+    #[test]
+    fn binding_beyond_loopback_without_a_token_warns() {
+        let any: std::net::IpAddr = "0.0.0.0".parse().unwrap();
+        let lan: std::net::IpAddr = "192.168.1.5".parse().unwrap();
+        let lo: std::net::IpAddr = "127.0.0.1".parse().unwrap();
+        let lo6: std::net::IpAddr = "::1".parse().unwrap();
+        assert!(exposure_warning(any, false)
+            .unwrap()
+            .contains("without --token"));
+        assert!(exposure_warning(lan, false).is_some());
+        assert_eq!(exposure_warning(any, true), None);
+        assert_eq!(exposure_warning(lo, false), None);
+        assert_eq!(exposure_warning(lo6, false), None);
     }
 }

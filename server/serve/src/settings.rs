@@ -1,6 +1,7 @@
 //! The server's settings: every limit, with its default and its allowed range.
 
 use crate::error::ServeError;
+use crate::token::AccessToken;
 use shellfrag_files::cost::CostLimits;
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -44,6 +45,12 @@ pub struct Settings {
     pub max_data_bytes: Option<u64>,
     /// Directory of the viewer page.
     pub web_dir: PathBuf,
+    /// The token every `/api` request must show (`--token FILE` or `SHELLFRAG_TOKEN`);
+    /// `None`: anyone who can connect may use the server.
+    #[serde(skip)]
+    pub token: Option<AccessToken>,
+    /// Origins whose pages may call the API (CORS); empty: none but the server's own.
+    pub allow_origins: Vec<String>,
 }
 
 impl Settings {
@@ -71,6 +78,8 @@ impl Settings {
             cost: CostLimits::default(),
             max_data_bytes: None,
             web_dir,
+            token: None,
+            allow_origins: Vec::new(),
         }
     }
 
@@ -112,6 +121,12 @@ impl Settings {
                 "must be at least 1 (leave it out for no limit)",
             );
         }
+        for origin in &self.allow_origins {
+            check_origin(origin).map_err(|message| ServeError::Setting {
+                flag: "--allow-origin",
+                message,
+            })?;
+        }
         let c = &self.cost;
         for (flag, v) in [
             ("--max-steps", c.max_steps),
@@ -124,6 +139,22 @@ impl Settings {
         }
         Ok(())
     }
+}
+
+/// Checks an origin of `--allow-origin`: `http://` or `https://`, a host and maybe a port,
+/// nothing after.
+pub fn check_origin(origin: &str) -> Result<(), String> {
+    let rest = origin
+        .strip_prefix("http://")
+        .or_else(|| origin.strip_prefix("https://"))
+        .ok_or_else(|| format!("`{origin}` must start with http:// or https://"))?;
+    let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | ':' | '[' | ']');
+    if rest.is_empty() || !rest.chars().all(plain) {
+        return Err(format!(
+            "`{origin}` must be an origin: scheme, host and port only (e.g. https://example.org:8443)"
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -155,5 +186,14 @@ mod tests {
         .check()
         .unwrap_err();
         assert_eq!(e.to_string(), "--max-clients: must be at least 1");
+    }
+
+    #[test]
+    fn an_origin_is_a_scheme_a_host_and_a_port() {
+        assert!(check_origin("https://example.org:8443").is_ok());
+        assert!(check_origin("http://[::1]:3000").is_ok());
+        assert!(check_origin("example.org").is_err());
+        assert!(check_origin("https://example.org/path").is_err());
+        assert!(check_origin("*").is_err());
     }
 }

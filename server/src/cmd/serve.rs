@@ -3,9 +3,13 @@
 
 use crate::error::CliError;
 use shellfrag_files::cost::CostLimits;
-use shellfrag_serve::Settings;
+use shellfrag_serve::token::AccessToken;
+use shellfrag_serve::{ServeError, Settings};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
+
+/// The environment variable that may hold the access token (instead of `--token FILE`).
+const TOKEN_VARIABLE: &str = "SHELLFRAG_TOKEN";
 
 /// Options of `shellfrag serve`.
 #[derive(clap::Args, Debug, Default, Clone)]
@@ -58,6 +62,15 @@ pub struct ServeArgs {
     /// Directory of the viewer page (default: the web/ directory of the source tree).
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
+    /// File holding the access token every API request, stream and download must show
+    /// (16 or more visible characters, e.g. from `openssl rand -hex 32`; default: the token
+    /// in $SHELLFRAG_TOKEN, if set; else none).
+    #[arg(long, value_name = "FILE")]
+    pub token: Option<PathBuf>,
+    /// An origin whose pages may call the API (CORS), e.g. https://example.org; repeatable
+    /// (default: none).
+    #[arg(long, value_name = "ORIGIN")]
+    pub allow_origin: Vec<String>,
     /// Do not run `npm install` in the web directory when node_modules is missing.
     #[arg(long)]
     pub no_npm_install: bool,
@@ -65,10 +78,10 @@ pub struct ServeArgs {
 
 impl ServeArgs {
     /// The settings: each option given, else its default.
-    fn settings(&self) -> Settings {
+    fn settings(&self) -> Result<Settings, ServeError> {
         let web = Path::new(env!("CARGO_MANIFEST_DIR")).join("../web");
         let d = Settings::defaults(self.web_dir.clone().unwrap_or(web));
-        Settings {
+        Ok(Settings {
             addr: self.addr.unwrap_or(d.addr),
             data_dir: self.data_dir.clone().unwrap_or(d.data_dir),
             max_concurrent: self.max_concurrent.unwrap_or(d.max_concurrent),
@@ -88,6 +101,22 @@ impl ServeArgs {
             },
             max_data_bytes: self.max_data_bytes.or(d.max_data_bytes),
             web_dir: d.web_dir,
+            token: self.token()?,
+            allow_origins: self.allow_origin.clone(),
+        })
+    }
+
+    /// The token of `--token FILE`, else of $SHELLFRAG_TOKEN; both at once is an error.
+    fn token(&self) -> Result<Option<AccessToken>, ServeError> {
+        let var = std::env::var(TOKEN_VARIABLE).ok().filter(|v| !v.is_empty());
+        match (&self.token, var) {
+            (Some(_), Some(_)) => Err(ServeError::Setting {
+                flag: "--token",
+                message: format!("give the token by --token or by {TOKEN_VARIABLE}, not both"),
+            }),
+            (Some(file), None) => AccessToken::from_file(file).map(Some),
+            (None, Some(v)) => AccessToken::parse(&v, TOKEN_VARIABLE).map(Some),
+            (None, None) => Ok(None),
         }
     }
 }
@@ -95,5 +124,5 @@ impl ServeArgs {
 pub fn main(args: ServeArgs) -> Result<(), CliError> {
     // The page's modules are installed only into the source tree's own web/ directory.
     let npm_install = args.web_dir.is_none() && !args.no_npm_install;
-    Ok(shellfrag_serve::run(args.settings(), npm_install)?)
+    Ok(shellfrag_serve::run(args.settings()?, npm_install)?)
 }
