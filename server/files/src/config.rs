@@ -137,7 +137,7 @@ pub fn config_shape(value: serde_json::Value) -> Result<RunConfig, ConfigLoadErr
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let field = if path == "." { "config".into() } else { path };
-        ConfigLoadError::Shape(error(&field, e.inner().to_string()))
+        ConfigLoadError::Shape(error(&field, clip_quoted(&e.inner().to_string())))
     })
 }
 
@@ -200,6 +200,36 @@ pub fn load_product_config(
     Ok(cfg)
 }
 
+/// Longest quoted input an error message repeats in full.
+const MAX_QUOTED_CHARS: usize = 40;
+
+/// `message` with each quoted part (`"..."` or `` `...` ``, as serde quotes the input it
+/// refuses) longer than [`MAX_QUOTED_CHARS`] cut to its start and its length: an error must
+/// not send a megabyte string back to whoever sent it.
+pub fn clip_quoted(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(1024));
+    let mut rest = message;
+    while let Some(open) = rest.find(['"', '`']) {
+        let quote = rest[open..].chars().next().unwrap_or('"');
+        let Some(len) = rest[open + 1..].find(quote) else {
+            break;
+        };
+        let inner = &rest[open + 1..open + 1 + len];
+        out.push_str(&rest[..=open]);
+        let chars = inner.chars().count();
+        if chars > MAX_QUOTED_CHARS {
+            out.extend(inner.chars().take(MAX_QUOTED_CHARS));
+            out.push_str(&format!("...{quote} ({chars} characters)"));
+        } else {
+            out.push_str(inner);
+            out.push(quote);
+        }
+        rest = &rest[open + 2 + len..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// Available memory in bytes (MemAvailable from /proc/meminfo), if known.
 fn available_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
@@ -232,6 +262,22 @@ fn check_memory(cfg: &RunConfig) -> Result<(), ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_quoted_input_is_cut_in_an_error_message() {
+        let long = "x".repeat(100_000);
+        let m = super::clip_quoted(&format!("invalid type: string \"{long}\", expected f64"));
+        let want = format!(
+            "invalid type: string \"{}...\" (100000 characters), expected f64",
+            "x".repeat(40)
+        );
+        assert_eq!(m, want);
+        assert_eq!(
+            super::clip_quoted("unknown field `ab`, expected `c`"),
+            "unknown field `ab`, expected `c`"
+        );
+        assert_eq!(super::clip_quoted("a \"b"), "a \"b");
+    }
 
     fn load(text: &str, overrides: &[&str]) -> Result<RunConfig, ConfigLoadError> {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();

@@ -18,6 +18,7 @@ use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use futures_util::stream::{SplitSink, SplitStream};
 use futures_util::{SinkExt, StreamExt};
+use shellfrag_files::config::clip_quoted;
 use shellfrag_wire::protocol::{compact_topology, PositionLayout, PROTOCOL_VERSION};
 use shellfrag_wire::snapshot::{FrameKey, IdsPart};
 use std::collections::VecDeque;
@@ -49,8 +50,9 @@ struct StreamOptions {
     compact_topology: bool,
 }
 
+/// A 400 for a bad query parameter; a long value is quoted by its start only.
 fn query_error(field: &str, msg: String) -> ApiError {
-    ApiError::new(StatusCode::BAD_REQUEST, msg).field(field)
+    ApiError::new(StatusCode::BAD_REQUEST, clip_quoted(&msg)).field(field)
 }
 
 /// The value of query parameter `field` = `v` among `choices` (name, value), or a 400 that

@@ -52,6 +52,40 @@ fn stop_name(r: StopReason) -> &'static str {
     }
 }
 
+/// Columns that hold a count (an unsigned integer); `kind` and `stop_reason` hold names, the
+/// others numbers.
+const COUNT_COLUMNS: &[&str] = &[
+    "seed",
+    "n_nodes",
+    "n_bonds",
+    "n_fragments",
+    "broken_bonds",
+    "steps",
+    "crack_clusters",
+];
+
+/// Whether the fields of a CSV row (in [`COLUMNS`] order) are each what [`csv_row`] writes
+/// there: a resumed sweep keeps only such rows, so a row garbled in place is run again
+/// rather than kept with a value nobody computed.
+pub fn row_is_whole(fields: &[&str]) -> bool {
+    let kinds = [LoadKind::Impact, LoadKind::Pressure, LoadKind::Plate].map(LoadKind::name);
+    let stops = [
+        StopReason::Relaxed,
+        StopReason::TimeLimit,
+        StopReason::AllBondsBroken,
+        StopReason::Cancelled,
+        StopReason::Diverged,
+    ]
+    .map(stop_name);
+    fields.len() == COLUMNS.len()
+        && COLUMNS.iter().zip(fields).all(|(&c, &f)| match c {
+            "kind" => kinds.contains(&f),
+            "stop_reason" => stops.contains(&f),
+            c if COUNT_COLUMNS.contains(&c) => f.parse::<u64>().is_ok(),
+            _ => f.parse::<f64>().is_ok(),
+        })
+}
+
 /// The CSV row of a finished run (without the newline).
 /// `wall_s` and `cpu_s` are measured by the caller (set-up plus run).
 pub fn csv_row(kind: LoadKind, load: f64, s: &RunSummary, wall_s: f64, cpu_s: f64) -> String {
@@ -159,16 +193,25 @@ impl<'a> SweepFile<'a> {
     }
 }
 
+/// A masses line as [`masses_line`] writes it (`n_nodes` may be missing, from before it was
+/// written); a line with another key or a mass that is not a number is unreadable, so a
+/// garbled line is never read as a run without fragments.
 fn parse_masses(line: &str) -> Option<MassesLine<'_>> {
     let v: serde_json::Value = serde_json::from_str(line).ok()?;
+    let known = ["load", "seed", "n_nodes", "masses"];
+    if !v.as_object()?.keys().all(|k| known.contains(&k.as_str())) {
+        return None;
+    }
+    let n_nodes = match v.get("n_nodes") {
+        None => 0,
+        Some(n) => n.as_u64()? as usize,
+    };
+    let masses = v["masses"].as_array()?;
     Some(MassesLine {
         load: v["load"].as_f64()?,
         seed: v["seed"].as_u64()?,
-        n_nodes: v["n_nodes"].as_u64().unwrap_or(0) as usize,
-        masses: v["masses"]
-            .as_array()
-            .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-            .unwrap_or_default(),
+        n_nodes,
+        masses: masses.iter().map(|x| x.as_f64()).collect::<Option<_>>()?,
         line,
     })
 }
@@ -180,6 +223,18 @@ fn text_or_empty(p: &Path) -> Result<String, String> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(String::new()),
         Err(e) => Err(format!("{}: {e}", p.display())),
     }
+}
+
+/// Whether a masses line holds the fragments its (whole) row counts: as many as
+/// `n_fragments`, adding up to `m_tot`. A line whose numbers were garbled into other valid
+/// JSON (a comma in a mass splits it in two) then no longer passes for its run's.
+fn agrees(row: &[&str], m: &MassesLine) -> bool {
+    let column = |name: &str| COLUMNS.iter().position(|c| *c == name).map(|i| row[i]);
+    let count = column("n_fragments").and_then(|v| v.parse::<usize>().ok());
+    let total = column("m_tot").and_then(|v| v.parse::<f64>().ok());
+    let sum: f64 = m.masses.iter().sum();
+    count == Some(m.masses.len())
+        && total.is_some_and(|t| (sum - t).abs() <= 1e-12 * t.abs().max(f64::MIN_POSITIVE))
 }
 
 /// Reads what a previous, interrupted invocation left, keeps only runs present in both files
@@ -195,24 +250,24 @@ pub fn resume_state(csv: &Path) -> Result<HashSet<(u64, u64)>, String> {
             csv.display()
         ));
     }
-    let mut mass_keys = HashSet::new();
+    let mut by_key: BTreeMap<(u64, u64), &MassesLine> = BTreeMap::new();
     let mass_lines: Vec<_> = file
         .masses
         .iter()
-        .filter(|m| mass_keys.insert(run_key(m.load, m.seed)))
+        .filter(|m| by_key.insert(run_key(m.load, m.seed), m).is_none())
         .collect();
     let mut done = HashSet::new();
     let mut kept_rows = Vec::new();
     for l in &file.rows {
         let f: Vec<&str> = l.split(',').collect();
-        if f.len() != COLUMNS.len() {
+        if !row_is_whole(&f) {
             continue;
         }
         let (Ok(load), Ok(seed)) = (f[1].parse::<f64>(), f[3].parse::<u64>()) else {
             continue;
         };
         let k = run_key(load, seed);
-        if mass_keys.contains(&k) && done.insert(k) {
+        if by_key.get(&k).is_some_and(|m| agrees(&f, m)) && done.insert(k) {
             kept_rows.push(*l);
         }
     }
