@@ -44,16 +44,17 @@ fn is_leftover(name: &str) -> bool {
 }
 
 /// Removes the leftovers of interrupted writes from a run directory (at start-up, when no
-/// run is writing); returns how many.
-pub fn remove_leftovers(run_dir: &Path) -> usize {
+/// run is writing); returns their names.
+pub fn remove_leftovers(run_dir: &Path) -> Vec<String> {
     let Ok(entries) = std::fs::read_dir(run_dir) else {
-        return 0;
+        return Vec::new();
     };
     entries
         .filter_map(|e| e.ok())
         .filter(|e| is_leftover(&e.file_name().to_string_lossy()))
         .filter(|e| std::fs::remove_file(e.path()).is_ok())
-        .count()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect()
 }
 
 #[cfg(test)]
@@ -72,7 +73,7 @@ mod tests {
         for name in [".state.json.tmp123", "recording.rrd.partial", "state.json"] {
             std::fs::write(dir.join(name), b"x").unwrap();
         }
-        assert_eq!(remove_leftovers(&dir), 2);
+        assert_eq!(remove_leftovers(&dir).len(), 2);
         assert!(dir.join("state.json").is_file());
         drop(again);
         let _ = std::fs::remove_dir_all(&dir);

@@ -1,7 +1,8 @@
 //! `shellfrag serve`: the REST API, the WebSocket stream and the static viewer page.
 //!
 //! - [`registry`]: every run and its life cycle; [`run`]: one run; `queue`: the runs waiting
-//!   for a worker; `persistence`: the runs under `<data-dir>/runs/<id>/`; [`status`]: a run's
+//!   for a worker; `persistence`: the runs under `<data-dir>/runs/<id>/`; `recovery`: what a
+//!   start finds damaged there; [`status`]: a run's
 //!   state.json; `data_dir`: the directory's lock and the removal of half-written files;
 //!   [`sessions`]: the count of open WebSocket sessions;
 //! - [`worker`]: the simulation threads (K of them, never the async workers);
@@ -31,6 +32,7 @@ pub mod live;
 mod lookup;
 mod persistence;
 mod queue;
+mod recovery;
 pub mod registry;
 pub mod replay;
 pub mod retention;

@@ -2,8 +2,10 @@
 //! state.json), and at start-up the runs of the servers before this one. A run that was not
 //! terminal when its server stopped (even by `kill -9`) is marked failed ("server stopped").
 //! The data directory's lock ([`crate::data_dir`]) is held as long as the store lives.
+//! Damaged files are repaired or set aside first ([`crate::recovery`]).
 
 use crate::data_dir;
+use crate::recovery::{frames_damaged, json_damaged, set_aside, set_aside_run};
 use crate::run::{now_s, valid_id, Run};
 use crate::status::{RunState, Status};
 use shellfrag_files::output::write_atomic;
@@ -31,15 +33,14 @@ impl RunStore {
             if !valid_id(&name) || !entry.path().is_dir() {
                 continue;
             }
-            let removed = data_dir::remove_leftovers(&entry.path());
-            if removed > 0 {
-                tracing::info!(run = %name, "removed {removed} half-written file(s)");
+            for file in data_dir::remove_leftovers(&entry.path()) {
+                tracing::info!(run = %name, "removed half-written {file}");
             }
             match load_run(&entry.path(), &name) {
                 Ok(r) => {
                     runs.insert(name, Arc::new(r));
                 }
-                Err(e) => tracing::warn!("skipping {}: {e}", entry.path().display()),
+                Err(e) => set_aside_run(data_dir, &entry.path(), &name, &e),
             }
         }
         if !runs.is_empty() {
@@ -75,14 +76,28 @@ impl RunStore {
     }
 }
 
-/// Loads a persisted run; one that was not terminal is marked failed ("server stopped").
+/// Loads a persisted run; one that was not terminal is marked failed ("server stopped"), and
+/// so is one whose state.json or results are damaged. An unreadable config.json is an error
+/// (the run is set aside whole).
 fn load_run(dir: &Path, id: &str) -> Result<Run, String> {
     let config: serde_json::Value = std::fs::read(dir.join("config.json"))
         .map_err(|e| format!("config.json: {e}"))
         .and_then(|b| serde_json::from_slice(&b).map_err(|e| format!("config.json: {e}")))?;
-    let mut status: Status = match std::fs::read(dir.join("state.json")) {
-        Ok(b) => serde_json::from_slice(&b).map_err(|e| format!("state.json: {e}"))?,
-        Err(_) => Status {
+    let mut saved_damaged = false;
+    let saved: Option<Status> = match std::fs::read(dir.join("state.json")) {
+        Ok(b) => match serde_json::from_slice(&b) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                set_aside(dir, id, "state.json", &format!("not a run state ({e})"));
+                saved_damaged = true;
+                None
+            }
+        },
+        Err(_) => None,
+    };
+    let mut status: Status = match saved {
+        Some(s) => s,
+        None => Status {
             id: id.to_string(),
             state: RunState::Failed,
             progress: 0.0,
@@ -97,8 +112,24 @@ fn load_run(dir: &Path, id: &str) -> Result<Run, String> {
         },
     };
     status.id = id.to_string();
-    let rewrite = !status.state.is_terminal();
-    if rewrite {
+    // A replay whose frames are damaged is set aside; the run keeps its results.
+    frames_damaged(dir, id);
+    let mut damaged: Vec<&str> = ["summary.json", "fragments.json"]
+        .into_iter()
+        .filter(|name| json_damaged(dir, id, name))
+        .collect();
+    if saved_damaged {
+        damaged.push("state.json");
+    }
+    let rewrite = !status.state.is_terminal() || !damaged.is_empty();
+    if !damaged.is_empty() {
+        status.state = RunState::Failed;
+        status.error = Some(format!(
+            "damaged on disk, set aside at start: {}",
+            damaged.join(", ")
+        ));
+        status.finished_at.get_or_insert_with(now_s);
+    } else if rewrite {
         status.state = RunState::Failed;
         status.error = Some(if dir.join("summary.json").is_file() {
             "server stopped before the run's end state was saved (its results are on disk)".into()

@@ -176,7 +176,7 @@ fn save_end_state(
     status.result = Some(Brief::of(summary));
     let state_saved = run.write_status(&status);
     if let Err(e) = &state_saved {
-        let unsaved = format!("state.json could not be written: {e}");
+        let unsaved = format!("state.json could not be written: {}", io_reason(&e));
         status.error = Some(match (status.state, status.error.take()) {
             (RunState::Failed, Some(first)) => format!("{first}; {unsaved}"),
             _ => unsaved,
@@ -200,6 +200,14 @@ fn end_state(run: &Run, summary: &RunSummary) -> (RunState, Option<String>) {
     }
 }
 
+/// An I/O error as a run's error: a full disk says so first, as its OS words it vary.
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::StorageFull => format!("disk full ({e})"),
+        _ => e.to_string(),
+    }
+}
+
 /// Writes the run's result files (summary.json, series.csv, fragments.json, events.json,
 /// figure3.svg, the stream's topology and last frame, the replay frames); the first failure is
 /// returned, naming the file.
@@ -209,8 +217,9 @@ fn save_files(
     files: &RunFiles,
     frames: Option<ReplayFrames>,
 ) -> Result<(), String> {
-    let named = |what: &str, r: std::io::Result<()>| r.map_err(|e| format!("{what}: {e}"));
-    files.write(&run.dir).map_err(|e| e.to_string())?;
+    let named =
+        |what: &str, r: std::io::Result<()>| r.map_err(|e| format!("{what}: {}", io_reason(&e)));
+    files.write(&run.dir).map_err(|e| io_reason(&e))?;
     if let Some((topology, last)) = live.final_messages() {
         named(
             "topology.bin",
