@@ -46,6 +46,30 @@ pub fn request_with(
     headers: &[(&str, &str)],
     body: Option<&[u8]>,
 ) -> Resp {
+    raw_request(addr, &request_bytes(addr, method, path, headers, body))
+}
+
+/// As [`request_with`], but a connection refused or an answer that is not HTTP is an error
+/// rather than a panic (for load that goes on while the server restarts).
+pub fn try_request_with(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+    body: Option<&[u8]>,
+) -> Result<Resp, String> {
+    let raw = request_bytes(addr, method, path, headers, body);
+    let buf = exchange(addr, &raw).map_err(|e| e.to_string())?;
+    parse_response(&buf).ok_or_else(|| format!("no HTTP answer ({} bytes)", buf.len()))
+}
+
+fn request_bytes(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+    body: Option<&[u8]>,
+) -> Vec<u8> {
     let mut head = format!("{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n");
     for (name, value) in headers {
         head.push_str(&format!("{name}: {value}\r\n"));
@@ -61,7 +85,7 @@ pub fn request_with(
     if let Some(b) = body {
         raw.extend_from_slice(b);
     }
-    raw_request(addr, &raw)
+    raw
 }
 
 pub fn get(addr: SocketAddr, path: &str) -> Resp {
@@ -72,15 +96,21 @@ pub fn post_json(addr: SocketAddr, path: &str, v: &serde_json::Value) -> Resp {
     request(addr, "POST", path, Some(v.to_string().as_bytes()))
 }
 
-/// Sends raw bytes and parses the answer.
-pub fn raw_request(addr: SocketAddr, raw: &[u8]) -> Resp {
-    let mut s = TcpStream::connect(addr).expect("connect");
-    s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
-    s.set_write_timeout(Some(Duration::from_secs(30))).unwrap();
+/// Sends raw bytes and reads until the server closes.
+fn exchange(addr: SocketAddr, raw: &[u8]) -> std::io::Result<Vec<u8>> {
+    let mut s = TcpStream::connect(addr)?;
+    s.set_read_timeout(Some(Duration::from_secs(30)))?;
+    s.set_write_timeout(Some(Duration::from_secs(30)))?;
     // The server may answer (e.g. 413) before reading the whole body: ignore write errors.
     let _ = s.write_all(raw);
     let mut buf = Vec::new();
     let _ = s.read_to_end(&mut buf);
+    Ok(buf)
+}
+
+/// Sends raw bytes and parses the answer.
+pub fn raw_request(addr: SocketAddr, raw: &[u8]) -> Resp {
+    let buf = exchange(addr, raw).expect("connect");
     parse_response(&buf).unwrap_or_else(|| {
         panic!(
             "no HTTP response to {:?}: got {:?}",

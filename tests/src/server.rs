@@ -186,6 +186,22 @@ impl Server {
             .unwrap_or(0)
     }
 
+    /// Open file descriptors of the server.
+    pub fn fd_count(&self) -> usize {
+        std::fs::read_dir(format!("/proc/{}/fd", self.pid()))
+            .map(|d| d.count())
+            .unwrap_or(0)
+    }
+
+    /// Threads of the server.
+    pub fn thread_count(&self) -> usize {
+        let s = std::fs::read_to_string(format!("/proc/{}/status", self.pid())).unwrap_or_default();
+        s.lines()
+            .find_map(|l| l.strip_prefix("Threads:"))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(0)
+    }
+
     /// Sends a signal (e.g. "TERM", "KILL") and waits for the exit (panics after `timeout`).
     pub fn signal_and_wait(&mut self, sig: &str, timeout: Duration) -> std::process::ExitStatus {
         let pid = self.pid().to_string();
