@@ -176,7 +176,7 @@ fn save_end_state(
     status.result = Some(Brief::of(summary));
     let state_saved = run.write_status(&status);
     if let Err(e) = &state_saved {
-        let unsaved = format!("state.json could not be written: {}", io_reason(&e));
+        let unsaved = format!("state.json could not be written: {}", io_reason(e));
         status.error = Some(match (status.state, status.error.take()) {
             (RunState::Failed, Some(first)) => format!("{first}; {unsaved}"),
             _ => unsaved,

@@ -18,7 +18,7 @@ use shellfrag_e2e::http::try_request_with;
 use shellfrag_e2e::server::{small_run, springs};
 use shellfrag_e2e::{Server, TempDir};
 use std::collections::hash_map::DefaultHasher;
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 use std::hash::Hasher;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -88,9 +88,8 @@ struct Tally {
     range_requests: AtomicU64,
     /// Completed runs and the checksums of their files when first seen completed.
     completed: Mutex<BTreeMap<String, Vec<u64>>>,
-    /// Every run id the server gave, and the ones deleted since.
+    /// Every run id the server gave.
     ids: Mutex<Vec<String>>,
-    deleted: Mutex<HashSet<String>>,
 }
 
 /// The load's view of the server: its address (new after each restart) and the tally.
@@ -265,12 +264,10 @@ fn prodder(load: &Load, seed: u64) {
                 t.cancels.fetch_add(1, Ordering::Relaxed);
             }
             1 if st["state"] == "completed" || st["state"] == "failed" => {
-                if load
-                    .call("DELETE", &format!("/api/runs/{id}"), &[], None)
-                    .is_some_and(|r| r.status == 204)
-                {
+                let r = load.call("DELETE", &format!("/api/runs/{id}"), &[], None);
+                // Removed: its checksums are no longer owed.
+                if r.is_some_and(|r| r.status == 204) {
                     t.deletes.fetch_add(1, Ordering::Relaxed);
-                    t.deleted.lock().unwrap().insert(id.clone());
                     t.completed.lock().unwrap().remove(&id);
                 }
             }
