@@ -574,7 +574,11 @@ mod tests {
         let v = glam::DVec3::new(0.2, -0.7, 1.9);
         let ours = M::from_cols_array(&m.to_cols_array()).apply(V::from_array(v.to_array()));
         let glams = (m * v).to_array();
-        let (a, b, c) = (m.x_axis.to_array(), m.y_axis.to_array(), m.z_axis.to_array());
+        let (a, b, c) = (
+            m.x_axis.to_array(),
+            m.y_axis.to_array(),
+            m.z_axis.to_array(),
+        );
         for (r, (ours, glams)) in ours.to_array().into_iter().zip(glams).enumerate() {
             let fused = c[r].mul_add(v.z, b[r].mul_add(v.y, a[r] * v.x));
             assert_eq!(ours.to_bits(), fused.to_bits(), "row {r}");
