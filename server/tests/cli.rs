@@ -130,17 +130,18 @@ fn run_writes_summary_and_series() {
 fn run_figure3_at_writes_a_strip_of_panels() {
     let (dir, cfg) = impact_config("figure3-at", 1000, 3.0);
     let out = dir.join("out");
-    assert!(run_seed3(&cfg, &out, &["--figure3-at", "0.5,1,3"]).success());
+    // The last panel after the run's end (its last step may pass max_time = 3).
+    assert!(run_seed3(&cfg, &out, &["--figure3-at", "0.5,1,4"]).success());
     let svg = std::fs::read_to_string(out.join("figure3-at.svg")).unwrap();
     assert_eq!(svg.matches(" R/c: ").count(), 3, "three panels");
-    assert!(svg.contains("t = 0.5 R/c") && svg.contains("t = 3 R/c"));
+    assert!(svg.contains("t = 0.5 R/c") && svg.contains("t = 4 R/c"));
     let new: Vec<u64> = svg
         .split(" new broken bonds")
         .filter_map(|p| p.rsplit(": ").next()?.parse().ok())
         .collect();
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    // The run ends by 3 R/c: the panels' new bonds add up to all of them.
+    // The run ends before the last panel: the panels' new bonds add up to all of them.
     assert_eq!(
         new.iter().sum::<u64>(),
         s["broken_bonds"].as_u64().unwrap(),
