@@ -115,7 +115,8 @@ fn runs_that_would_fill_memory_or_the_disk_or_never_end_are_refused_naming_the_f
     assert!(m.contains("--max-recording-bytes"), "{m}");
     let m = refused(
         &s,
-        json!({"nodes": 10000, "max_time": 1000, "sample_interval": 1e-5}),
+        // (A row per step at most: 1000 R/c is about 3.8 x 10^5 steps at 4 x 10^4 nodes.)
+        json!({"nodes": 40000, "max_time": 1000, "sample_interval": 1e-5}),
         422,
         "sample_interval",
     );
