@@ -5,7 +5,7 @@
 
 use super::entry::{bond_entry, BondSums, KernelInputs};
 use super::formulas::{energy_share, scaled_stretch, spring_force};
-use crate::bond::accumulate::{add, energy_fraction, slots, sub};
+use crate::bond::accumulate::{add_row, energy_fraction, slots, sub_row};
 use crate::bond::dashpot::dashpot;
 use crate::bond::simd::avx::{gather3, quad};
 use crate::bond::simd::{pointers3, Real, F4};
@@ -72,24 +72,26 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
             continue;
         }
         let (g, inv_r) = spring_force(k, k_l0, d, r2);
-        let g = g.lanes();
-        let mut gd = [[0.0f64; 3]; 4];
+        // Each lane's vector as a row the slots add in one vector instruction (see
+        // crate::bond::accumulate).
+        let g = g.rows();
+        let mut gd = [F4::splat(0.0); 4];
         if DAMP {
             let c = F4::new([b.damp[e], b.damp[e + 1], b.damp[e + 2], b.damp[e + 3]]);
             let v_me = pointers3(v, me);
             let v_other = pointers3(v, other);
             // SAFETY: AVX2 is available; the node indices are below n_nodes = v.len().
             let (vi, vj) = unsafe { (gather3(&v_me), gather3(&v_other)) };
-            gd = dashpot(c, d, vi, vj, inv_r).lanes();
+            gd = dashpot(c, d, vi, vj, inv_r).rows();
         }
         let mut share = [0.0f64; 4];
         for l in 0..4 {
             let (si, sj, inside) = slots(me[l], other[l], first, spare);
-            add(&mut acc.spring[si], g[l]);
-            sub(&mut acc.spring[sj], g[l]);
+            add_row(&mut acc.spring[si], g[l]);
+            sub_row(&mut acc.spring[sj], g[l]);
             if DAMP {
-                add(&mut acc.damp[si], gd[l]);
-                sub(&mut acc.damp[sj], gd[l]);
+                add_row(&mut acc.damp[si], gd[l]);
+                sub_row(&mut acc.damp[sj], gd[l]);
             }
             share[l] = energy_fraction(inside);
         }
