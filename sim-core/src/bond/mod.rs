@@ -7,7 +7,8 @@
 //! - [`spring`]: central springs with dashpots (the paper's model);
 //! - [`beam`]: Timoshenko beams between nodes that turn (the crack-forming model);
 //! - shared by both: [`simd`] (one lane type for one bond or four), [`accumulate`] (the chunk's
-//!   force slots), [`dashpot`], [`node_pass`] (load, update and diagnostics of each node) and
+//!   force slots), [`group`] (a chunk's entries checked once, in groups of four for the vector
+//!   paths), [`dashpot`], [`node_pass`] (load, update and diagnostics of each node) and
 //!   [`output`] (what a chunk hands back).
 //!
 //! No chunk writes to another, there are no atomics and every sum has a fixed order: results
@@ -16,6 +17,7 @@
 pub mod accumulate;
 pub mod beam;
 pub mod dashpot;
+pub(crate) mod group;
 pub mod node_pass;
 pub mod output;
 pub mod row;

@@ -216,6 +216,12 @@ pub mod avx {
         pub fn any_greater(self, o: F4) -> bool {
             unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) != 0 }
         }
+        /// Whether any lane of `self` is greater than or equal to that of `o` (false where
+        /// either is NaN).
+        #[inline(always)]
+        pub fn any_greater_or_equal(self, o: F4) -> bool {
+            unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0)) != 0 }
+        }
         #[inline(always)]
         pub fn lanes(self) -> [f64; 4] {
             let mut a = [0.0; 4];
@@ -316,6 +322,11 @@ pub(crate) mod plain {
         pub fn any_greater(self, o: F4) -> bool {
             (0..4).any(|l| self.0[l] > o.0[l])
         }
+        /// Whether any lane of `self` is greater than or equal to that of `o` (false where
+        /// either is NaN).
+        pub fn any_greater_or_equal(self, o: F4) -> bool {
+            (0..4).any(|l| self.0[l] >= o.0[l])
+        }
         pub fn lanes(self) -> [f64; 4] {
             self.0
         }
@@ -338,17 +349,6 @@ pub(crate) mod plain {
 #[cfg(target_arch = "x86_64")]
 pub fn lanes_available() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-}
-
-/// Pointers to the 3-vectors `s[n[l]]` of four lanes (bounds-checked), for the gathers.
-#[inline(always)]
-pub fn pointers3(s: &[[f64; 3]], n: [usize; 4]) -> [*const f64; 4] {
-    [
-        s[n[0]].as_ptr(),
-        s[n[1]].as_ptr(),
-        s[n[2]].as_ptr(),
-        s[n[3]].as_ptr(),
-    ]
 }
 
 /// A 3-vector of [`Real`]s.

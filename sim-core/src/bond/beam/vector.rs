@@ -3,12 +3,13 @@
 //! (so bit-identical results).
 #![cfg(target_arch = "x86_64")]
 
-use super::entry::{beam_entry, lo_hi, Acc, Inputs};
-use super::formulas::{axial_energy2, breaks, geometry, loads, rule_parts, Geometry, Params};
+use super::entry::{beam_entry, Acc, Inputs};
+use super::formulas::{axial_energy2, geometry, loads, rule_parts, Geometry, Params};
 use super::row::BeamEntry;
-use crate::bond::accumulate::{add_row, energy_fraction, slots, sub_row, Slot};
+use crate::bond::accumulate::{add_row, energy_fraction, sub_row, Slot};
 use crate::bond::dashpot::dashpot;
-use crate::bond::simd::{pointers3, F4, M, V};
+use crate::bond::group::{slot, CheckedEntries, Group};
+use crate::bond::simd::{Real, F4, M, V};
 use crate::bond::table::Entry;
 use glam::{DMat3, DVec3};
 
@@ -33,102 +34,140 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
     half: f64,
 ) -> usize {
     let b = inp.bonds;
-    let (x, m) = (inp.nodes.x, inp.m);
+    let n = b.n_nodes;
     assert!(range.end <= b.entries.len() && range.end <= b.rows.len());
-    assert!(b.n_nodes == x.len() && x.len() == m.len());
-    let mut k = range.start;
+    assert!(inp.nodes.x.len() == n && inp.m.len() == n);
+    assert!(inp.nodes.v.len() == n && inp.w.len() == n);
+    assert!(!DAMP || b.damp.len() == b.entries.len());
+    let spare = acc.force.len() - 1;
+    assert!(acc.damp.len() == spare + 1 && acc.torque.len() == spare + 1);
+    assert!(acc.torque_damp.len() == spare + 1);
+    let checked = CheckedEntries::new(&b.entries, range.clone(), acc.first, spare, n);
+    let mut j = 0;
     // No closures in here: they would not be compiled for AVX2, nor inlined.
-    while k + 4 <= range.end {
-        let (en, bm) = (&b.entries[k..k + 4], &b.rows[k..k + 4]);
-        let ends = [lo_hi(&en[0]), lo_hi(&en[1]), lo_hi(&en[2]), lo_hi(&en[3])];
-        let (lo, hi) = (
-            [ends[0].0, ends[1].0, ends[2].0, ends[3].0],
-            [ends[0].1, ends[1].1, ends[2].1, ends[3].1],
-        );
+    while j + 4 <= checked.len() {
+        let k = range.start + j;
+        let grp = checked.group(j);
         // SAFETY: AVX2 is available (this function's contract); k + 4 <= range.end, inside
-        // both tables (asserted above).
-        let (g, p) = unsafe { load_four(inp, k, lo, hi) };
+        // both tables (asserted above); the group's nodes are checked below n_nodes, the
+        // length of every node array (asserted above).
+        let (g, p, limits) = unsafe { load_four(inp, k, &grp) };
         let (strain2, bend2) = rule_parts(&g, &p);
-        let (strain2, bend2) = (strain2.lanes(), bend2.lanes());
-        let lane_special = |l: usize| {
-            bm[l].damage > 0.0 || breaks(strain2[l], bend2[l], bm[l].inv_bending_threshold)
-        };
-        let special = lane_special(0) || lane_special(1) || lane_special(2) || lane_special(3);
-        if special {
+        if any_special(strain2, bend2, limits) {
             for k in k..k + 4 {
                 beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
             }
-            k += 4;
+            j += 4;
             continue;
         }
         let l4 = loads(&g, &p);
-        let axial2 = axial_energy2(&g, &p).lanes();
-        let energy = l4.energy.lanes();
         let (force, ta, tb) = (l4.force_a.rows(), l4.torque_a.rows(), l4.torque_b.rows());
         for l in 0..4 {
-            let (s_me, s_other, inside, lower) = entry_slots(&b.entries[k + l], acc);
-            let (force, ta, tb) = (force[l], ta[l], tb[l]);
-            let (t_me, t_other) = if lower { (ta, tb) } else { (tb, ta) };
-            add_pair(acc.force, s_me, s_other, force, lower);
-            add_row(&mut acc.torque[s_me], t_me);
-            add_row(&mut acc.torque[s_other], t_other);
-            if DIAG {
-                let share = energy_fraction(inside);
+            let (s_me, s_other) = (grp.s_me[l], grp.s_other[l]);
+            let (t_me, t_other) = if grp.lower(l) {
+                (ta[l], tb[l])
+            } else {
+                (tb[l], ta[l])
+            };
+            // SAFETY: the group's slots, checked for this chunk's accumulators (asserted
+            // above to have spare + 1 slots each).
+            unsafe {
+                add_pair(acc.force, s_me, s_other, force[l], grp.lower(l));
+                add_row(slot(acc.torque, s_me), t_me);
+                add_row(slot(acc.torque, s_other), t_other);
+            }
+        }
+        if DIAG {
+            let axial2 = axial_energy2(&g, &p).lanes();
+            let energy = l4.energy.lanes();
+            for l in 0..4 {
+                let share = energy_fraction(grp.inside[l]);
                 acc.elastic += share * axial2[l] + 2.0 * share * energy[l];
             }
         }
         // The dashpots of intact bonds (keep = 1), on four lanes like the loads.
         if DAMP {
-            // SAFETY: AVX2 is available (this function's contract); lo and hi are node
-            // indices below n_nodes (checked when the table was built).
-            let (fd, td) = unsafe { dashpots_four(inp, k, lo, hi, &g) };
+            // SAFETY: AVX2 is available (this function's contract); the group's nodes are
+            // checked below n_nodes = v.len() = w.len(), and k + 4 <= damp.len().
+            let (fd, td) = unsafe { dashpots_four(inp, k, &grp, limits, &g) };
             let (fd, td) = (fd.rows(), td.rows());
             for l in 0..4 {
-                let (s_me, s_other, _, lower) = entry_slots(&b.entries[k + l], acc);
-                add_pair(acc.damp, s_me, s_other, fd[l], lower);
-                add_pair(acc.torque_damp, s_me, s_other, td[l], lower);
+                let (s_me, s_other, lower) = (grp.s_me[l], grp.s_other[l], grp.lower(l));
+                // SAFETY: as for the loads above.
+                unsafe {
+                    add_pair(acc.damp, s_me, s_other, fd[l], lower);
+                    add_pair(acc.torque_damp, s_me, s_other, td[l], lower);
+                }
             }
         }
-        k += 4;
+        j += 4;
     }
     // The last few entries here too, so that their fused multiply-adds run in hardware.
-    for k in k..range.end {
+    for k in range.start + j..range.end {
         beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
     }
     range.end
 }
 
-/// The geometry and parameters of the four bonds at entries k .. k + 4, loaded and gathered
-/// into lanes (always inlined into its AVX2 caller, so compiled for AVX2 and its lanes kept in
-/// registers: as a function of its own it returned some 1.2 kB of lanes through memory).
+/// The last row of four beam entries' constants: 1 / eps_th, 1 / theta_th, the rotational
+/// dashpot and the damage, lane by lane.
+#[derive(Clone, Copy)]
+struct Limits {
+    inv_bending_threshold: F4,
+    rotational_damping: F4,
+    damage: F4,
+}
+
+/// Whether a lane is damaged or breaks: [`breaks`](super::formulas::breaks)'s comparisons on four lanes (the same
+/// operations, so the same decisions, NaN included: an ordered comparison with NaN is false
+/// on both paths).
+#[inline(always)]
+fn any_special(strain2: F4, bend2: F4, l: Limits) -> bool {
+    let room = F4::splat(1.0) - strain2;
+    let inv = l.inv_bending_threshold;
+    l.damage.any_greater(F4::splat(0.0))
+        || F4::splat(0.0).any_greater_or_equal(room)
+        || (bend2 * inv * inv).any_greater_or_equal(room * room)
+}
+
+/// The geometry and parameters of the four bonds at entries k .. k + 4 (the group `grp`),
+/// loaded and gathered into lanes, with their [`Limits`] (always inlined into its AVX2 caller,
+/// so compiled for AVX2 and its lanes kept in registers: as a function of its own it returned
+/// some 1.2 kB of lanes through memory).
 ///
 /// # Safety
-/// AVX2 must be available; k + 4 must not exceed the entry and beam tables' lengths.
+/// AVX2 must be available; k + 4 must not exceed the entry and beam tables' lengths, and the
+/// group's nodes must be below the length of the position and rotation arrays.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn load_four<L>(
     inp: &Inputs<L>,
     k: usize,
-    lo: [usize; 4],
-    hi: [usize; 4],
-) -> (Geometry<F4>, Params<F4>) {
+    grp: &Group,
+) -> (Geometry<F4>, Params<F4>, Limits) {
     use crate::bond::simd::avx::{gather3, quad};
     let b = inp.bonds;
     let (x, m) = (inp.nodes.x, inp.m);
-    let (en, bm) = (&b.entries[k..k + 4], &b.rows[k..k + 4]);
-    let rows = [&en[0], &en[1], &en[2], &en[3]].map(|e| e as *const Entry as *const f64);
-    let beam_rows = [&bm[0], &bm[1], &bm[2], &bm[3]].map(|e| e as *const BeamEntry as *const f64);
-    let x_lo = pointers3(x, lo);
-    let x_hi = pointers3(x, hi);
-    let m_lo =
-        [&m[lo[0]], &m[lo[1]], &m[lo[2]], &m[lo[3]]].map(|r| r as *const DMat3 as *const f64);
-    let m_hi =
-        [&m[hi[0]], &m[hi[1]], &m[hi[2]], &m[hi[3]]].map(|r| r as *const DMat3 as *const f64);
+    let rows = grp
+        .entries
+        .each_ref()
+        .map(|e| e as *const Entry as *const f64);
+    // SAFETY: k + 4 <= rows.len() (the contract); the group's nodes are below the arrays'
+    // lengths (the contract).
+    let (beam_rows, x_lo, x_hi, m_lo, m_hi) = unsafe {
+        let bm = b.rows.as_ptr().add(k);
+        (
+            [0, 1, 2, 3].map(|l| bm.add(l) as *const f64),
+            Group::records(x, grp.lo),
+            Group::records(x, grp.hi),
+            Group::records(m, grp.lo),
+            Group::records(m, grp.hi),
+        )
+    };
     // SAFETY: AVX2 is available (this function's contract); an Entry is 4 and a BeamEntry
-    // 16 f64s, repr(C) (checked at compile time above), so the loads stay inside them; the
-    // node indices are below n_nodes (checked when the table was built); a DMat3 is 9 f64s
-    // and each column read is 3 of them.
-    let (g, p) = unsafe {
+    // 16 f64s, repr(C) (checked at compile time above), so the loads stay inside them; a
+    // position is 3 f64s, a DMat3 9 and each column read is 3 of them.
+    unsafe {
         let [_, k4, k_l0, _] = quad(&rows, 0);
         let [a0, a1, a2, a3] = [
             quad(&beam_rows, 0),
@@ -150,6 +189,11 @@ unsafe fn load_four<L>(
             inv_strain_threshold: a3[0],
             inv_bending_threshold: a3[1],
         };
+        let limits = Limits {
+            inv_bending_threshold: a3[1],
+            rotational_damping: a3[2],
+            damage: a3[3],
+        };
         let col =
             |r: &[*const f64; 4], c: usize| [r[0].add(c), r[1].add(c), r[2].add(c), r[3].add(c)];
         let ra = M {
@@ -166,80 +210,65 @@ unsafe fn load_four<L>(
                 gather3(&col(&m_hi, 6)),
             ],
         };
-        (geometry(&p, gather3(&x_lo), gather3(&x_hi), &ra, &rb), p)
-    };
-    (g, p)
+        (
+            geometry(&p, gather3(&x_lo), gather3(&x_hi), &ra, &rb),
+            p,
+            limits,
+        )
+    }
 }
 
 /// The axial dashpot force and the rotational dashpot torque on the lower node of the four
-/// intact bonds at entries k .. k + 4, with [`scatter`](super::entry::scatter)'s operations
-/// (keep = 1) on four lanes.
+/// intact bonds at entries k .. k + 4 (the group `grp`), with
+/// [`scatter`](super::entry::scatter)'s operations (keep = 1) on four lanes.
 ///
 /// # Safety
-/// AVX2 must be available; k + 4 must not exceed the tables' lengths and `lo`, `hi` must be
-/// node indices below n_nodes.
+/// AVX2 must be available; k + 4 must not exceed the dashpot table's length and the group's
+/// nodes must be below the velocity and spin arrays' lengths.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn dashpots_four<L>(
     inp: &Inputs<L>,
     k: usize,
-    lo: [usize; 4],
-    hi: [usize; 4],
+    grp: &Group,
+    limits: Limits,
     g: &Geometry<F4>,
 ) -> (V<F4>, V<F4>) {
     use crate::bond::simd::avx::gather3;
-    let b = inp.bonds;
     let (v, w) = (inp.nodes.v, inp.w);
-    assert!(v.len() == b.n_nodes && w.len() == b.n_nodes);
-    let c = F4::new([b.damp[k], b.damp[k + 1], b.damp[k + 2], b.damp[k + 3]]);
-    let r = &b.rows[k..k + 4];
-    let rd = F4::new([
-        r[0].rotational_damping,
-        r[1].rotational_damping,
-        r[2].rotational_damping,
-        r[3].rotational_damping,
-    ]);
-    let (v_lo, v_hi) = (pointers3(v, lo), pointers3(v, hi));
-    let (w_lo, w_hi) = (
-        [&w[lo[0]], &w[lo[1]], &w[lo[2]], &w[lo[3]]].map(|s| s as *const DVec3 as *const f64),
-        [&w[hi[0]], &w[hi[1]], &w[hi[2]], &w[hi[3]]].map(|s| s as *const DVec3 as *const f64),
-    );
-    // SAFETY: AVX2 is available (this function's contract); every pointer is a node's three
-    // f64s (a DVec3 is three f64s, checked at compile time below).
-    let (v_lo, v_hi, w_lo, w_hi) = unsafe {
+    // SAFETY: AVX2 is available and the indices are in bounds (this function's contract);
+    // a velocity and a DVec3 spin are three f64s each (checked at compile time below).
+    let (c, v_lo, v_hi, w_lo, w_hi) = unsafe {
         (
-            gather3(&v_lo),
-            gather3(&v_hi),
-            gather3(&w_lo),
-            gather3(&w_hi),
+            F4::new(*(inp.bonds.damp.as_ptr().add(k) as *const [f64; 4])),
+            gather3(&Group::records(v, grp.lo)),
+            gather3(&Group::records(v, grp.hi)),
+            gather3(&Group::records(w, grp.lo)),
+            gather3(&Group::records(w, grp.hi)),
         )
     };
     let fd = dashpot(c, g.d, v_lo, v_hi, g.inv_len);
-    let td = (w_hi - w_lo).scale(rd);
+    let td = (w_hi - w_lo).scale(limits.rotational_damping);
     (fd, td)
 }
 
 const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
 
-/// The accumulator slots of an entry's own node and of the other one, whether the other is in
-/// the chunk, and whether the entry's own node is the bond's lower one (whose point of view the
-/// loads take).
-#[inline(always)]
-fn entry_slots(en: &Entry, acc: &Acc) -> (usize, usize, bool, bool) {
-    let (me, other) = (en.me as usize, en.other as usize);
-    let (s_me, s_other, inside) = slots(me, other, acc.first, acc.force.len() - 1);
-    (s_me, s_other, inside, me < other)
-}
-
 /// A bond's vector `r` on its lower node and -r on its higher one, as the one-at-a-time
 /// path adds them (x - r is x + (-r) exactly, so either order of signs is bit-identical).
+///
+/// # Safety
+/// `s_me` and `s_other` must be slots of `acc` (see [`slot`]).
 #[inline(always)]
-fn add_pair(acc: &mut [Slot], s_me: usize, s_other: usize, r: F4, lower: bool) {
-    if lower {
-        add_row(&mut acc[s_me], r);
-        sub_row(&mut acc[s_other], r);
-    } else {
-        sub_row(&mut acc[s_me], r);
-        add_row(&mut acc[s_other], r);
+unsafe fn add_pair(acc: &mut [Slot], s_me: usize, s_other: usize, r: F4, lower: bool) {
+    // SAFETY: the caller's contract.
+    unsafe {
+        if lower {
+            add_row(slot(acc, s_me), r);
+            sub_row(slot(acc, s_other), r);
+        } else {
+            sub_row(slot(acc, s_me), r);
+            add_row(slot(acc, s_other), r);
+        }
     }
 }
