@@ -35,16 +35,26 @@ pub(crate) fn energy_fraction(inside: bool) -> f64 {
     }
 }
 
-/// A fresh set of `n` zeroed slots in `buf` (its allocation reused).
-pub(crate) fn zeroed(buf: &mut Vec<Slot>, n: usize) {
-    buf.clear();
-    buf.resize(n, Slot::default());
+/// `buf` ready for a step's sums of `n` nodes and the spare slot. Unless `clean`, zeroed
+/// whole (its allocation reused); when `clean`, the last step's node pass has zeroed every
+/// node's slot as it read it ([`take`]), while its sums were still in cache, and only the spare
+/// slot, which no node pass reads, is cleared: a separate pass over the accumulators cost a
+/// few percent of a step, as it ran through memory the cache no longer held.
+pub(crate) fn ready(buf: &mut Vec<Slot>, n: usize, clean: bool) {
+    if clean && buf.len() == n + 1 {
+        buf[n] = Slot::default();
+    } else {
+        buf.clear();
+        buf.resize(n + 1, Slot::default());
+    }
 }
 
-/// The 3-vector held in a slot.
+/// The 3-vector held in a slot, leaving the slot zero for the next step (see [`ready`]).
 #[inline(always)]
-pub(crate) fn vector(a: &Slot) -> V3 {
-    [a.0[0], a.0[1], a.0[2]]
+pub(crate) fn take(a: &mut Slot) -> V3 {
+    let v = [a.0[0], a.0[1], a.0[2]];
+    *a = Slot::default();
+    v
 }
 
 #[inline(always)]

@@ -32,6 +32,11 @@ pub struct ChunkOutput {
     /// Torques and dashpot torques of the beams, the same way (scratch).
     pub(crate) torque_acc: Vec<Slot>,
     pub(crate) torque_damp_acc: Vec<Slot>,
+    /// Whether the last node pass zeroed every node's slot as it read it (see
+    /// [`ready`](super::accumulate::ready)).
+    pub(crate) slots_clean: bool,
+    /// Whether that pass had dashpots (the spring kernel zeroes their slots only then).
+    pub(crate) slots_damped: bool,
 }
 
 impl ChunkOutput {

@@ -2,7 +2,7 @@
 //! one at a time), then its nodes' translational and rotational kick-drift.
 
 use super::entry::{beam_entry, Acc, Inputs};
-use crate::bond::accumulate::{vector, zeroed};
+use crate::bond::accumulate::{ready, take};
 use crate::bond::node_pass::{translate, Sums};
 use crate::bond::output::ChunkOutput;
 use crate::dynamics::{Evaluation, NodeUpdate, CHUNK};
@@ -64,8 +64,9 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         std::mem::take(&mut out.torque_acc),
         std::mem::take(&mut out.torque_damp_acc),
     ];
+    let clean = std::mem::replace(&mut out.slots_clean, false);
     for b in bufs.iter_mut() {
-        zeroed(b, n + 1);
+        ready(b, n, clean);
     }
     let [force, damp, torque, torque_damp] = &mut bufs;
     let mut acc = Acc {
@@ -100,16 +101,16 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         translate::<L, DAMP, DIAG>(
             &inp.nodes,
             i,
-            vector(&force[local]),
-            vector(&damp[local]),
+            take(&mut force[local]),
+            take(&mut damp[local]),
             &mut o.x[local],
             &mut o.v[local],
             &mut sums,
             e,
         );
         let spin = Spin {
-            torque: DVec3::from_array(vector(&torque[local])),
-            damping: DVec3::from_array(vector(&torque_damp[local])),
+            torque: DVec3::from_array(take(&mut torque[local])),
+            damping: DVec3::from_array(take(&mut torque_damp[local])),
         };
         rotational += rotate::<L, DAMP, DIAG>(inp, i, spin, &mut o, local, &mut sums, e);
     }
@@ -118,6 +119,7 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     out.damp_acc = b;
     out.torque_acc = c2;
     out.torque_damp_acc = d;
+    out.slots_clean = true;
     out.work = sums.work;
     out.dissipated = sums.dissipated;
     out.kinetic = sums.kinetic;

@@ -15,7 +15,7 @@
 //! instruction, with the operations and order of the scalar loop (bit-identical results).
 
 use super::entry::{bond_entry, BondSums, KernelInputs};
-use crate::bond::accumulate::{vector, zeroed};
+use crate::bond::accumulate::{ready, take};
 use crate::bond::node_pass::{translate, NodeView, Sums};
 use crate::bond::output::ChunkOutput;
 use crate::dynamics::{Evaluation, CHUNK};
@@ -83,9 +83,11 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     let first = c * CHUNK;
     let mut spring_acc = std::mem::take(&mut out.spring_acc);
     let mut damp_acc = std::mem::take(&mut out.damp_acc);
-    zeroed(&mut spring_acc, n + 1);
+    // Clean only if the last step had the same dashpots (it zeroed what it read).
+    let clean = std::mem::replace(&mut out.slots_clean, false) && out.slots_damped == DAMP;
+    ready(&mut spring_acc, n, clean);
     if DAMP {
-        zeroed(&mut damp_acc, n + 1);
+        ready(&mut damp_acc, n, clean);
     }
     let mut acc = BondSums {
         first,
@@ -99,14 +101,14 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     sums.elastic = acc.elastic;
     for local in 0..n {
         let fd = if DAMP {
-            vector(&damp_acc[local])
+            take(&mut damp_acc[local])
         } else {
             [0.0; 3]
         };
         translate::<L, DAMP, DIAG>(
             &nodes,
             first + local,
-            vector(&spring_acc[local]),
+            take(&mut spring_acc[local]),
             fd,
             &mut xo[local],
             &mut vo[local],
@@ -116,6 +118,8 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     }
     out.spring_acc = spring_acc;
     out.damp_acc = damp_acc;
+    out.slots_clean = true;
+    out.slots_damped = DAMP;
     out.work = sums.work;
     out.dissipated = sums.dissipated;
     out.kinetic = sums.kinetic;
