@@ -419,8 +419,9 @@ fn beam_results_do_not_depend_on_the_thread_count() {
     }
 }
 
-/// The AVX2 path (four beams at a time) and the one-at-a-time loop give the same positions
-/// and the same broken bonds, bit for bit, with breaking, dashpots and softening.
+/// The AVX2 paths (four beams and four nodes at a time) and the one-at-a-time loops give the
+/// same positions, energy ledger and broken bonds, bit for bit, with breaking, dashpots and
+/// softening.
 #[test]
 fn vector_and_scalar_beam_paths_agree_bit_for_bit() {
     let cfg = RunConfig {
@@ -439,14 +440,14 @@ fn vector_and_scalar_beam_paths_agree_bit_for_bit() {
         sim.set_vector_path(vector);
         let s = sim.run(&mut [], &RunControl::default());
         (
-            s.broken_bonds,
+            (s.broken_bonds, s.energy),
             sim.positions().to_vec(),
             sim.broken_log().to_vec(),
         )
     };
     let (n1, x1, b1) = run(true);
     let (n2, x2, b2) = run(false);
-    assert!(n1 > 100, "{n1} broken");
+    assert!(n1.0 > 100, "{} broken", n1.0);
     assert_eq!((n1, b1), (n2, b2));
     assert!(x1
         .iter()

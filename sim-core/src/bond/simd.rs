@@ -206,10 +206,57 @@ pub mod avx {
         }
     }
 
+    /// Writes the first three values of `row` to `p` (a masked store that never touches the
+    /// fourth f64).
+    ///
+    /// # Safety
+    /// AVX must be available and `p` must point to 3 writable f64s.
+    #[inline(always)]
+    pub unsafe fn store3(p: *mut f64, row: F4) {
+        unsafe { _mm256_maskstore_pd(p, _mm256_set_epi64x(0, -1, -1, -1), row.0) }
+    }
+
+    /// Four 4-value records at `p[l]` (unaligned) as four F4s, one per value.
+    ///
+    /// # Safety
+    /// AVX must be available and every `p[l]` must point to 4 readable f64s.
+    #[inline(always)]
+    pub unsafe fn load4(p: &[*const f64; 4]) -> [F4; 4] {
+        unsafe { quad(p, 0) }
+    }
+
+    /// The inverse of [`load4`]: lane l of each of the four values written to `p[l]`.
+    ///
+    /// # Safety
+    /// AVX must be available and every `p[l]` must point to 4 writable f64s.
+    #[inline(always)]
+    pub unsafe fn store4(p: &[*mut f64; 4], v: [F4; 4]) {
+        unsafe {
+            let rows = transpose4([v[0].0, v[1].0, v[2].0, v[3].0]);
+            for l in 0..4 {
+                _mm256_storeu_pd(p[l], rows[l].0);
+            }
+        }
+    }
+
     impl F4 {
         #[inline(always)]
         pub fn new(a: [f64; 4]) -> F4 {
             F4(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+        }
+        /// Whether every lane is finite: |x| < infinity (false for NaN).
+        #[inline(always)]
+        pub fn all_finite(self) -> bool {
+            unsafe {
+                let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0);
+                let finite = _mm256_cmp_pd::<_CMP_LT_OQ>(abs, _mm256_set1_pd(f64::INFINITY));
+                _mm256_movemask_pd(finite) == 15
+            }
+        }
+        /// Whether every lane of `self` is less than that of `o` (false where either is NaN).
+        #[inline(always)]
+        pub fn all_less(self, o: F4) -> bool {
+            unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) == 15 }
         }
         /// Whether any lane of `self` is greater than that of `o` (false where either is NaN).
         #[inline(always)]

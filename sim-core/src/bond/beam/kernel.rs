@@ -2,6 +2,8 @@
 //! one at a time), then its nodes' translational and rotational kick-drift.
 
 use super::entry::{beam_entry, Acc, Inputs};
+#[cfg(target_arch = "x86_64")]
+use super::node_lanes::{Kick, NodeSlots};
 use crate::bond::accumulate::{ready, take};
 use crate::bond::node_pass::{translate, Sums};
 use crate::bond::output::ChunkOutput;
@@ -96,23 +98,56 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
         ..Sums::default()
     };
     let mut rotational = 0.0;
-    for local in 0..n {
-        let i = first + local;
-        translate::<L, DAMP, DIAG>(
-            &inp.nodes,
-            i,
-            take(&mut force[local]),
-            take(&mut damp[local]),
-            &mut o.x[local],
-            &mut o.v[local],
-            &mut sums,
-            e,
-        );
-        let spin = Spin {
-            torque: DVec3::from_array(take(&mut torque[local])),
-            damping: DVec3::from_array(take(&mut torque_damp[local])),
-        };
-        rotational += rotate::<L, DAMP, DIAG>(inp, i, spin, &mut o, local, &mut sums, e);
+    let mut local = 0;
+    while local < n {
+        #[cfg(target_arch = "x86_64")]
+        if let (true, NodeUpdate::KickDrift { kick, drift }) =
+            (inp.vector && crate::bond::simd::lanes_available(), e.update)
+        {
+            let mut slots = NodeSlots {
+                force: &mut force[..],
+                damp: &mut damp[..],
+                torque: &mut torque[..],
+                torque_damp: &mut torque_damp[..],
+            };
+            // SAFETY: AVX2 and FMA were detected; the slots are the chunk's (n + 1 each), the
+            // outputs its nodes' and the inputs the network's.
+            local = unsafe {
+                super::node_lanes::four_nodes::<L, DAMP, DIAG>(
+                    inp,
+                    first,
+                    local,
+                    &mut slots,
+                    &mut o,
+                    &mut sums,
+                    &mut rotational,
+                    e,
+                    Kick { kick, drift },
+                )
+            };
+        }
+        // One at a time: a group the lanes left (a node turning too far for their series)
+        // and the chunk's last nodes.
+        let end = (local + 4).min(n);
+        for local in local..end {
+            let i = first + local;
+            translate::<L, DAMP, DIAG>(
+                &inp.nodes,
+                i,
+                take(&mut force[local]),
+                take(&mut damp[local]),
+                &mut o.x[local],
+                &mut o.v[local],
+                &mut sums,
+                e,
+            );
+            let spin = Spin {
+                torque: DVec3::from_array(take(&mut torque[local])),
+                damping: DVec3::from_array(take(&mut torque_damp[local])),
+            };
+            rotational += rotate::<L, DAMP, DIAG>(inp, i, spin, &mut o, local, &mut sums, e);
+        }
+        local = end;
     }
     let [a, b, c2, d] = bufs;
     out.spring_acc = a;

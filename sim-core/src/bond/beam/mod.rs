@@ -27,6 +27,7 @@ pub mod energy;
 mod entry;
 pub mod formulas;
 mod kernel;
+mod node_lanes;
 pub mod row;
 pub mod sections;
 #[cfg(target_arch = "x86_64")]

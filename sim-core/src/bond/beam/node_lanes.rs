@@ -1,0 +1,366 @@
+//! The beam kernel's node pass four nodes at a time with AVX2: each node's translation and
+//! rotation (velocity Verlet's kick-drift) as [`super::kernel`] does it one node at a time,
+//! with the same operations in the same order (glam's, for the quaternion product, its
+//! normalization and the rotation matrix), so bit-identical results; the chunk's sums are
+//! booked node by node in node order, as one at a time. The pass cost about a third of the
+//! bond loop when it ran one node at a time.
+#![cfg(target_arch = "x86_64")]
+
+use super::entry::Inputs;
+use super::kernel::Outputs;
+use crate::bond::accumulate::Slot;
+use crate::bond::node_pass::Sums;
+use crate::bond::simd::avx::{gather3, load4, store3, store4, transpose4};
+use crate::bond::simd::{Real, F4, V};
+use crate::dynamics::Evaluation;
+use crate::load::traits::Load;
+use glam::{DMat3, DQuat, DVec3};
+
+// Records read and written as rows of f64s.
+const _: () = assert!(std::mem::size_of::<DQuat>() == 32);
+const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
+const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
+const _: () = assert!(std::mem::size_of::<Slot>() == 32);
+
+/// A chunk's four accumulators, one slot per node (and the spare one).
+pub(super) struct NodeSlots<'a> {
+    pub(super) force: &'a mut [Slot],
+    pub(super) damp: &'a mut [Slot],
+    pub(super) torque: &'a mut [Slot],
+    pub(super) torque_damp: &'a mut [Slot],
+}
+
+/// Velocity Verlet's kick and drift factors of this evaluation.
+pub(super) struct Kick {
+    pub(super) kick: f64,
+    pub(super) drift: f64,
+}
+
+/// The nodes `from ..` of the chunk starting at node `first`, four at a time, until fewer than
+/// four are left or a group has a node that turns too far for the series of the one-at-a-time
+/// path's `turn` (its sin and cos then differ): returns the first node not done, which the
+/// caller moves one at a time (its slots untouched here).
+///
+/// # Safety
+/// AVX2 and FMA must be available; the slot arrays must have (at least) as many slots as the
+/// chunk has nodes, which is the length of every output array; the node arrays of `inp` must
+/// hold the chunk's nodes.
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe fn four_nodes<L: Load, const DAMP: bool, const DIAG: bool>(
+    inp: &Inputs<L>,
+    first: usize,
+    from: usize,
+    s: &mut NodeSlots,
+    o: &mut Outputs,
+    sums: &mut Sums,
+    rotational: &mut f64,
+    e: Evaluation,
+    k: Kick,
+) -> usize {
+    let n = o.x.len();
+    assert!(o.v.len() == n && o.q.len() == n && o.m.len() == n && o.w.len() == n);
+    assert!(s.force.len() >= n && s.damp.len() >= n);
+    assert!(s.torque.len() >= n && s.torque_damp.len() >= n);
+    let nv = &inp.nodes;
+    let end = first + n;
+    assert!(nv.x.len() >= end && nv.v.len() >= end && nv.inv_mass.len() >= end);
+    assert!(!DIAG || (nv.mass.len() >= end && inp.inertia.len() >= end));
+    assert!(inp.w.len() >= end && inp.q.len() >= end && inp.inv_inertia.len() >= end);
+    let mut local = from;
+    while local + 4 <= n {
+        let i = first + local;
+        let nodes = [i, i + 1, i + 2, i + 3];
+        // SAFETY (every access below): nodes local .. local + 4 of the chunk, inside every
+        // array (asserted above); the records are f64s (sizes checked at compile time above).
+        let (torque, damping, w, inv_inertia) = unsafe {
+            (
+                slot_lanes(s.torque, local),
+                slot_lanes(s.torque_damp, local),
+                gather3(&records(inp.w, nodes)),
+                lanes4(inp.inv_inertia, i),
+            )
+        };
+        // alpha = (torque + damping) * inv_inertia; wn = w + alpha * kick; theta = wn * drift.
+        let alpha = (torque + damping).scale(inv_inertia);
+        let wn = w + alpha.scale(F4::splat(k.kick));
+        let theta = wn.scale(F4::splat(k.drift));
+        let s2 = F4::splat(0.25) * dot(theta, theta);
+        if !s2.all_less(F4::splat(1e-4)) {
+            return local;
+        }
+        let (force, damp, x, v, inv_mass) = unsafe {
+            (
+                slot_lanes(s.force, local),
+                slot_lanes(s.damp, local),
+                gather3(&records(nv.x, nodes)),
+                gather3(&records(nv.v, nodes)),
+                lanes4(nv.inv_mass, i),
+            )
+        };
+        let fp = if L::ACTS {
+            V::gather(|l| nv.load.force(nodes[l], nv.x, nv.v))
+        } else {
+            V::new(F4::splat(0.0), F4::splat(0.0), F4::splat(0.0))
+        };
+        // translate: a = (f + fd + fp) / m, vs = v + a h, vn = v + a kick, xn = x + vn drift.
+        let a = ((force + damp) + fp).scale(inv_mass);
+        let vn = v + a.scale(F4::splat(k.kick));
+        let xn = x + vn.scale(F4::splat(k.drift));
+        let velocities = Velocities { a, v, alpha, w };
+        // SAFETY: nodes i .. i + 4 are inside the mass and inertia arrays (asserted above).
+        let booked =
+            unsafe { energies::<L, DAMP, DIAG>(inp, i, fp, damp, damping, x, velocities, e) };
+        let q = unsafe { load4(&records(inp.q, nodes)) };
+        let qn = normalize(mul_quat(turn(s2, theta), q));
+        if DIAG {
+            let finite = [xn.x, xn.y, xn.z, vn.x, vn.y, vn.z, wn.x, wn.y, wn.z]
+                .iter()
+                .chain(qn.iter())
+                .all(|c| c.all_finite());
+            sums.finite &= finite;
+        }
+        // The sums node by node, in the one-at-a-time pass's order.
+        for b in &booked {
+            if L::ACTS {
+                sums.work += b[0];
+            }
+            if DAMP {
+                sums.dissipated -= b[1];
+            }
+            if DIAG {
+                sums.kinetic += b[2];
+                sums.radius_sum += b[3];
+            }
+            if DAMP {
+                sums.dissipated -= b[4];
+            }
+            if DIAG {
+                *rotational += b[5];
+            }
+        }
+        // SAFETY: local + 4 <= n, the length of every output and slot array (asserted above).
+        unsafe { write_group(s, o, local, [xn, vn, wn], qn) };
+        local += 4;
+    }
+    local
+}
+
+/// A group's velocities: the translational acceleration and velocity, the angular
+/// acceleration and the spin.
+#[derive(Clone, Copy)]
+struct Velocities {
+    a: V<F4>,
+    v: V<F4>,
+    alpha: V<F4>,
+    w: V<F4>,
+}
+
+/// Each node's terms of the chunk's sums, as the one-at-a-time pass computes them at the
+/// half-step velocities: the load's work, the translational dashpots' dissipation, the
+/// kinetic energy, |x|, the rotational dashpots' dissipation and the spin energy.
+///
+/// # Safety
+/// AVX2 and FMA must be available; nodes i .. i + 4 must be inside the mass (with `DIAG`) and
+/// inertia arrays.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn energies<L: Load, const DAMP: bool, const DIAG: bool>(
+    inp: &Inputs<L>,
+    i: usize,
+    fp: V<F4>,
+    damp: V<F4>,
+    damping: V<F4>,
+    x: V<F4>,
+    vel: Velocities,
+    e: Evaluation,
+) -> [[f64; 6]; 4] {
+    let Velocities { a, v, alpha, w } = vel;
+    let nv = &inp.nodes;
+    let mut booked = [[0.0f64; 6]; 4];
+    if L::ACTS || DAMP || DIAG {
+        let vs = v + a.scale(F4::splat(e.half));
+        let dt = F4::splat(e.dt);
+        let put = |b: &mut [[f64; 6]; 4], c: usize, value: F4| {
+            let lanes = value.lanes();
+            for l in 0..4 {
+                b[l][c] = lanes[l];
+            }
+        };
+        if L::ACTS {
+            put(&mut booked, 0, dot(fp, vs) * dt);
+        }
+        if DAMP {
+            put(&mut booked, 1, dot(damp, vs) * dt);
+        }
+        if DIAG {
+            let half_mass = F4::splat(0.5) * unsafe { lanes4(nv.mass, i) };
+            put(&mut booked, 2, half_mass * dot(vs, vs));
+            put(&mut booked, 3, dot(x, x).sqrt());
+        }
+    }
+    // rotate: ws = w + alpha h, the dashpots' and the spin's energy at it.
+    if DAMP || DIAG {
+        let ws = w + alpha.scale(F4::splat(e.half));
+        let lanes = |value: F4| value.lanes();
+        if DAMP {
+            let d = lanes(dot(damping, ws) * F4::splat(e.dt));
+            for l in 0..4 {
+                booked[l][4] = d[l];
+            }
+        }
+        if DIAG {
+            let half_inertia = F4::splat(0.5) * unsafe { lanes4(inp.inertia, i) };
+            let r = lanes(half_inertia * dot(ws, ws));
+            for l in 0..4 {
+                booked[l][5] = r[l];
+            }
+        }
+    }
+    booked
+}
+
+/// Writes a group's new positions, velocities and spins (`xvw`), orientations and rotation
+/// matrices to the chunk's outputs, and zeroes its slots for the next step (see
+/// [`ready`](crate::bond::accumulate::ready)).
+///
+/// # Safety
+/// AVX2 must be available and local + 4 must not exceed the outputs' and the slots' lengths.
+#[inline(always)]
+unsafe fn write_group(
+    s: &mut NodeSlots,
+    o: &mut Outputs,
+    local: usize,
+    xvw: [V<F4>; 3],
+    qn: [F4; 4],
+) {
+    let [xn, vn, wn] = xvw;
+    // SAFETY: the caller's contract.
+    unsafe {
+        for slots in [
+            &mut *s.force,
+            &mut *s.damp,
+            &mut *s.torque,
+            &mut *s.torque_damp,
+        ] {
+            for l in 0..4 {
+                *slots.get_unchecked_mut(local + l) = Slot::default();
+            }
+        }
+        let at = |p: *mut f64, stride: usize| [0, 1, 2, 3].map(|l| p.add((local + l) * stride));
+        store_rows(at(o.x.as_mut_ptr() as *mut f64, 3), xn);
+        store_rows(at(o.v.as_mut_ptr() as *mut f64, 3), vn);
+        store_rows(at(o.w.as_mut_ptr() as *mut f64, 3), wn);
+        store4(&at(o.q.as_mut_ptr() as *mut f64, 4), qn);
+        let m = from_quat(qn);
+        let mp = at(o.m.as_mut_ptr() as *mut f64, 9);
+        for (c, col) in m.iter().enumerate() {
+            store_rows(mp.map(|p| p.add(3 * c)), *col);
+        }
+    }
+}
+
+/// Pointers to the records `s[n[l]]`, read as f64s.
+///
+/// # Safety
+/// Every `n[l]` must be an index of `s`.
+#[inline(always)]
+unsafe fn records<T>(s: &[T], n: [usize; 4]) -> [*const f64; 4] {
+    n.map(|i| unsafe { s.as_ptr().add(i) } as *const f64)
+}
+
+/// `s[i .. i + 4]` as lanes.
+///
+/// # Safety
+/// i + 4 <= s.len().
+#[inline(always)]
+unsafe fn lanes4(s: &[f64], i: usize) -> F4 {
+    F4::new(unsafe { *(s.as_ptr().add(i) as *const [f64; 4]) })
+}
+
+/// Slots `local .. local + 4` as a vector of lanes (x, y, z; the fourth value unread).
+///
+/// # Safety
+/// AVX2 must be available and local + 4 <= acc.len().
+#[inline(always)]
+unsafe fn slot_lanes(acc: &[Slot], local: usize) -> V<F4> {
+    use std::arch::x86_64::_mm256_load_pd;
+    unsafe {
+        let p = acc.as_ptr().add(local) as *const f64;
+        let [x, y, z, _] = transpose4([
+            _mm256_load_pd(p),
+            _mm256_load_pd(p.add(4)),
+            _mm256_load_pd(p.add(8)),
+            _mm256_load_pd(p.add(12)),
+        ]);
+        V::new(x, y, z)
+    }
+}
+
+/// Lane l of `v` as three f64s at `p[l]`.
+///
+/// # Safety
+/// AVX must be available and every `p[l]` must point to 3 writable f64s.
+#[inline(always)]
+unsafe fn store_rows(p: [*mut f64; 4], v: V<F4>) {
+    let rows = v.rows();
+    for l in 0..4 {
+        unsafe { store3(p[l], rows[l]) };
+    }
+}
+
+/// a . b as glam and the one-at-a-time node pass take it: (a_x b_x + a_y b_y) + a_z b_z,
+/// unfused (unlike [`V::dot`]).
+#[inline(always)]
+fn dot(a: V<F4>, b: V<F4>) -> F4 {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// The kernel's `turn` on four lanes, all inside its series' range (s2 = |theta|^2 / 4 below
+/// 1e-4): (cos(a), sin(a) theta / |theta|) with a = |theta| / 2, as (x, y, z, w).
+#[inline(always)]
+fn turn(s: F4, theta: V<F4>) -> [F4; 4] {
+    let c = F4::splat;
+    let one = c(1.0);
+    let cos = one - s * (c(0.5) - s * (c(1.0 / 24.0) - s / c(720.0)));
+    let sinc = one - s * (c(1.0 / 6.0) - s * (c(1.0 / 120.0) - s / c(5040.0)));
+    let v = theta.scale(c(0.5) * sinc);
+    [v.x, v.y, v.z, cos]
+}
+
+/// glam's `DQuat::mul_quat` (a * b), lane by lane.
+#[inline(always)]
+fn mul_quat(a: [F4; 4], b: [F4; 4]) -> [F4; 4] {
+    let [x0, y0, z0, w0] = a;
+    let [x1, y1, z1, w1] = b;
+    [
+        w0 * x1 + x0 * w1 + y0 * z1 - z0 * y1,
+        w0 * y1 - x0 * z1 + y0 * w1 + z0 * x1,
+        w0 * z1 + x0 * y1 - y0 * x1 + z0 * w1,
+        w0 * w1 - x0 * x1 - y0 * y1 - z0 * z1,
+    ]
+}
+
+/// glam's `DQuat::normalize`: q times 1 / |q|, lane by lane.
+#[inline(always)]
+fn normalize(q: [F4; 4]) -> [F4; 4] {
+    let [x, y, z, w] = q;
+    let recip = F4::splat(1.0) / ((x * x + y * y) + z * z + w * w).sqrt();
+    [x * recip, y * recip, z * recip, w * recip]
+}
+
+/// glam's `DMat3::from_quat`, lane by lane: the three columns.
+#[inline(always)]
+fn from_quat(q: [F4; 4]) -> [V<F4>; 3] {
+    let [x, y, z, w] = q;
+    let (x2, y2, z2) = (x + x, y + y, z + z);
+    let (xx, xy, xz) = (x * x2, x * y2, x * z2);
+    let (yy, yz, zz) = (y * y2, y * z2, z * z2);
+    let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+    let one = F4::splat(1.0);
+    [
+        V::new(one - (yy + zz), xy + wz, xz - wy),
+        V::new(xy - wz, one - (xx + zz), yz + wx),
+        V::new(xz + wy, yz - wx, one - (xx + yy)),
+    ]
+}
