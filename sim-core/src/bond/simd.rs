@@ -206,14 +206,47 @@ pub mod avx {
         }
     }
 
-    /// Writes the first three values of `row` to `p` (a masked store that never touches the
-    /// fourth f64).
+    /// The 3-vectors of four consecutive records (x0 y0 z0 x1 y1 z1 ... z3, 12 f64s from `p`)
+    /// as a vector of lanes: three loads and six shuffles.
     ///
     /// # Safety
-    /// AVX must be available and `p` must point to 3 writable f64s.
+    /// AVX must be available and `p` must point to 12 readable f64s.
     #[inline(always)]
-    pub unsafe fn store3(p: *mut f64, row: F4) {
-        unsafe { _mm256_maskstore_pd(p, _mm256_set_epi64x(0, -1, -1, -1), row.0) }
+    pub unsafe fn load_interleaved3(p: *const f64) -> super::V<F4> {
+        unsafe {
+            // [x0 y0 | z0 x1], [y1 z1 | x2 y2], [z2 x3 | y3 z3]
+            let (r0, r1, r2) = (
+                _mm256_loadu_pd(p),
+                _mm256_loadu_pd(p.add(4)),
+                _mm256_loadu_pd(p.add(8)),
+            );
+            let a = _mm256_permute2f128_pd::<0x30>(r0, r1); // x0 y0 x2 y2
+            let b = _mm256_permute2f128_pd::<0x21>(r0, r2); // z0 x1 z2 x3
+            let c = _mm256_permute2f128_pd::<0x30>(r1, r2); // y1 z1 y3 z3
+            super::V::new(
+                F4(_mm256_blend_pd::<0b1010>(a, b)),
+                F4(_mm256_shuffle_pd::<0b0101>(a, c)),
+                F4(_mm256_blend_pd::<0b1010>(b, c)),
+            )
+        }
+    }
+
+    /// The inverse of [`load_interleaved3`]: the lanes of `v` as the 3-vectors of four
+    /// consecutive records, 12 f64s from `p` (six shuffles and three stores).
+    ///
+    /// # Safety
+    /// AVX must be available and `p` must point to 12 writable f64s.
+    #[inline(always)]
+    pub unsafe fn store_interleaved3(p: *mut f64, v: super::V<F4>) {
+        unsafe {
+            let (x, y, z) = (v.x.0, v.y.0, v.z.0);
+            let a = _mm256_unpacklo_pd(x, y); // x0 y0 x2 y2
+            let b = _mm256_blend_pd::<0b1010>(z, x); // z0 x1 z2 x3
+            let c = _mm256_unpackhi_pd(y, z); // y1 z1 y3 z3
+            _mm256_storeu_pd(p, _mm256_permute2f128_pd::<0x20>(a, b));
+            _mm256_storeu_pd(p.add(4), _mm256_permute2f128_pd::<0x30>(c, a));
+            _mm256_storeu_pd(p.add(8), _mm256_permute2f128_pd::<0x31>(b, c));
+        }
     }
 
     /// Four 4-value records at `p[l]` (unaligned) as four F4s, one per value.

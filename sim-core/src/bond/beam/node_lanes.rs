@@ -10,7 +10,7 @@ use super::entry::Inputs;
 use super::kernel::Outputs;
 use crate::bond::accumulate::Slot;
 use crate::bond::node_pass::Sums;
-use crate::bond::simd::avx::{gather3, load4, store3, store4, transpose4};
+use crate::bond::simd::avx::{load4, load_interleaved3, store4, store_interleaved3, transpose4};
 use crate::bond::simd::{Real, F4, V};
 use crate::dynamics::Evaluation;
 use crate::load::traits::Load;
@@ -77,7 +77,7 @@ pub(super) unsafe fn four_nodes<L: Load, const DAMP: bool, const DIAG: bool>(
             (
                 slot_lanes(s.torque, local),
                 slot_lanes(s.torque_damp, local),
-                gather3(&records(inp.w, nodes)),
+                load_interleaved3(inp.w.as_ptr().add(i) as *const f64),
                 lanes4(inp.inv_inertia, i),
             )
         };
@@ -93,8 +93,8 @@ pub(super) unsafe fn four_nodes<L: Load, const DAMP: bool, const DIAG: bool>(
             (
                 slot_lanes(s.force, local),
                 slot_lanes(s.damp, local),
-                gather3(&records(nv.x, nodes)),
-                gather3(&records(nv.v, nodes)),
+                load_interleaved3(nv.x.as_ptr().add(i) as *const f64),
+                load_interleaved3(nv.v.as_ptr().add(i) as *const f64),
                 lanes4(nv.inv_mass, i),
             )
         };
@@ -247,16 +247,12 @@ unsafe fn write_group(
                 *slots.get_unchecked_mut(local + l) = Slot::default();
             }
         }
+        store_interleaved3(o.x.as_mut_ptr().add(local) as *mut f64, xn);
+        store_interleaved3(o.v.as_mut_ptr().add(local) as *mut f64, vn);
+        store_interleaved3(o.w.as_mut_ptr().add(local) as *mut f64, wn);
         let at = |p: *mut f64, stride: usize| [0, 1, 2, 3].map(|l| p.add((local + l) * stride));
-        store_rows(at(o.x.as_mut_ptr() as *mut f64, 3), xn);
-        store_rows(at(o.v.as_mut_ptr() as *mut f64, 3), vn);
-        store_rows(at(o.w.as_mut_ptr() as *mut f64, 3), wn);
         store4(&at(o.q.as_mut_ptr() as *mut f64, 4), qn);
-        let m = from_quat(qn);
-        let mp = at(o.m.as_mut_ptr() as *mut f64, 9);
-        for (c, col) in m.iter().enumerate() {
-            store_rows(mp.map(|p| p.add(3 * c)), *col);
-        }
+        store_matrices(at(o.m.as_mut_ptr() as *mut f64, 9), from_quat(qn));
     }
 }
 
@@ -297,15 +293,23 @@ unsafe fn slot_lanes(acc: &[Slot], local: usize) -> V<F4> {
     }
 }
 
-/// Lane l of `v` as three f64s at `p[l]`.
+/// Lane l of the columns `m` as the 9 f64s of a DMat3 at `p[l]` (column-major): two
+/// transposes of four values each and one value by itself per lane.
 ///
 /// # Safety
-/// AVX must be available and every `p[l]` must point to 3 writable f64s.
+/// AVX must be available and every `p[l]` must point to 9 writable f64s.
 #[inline(always)]
-unsafe fn store_rows(p: [*mut f64; 4], v: V<F4>) {
-    let rows = v.rows();
-    for l in 0..4 {
-        unsafe { store3(p[l], rows[l]) };
+unsafe fn store_matrices(p: [*mut f64; 4], m: [V<F4>; 3]) {
+    let [a, b, c] = m;
+    unsafe {
+        let head = transpose4([a.x.0, a.y.0, a.z.0, b.x.0]);
+        let tail = transpose4([b.y.0, b.z.0, c.x.0, c.y.0]);
+        let last = c.z.lanes();
+        for l in 0..4 {
+            head[l].store(&mut *(p[l] as *mut [f64; 4]));
+            tail[l].store(&mut *(p[l].add(4) as *mut [f64; 4]));
+            *p[l].add(8) = last[l];
+        }
     }
 }
 
