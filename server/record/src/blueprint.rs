@@ -3,10 +3,7 @@
 //! here.
 
 use crate::story::{COUNT_PATH, LENGTH_PATH};
-use rerun::blueprint::{
-    Blueprint, Horizontal, Spatial3DView, TextLogView, TimePanel, TimeSeriesView, Vertical,
-    Visualizer, VisualizerComponentMapping,
-};
+use crate::viewer_layout::{mesh_from_points, Layout, TimePanel, View, ViewerBlueprint};
 use sim_core::{ScalarField, ScalarGroup, Scalars};
 
 /// The entity path of a scalar: `plots/{group}/{name}`, e.g. `plots/energy/kinetic`.
@@ -25,7 +22,7 @@ fn group_name(g: ScalarGroup) -> String {
 /// The time-series views: one per group, the counts of a group apart from its other values
 /// (broken bonds and fragments on one axis, M_max / M_tot on another), in table order, with
 /// energies in `energy_unit`; then the cracks' count and total length.
-fn plot_views(energy_unit: &str) -> Vec<TimeSeriesView> {
+fn plot_views(energy_unit: &str) -> Vec<View> {
     let mut keys: Vec<(ScalarGroup, bool)> = Vec::new();
     for f in &Scalars::FIELDS {
         if !keys.contains(&(f.group, f.integer)) {
@@ -52,9 +49,9 @@ fn plot_views(energy_unit: &str) -> Vec<TimeSeriesView> {
                 .iter()
                 .map(|f| format!("/{}", scalar_path(f)))
                 .collect();
-            TimeSeriesView::new(title).with_contents(paths)
+            View::new("TimeSeries", title).with_contents(paths)
         })
-        .chain([TimeSeriesView::new("Cracks: count, total length (R)")
+        .chain([View::new("TimeSeries", "Cracks: count, total length (R)")
             .with_contents([format!("/{COUNT_PATH}"), format!("/{LENGTH_PATH}")])])
         .collect()
 }
@@ -71,36 +68,30 @@ fn capitalised(s: &str) -> String {
 /// and class ids from the points' components, so the positions are stored once. Only the
 /// surface is drawn: the nodes' points over it would hide the fragments' colours (the viewer
 /// can turn their visualizer on).
-pub fn blueprint(playback_speed: f64, energy_unit: &str) -> Blueprint {
-    let mesh = Visualizer::new("Mesh3D").with_mappings([
-        VisualizerComponentMapping::new_source_component(
-            "Mesh3D:vertex_positions",
-            "Points3D:positions",
-        )
-        .into(),
-    ]);
-    let shell = Spatial3DView::new("Shell (coloured by fragment)")
+pub fn blueprint(playback_speed: f64, energy_unit: &str) -> ViewerBlueprint {
+    let shell = View::new("3D", "Shell (coloured by fragment)")
         .with_origin("/shell")
-        .with_overrides("/shell", [mesh]);
-    let cracks = Spatial3DView::new("Cracks, nucleations and mergers (reference sphere)")
-        .with_origin("/")
+        .with_override("/shell", mesh_from_points());
+    let cracks = View::new("3D", "Cracks, nucleations and mergers (reference sphere)")
         .with_contents(["/cracks/**", "/events/nucleations/**", "/events/mergers/**"]);
-    let log = TextLogView::new("Crack events").with_origin("/events/log");
-    let plots = Vertical::new(
+    let log = View::new("TextLog", "Crack events").with_origin("/events/log");
+    let plots = Layout::Vertical(
         plot_views(energy_unit)
             .into_iter()
-            .map(Into::into)
-            .chain([log.into()]),
+            .map(Layout::from)
+            .chain([log.into()])
+            .collect(),
     );
-    Blueprint::new(
-        Horizontal::new([shell.into(), cracks.into(), plots.into()])
-            .with_column_shares([2.0, 2.0, 1.5]),
-    )
-    .with_time_panel(
-        TimePanel::new()
-            .with_timeline("sim_time")
-            .with_playback_speed(playback_speed),
-    )
+    ViewerBlueprint {
+        root: Layout::Horizontal(
+            vec![shell.into(), cracks.into(), plots],
+            vec![2.0, 2.0, 1.5],
+        ),
+        time_panel: TimePanel {
+            timeline: "sim_time",
+            playback_speed,
+        },
+    }
 }
 
 #[cfg(test)]

@@ -41,6 +41,8 @@ pub mod palette;
 mod recorder;
 #[cfg(feature = "rerun")]
 mod story;
+#[cfg(feature = "rerun")]
+mod viewer_layout;
 
 #[cfg(feature = "rerun")]
 pub use recorder::FINAL_STATE_ENV;

@@ -4,6 +4,7 @@
 use crate::blueprint::{blueprint, scalar_path};
 use crate::palette::{class_colour, class_of, PALETTE};
 use crate::story::{log_story, Scene};
+use crate::viewer_layout::send_blueprint;
 use glam::DVec3;
 use rerun::external::arrow::array::{ArrayRef, UInt32Array};
 use rerun::{
@@ -114,9 +115,9 @@ impl Recorder {
         };
         let rec = rerun::RecordingStreamBuilder::new("shellfrag")
             .recording_name(name)
-            .with_blueprint(blueprint(max_time / PLAYBACK_SECONDS, energy_unit))
             .save(path)
             .map_err(|e| format!("cannot write the recording {}: {e}", path.display()))?;
+        send_blueprint(&rec, &blueprint(max_time / PLAYBACK_SECONDS, energy_unit))?;
         Ok(Recorder {
             rec: Some(rec),
             interval,
