@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of shellfrag: the Rust tests (physics, CLI, REST/WebSocket end-to-end), then
-# each suite under tests/*/run.sh (browser, recordings, the quick reproduction), which install
+# each suite under tests/*/run.sh (browser, recordings, the quick reproduction, the 3-minute soak), which install
 # what they need.
 set -euo pipefail
 cd "$(dirname "$0")"
