@@ -9,6 +9,7 @@ import { buildConfig, clearErrors, initForm, showError } from './form.js';
 import { Replay, showDownloads } from './replay.js';
 import { EventMarkers } from './event_markers.js';
 import { EventStrip } from './event_strip.js';
+import { VideoDialog } from './video_dialog.js';
 import { energyUnit } from './units.js';
 import { RunState } from './run_state.js';
 import { RunStream } from './run_stream.js';
@@ -32,6 +33,7 @@ const massPlot = new MassPlot($('plot-fm'));
 const replay = new Replay(showReplayFrame);
 const markers = new EventMarkers(view);
 const strip = new EventStrip((k) => { replay.pause(); replay.seek(k); });
+const video = new VideoDialog({ replay, view, describeRun: () => captionOfRun(), runId: () => run.id });
 const run = new RunState();
 const stream = new RunStream();
 const fragments = new FragmentUpdates(view, run);
@@ -39,7 +41,7 @@ const counters = new Counters();
 const frameRate = new FrameRate(view, !params.has('fullres'));
 // Whether the New run form has been built from GET /api/schema.
 const form = { built: false };
-installTestHooks({ run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame });
+installTestHooks({ run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video });
 
 // ---------------------------------------------------------------- run state
 function resetRun(id) {
@@ -217,7 +219,7 @@ function onSummary(s) {
   const bits = [];
   if (s.n_nodes) bits.push(`${s.n_nodes} nodes, ${s.n_bonds} bonds`);
   if (s.mbar != null) bits.push(`M̄/M = ${(s.mbar / (s.natural_units?.total_mass || 1)).toExponential(3)}`);
-  if (s.load) bits.push(s.config?.loading?.kind === 'pressure' ? `P0/P* = ${(+s.load.pressure_ratio).toPrecision(4)}` : `E0/E* = ${(+s.load.energy_ratio).toPrecision(4)}`);
+  if (s.load) bits.push(loadText(s));
   if (s.wall_s != null) bits.push(`wall ${s.wall_s.toFixed(2)} s`);
   if (s.energy?.relative_residual != null) bits.push(`energy residual ${(100 * s.energy.relative_residual).toPrecision(2)} %`);
   $('summary-line').textContent = bits.join(' · ');
@@ -226,6 +228,18 @@ function onSummary(s) {
   loadSeries(run.id, s);
   loadFinished(run.id);
   loadRuns();
+}
+
+/** The load of a finished run from its summary: P0/P* for pressure, else E0/E*. */
+function loadText(s) {
+  return s.config?.loading?.kind === 'pressure' ? `P0/P* = ${(+s.load.pressure_ratio).toPrecision(4)}` : `E0/E* = ${(+s.load.energy_ratio).toPrecision(4)}`;
+}
+
+/** The run part of a video's caption: the loading, its strength and N. */
+function captionOfRun() {
+  const s = run.summary;
+  if (!s) return '';
+  return [s.config?.loading?.kind, s.load && loadText(s), s.n_nodes && `N = ${s.n_nodes}`].filter(Boolean).join(' · ');
 }
 
 /** The crack events of the summary or end message (events.json) as markers on the view. */

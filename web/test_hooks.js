@@ -9,7 +9,7 @@ import { pageErrors } from './page_errors.js';
 
 /** `page`: the page's parts (app.js); `showReplayFrame` draws a frame message as the replay does. */
 export function installTestHooks(page) {
-  const { run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame } = page;
+  const { run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video } = page;
   window.__shellfrag = {
     get state() { return run.state; },
     get runId() { return run.id; },
@@ -53,6 +53,8 @@ export function installTestHooks(page) {
         ticks: strip.events.length };
     },
     setMarkersHidden: (on) => markers.setHidden(on),
+    // The last video made from the replay: bytes, frames, size, fps, speed, format, ms taken.
+    get video() { return video.last; },
     // The view drawn now (RGBA rows, bottom row first).
     drawnPixels: () => view.pixels(),
     get resolutionScale() { return view.resolutionScale; },

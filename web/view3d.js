@@ -71,11 +71,15 @@ export class ShellView {
   }
 
   resize() {
-    const w = Math.max(1, this.container.clientWidth);
-    const h = Math.max(1, this.container.clientHeight);
+    const fixed = this.fixedSize;
+    const w = fixed ? fixed.width : Math.max(1, this.container.clientWidth);
+    const h = fixed ? fixed.height : Math.max(1, this.container.clientHeight);
+    this.renderer.setPixelRatio(fixed ? 1 : this.basePixelRatio * this.resolutionScale);
     this.renderer.setSize(w, h, false);
     this.renderer.domElement.style.width = '100%';
     this.renderer.domElement.style.height = '100%';
+    // A fixed size is shown whole (letterboxed) in the page's viewport.
+    this.renderer.domElement.style.objectFit = fixed ? 'contain' : '';
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     // Resizing the canvas clears it: draw again now, not at the next animation frame, or the
@@ -88,7 +92,15 @@ export class ShellView {
   setResolutionScale(scale) {
     if (Math.abs(scale - this.resolutionScale) < 1e-3) return;
     this.resolutionScale = scale;
-    this.renderer.setPixelRatio(this.basePixelRatio * scale);
+    this.resize();
+  }
+
+  /**
+   * Draws exactly `size.width` x `size.height` pixels whatever the page's size and the
+   * dynamic resolution (a video's frames), or the viewport's size again with null.
+   */
+  setFixedSize(size) {
+    this.fixedSize = size;
     this.resize();
   }
 

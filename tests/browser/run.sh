@@ -2,11 +2,13 @@
 # The browser test of the viewer: installs Chromium (Debian) and the npm packages if missing,
 # builds and starts the real server on a free loopback port with a temporary data directory
 # (and a second one that needs a token), runs tests/browser/viewer.test.mjs, replay.test.mjs,
-# events.test.mjs, plate.test.mjs and access.test.mjs with node's test runner, and stops the
-# servers. Screenshots go to tests/artifacts/.
+# events.test.mjs, plate.test.mjs, video.test.mjs and access.test.mjs with node's test runner,
+# and stops the servers. Screenshots go to tests/artifacts/. ffmpeg (Debian package) reads the
+# videos back; it is installed if missing.
 #
 # `run.sh perf [nodes] [seconds]` instead measures the page's cost per frame and its frame rate
 # during the break-up (tests/browser/frame_cost.mjs, default 10^5 nodes; on demand, not in CI).
+# `run.sh video [nodes]` times the video of the README's run (tests/browser/video_time.mjs).
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
@@ -17,6 +19,12 @@ if [ ! -x /usr/bin/chromium ]; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 fi
 
+if ! command -v ffprobe >/dev/null; then
+  echo "== installing ffmpeg (Debian package)"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends ffmpeg >/dev/null
+fi
+
 npm_install() {
   if [ -f "$1/package-lock.json" ]; then
     (cd "$1" && npm ci --no-audit --no-fund --loglevel=error)
@@ -24,7 +32,7 @@ npm_install() {
     (cd "$1" && npm install --no-audit --no-fund --loglevel=error)
   fi
 }
-[ -d "$ROOT/web/node_modules/three" ] && [ -d "$ROOT/web/node_modules/uplot" ] || npm_install "$ROOT/web"
+[ -d "$ROOT/web/node_modules/three" ] && [ -d "$ROOT/web/node_modules/uplot" ] && [ -d "$ROOT/web/node_modules/mediabunny" ] || npm_install "$ROOT/web"
 [ -d "$HERE/node_modules/playwright-core" ] && [ -d "$HERE/node_modules/pngjs" ] || npm_install "$HERE"
 
 if [ -n "${SHELLFRAG_BIN:-}" ]; then
@@ -65,6 +73,10 @@ if [ "${1:-}" = perf ]; then
   node frame_cost.mjs "$URL" "${2:-100000}" "${3:-10}"
   exit
 fi
+if [ "${1:-}" = video ]; then
+  node video_time.mjs "$URL" "${2:-10000}"
+  exit
+fi
 OPEN_URL="$URL"
 # A second server that needs a token, for the page's token prompt (access.test.mjs).
 TOKEN_VALUE="$(node -e "console.log(require('crypto').randomBytes(24).toString('hex'))")"
@@ -72,7 +84,7 @@ printf '%s\n' "$TOKEN_VALUE" >"$DATA/token"
 start_server guarded --token "$DATA/token"
 status=0
 SHELLFRAG_URL="$OPEN_URL" SHELLFRAG_TOKEN_URL="$URL" SHELLFRAG_TOKEN_VALUE="$TOKEN_VALUE" \
-  node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs access.test.mjs || status=$?
+  node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs video.test.mjs access.test.mjs || status=$?
 if [ "$status" -ne 0 ]; then
   for log in "$DATA"/*.log; do echo "== server log $log"; tail -n 50 "$log"; done
 fi

@@ -31,14 +31,33 @@ pub fn run(settings: Settings, npm_install: bool) -> Result<(), ServeError> {
     served
 }
 
-/// Runs `npm install` in `web` once if it has a package.json but no node_modules.
+/// The dependencies named in `web`'s package.json that its node_modules lacks (all of them
+/// when there is no node_modules; none when there is no package.json).
+fn missing_web_modules(web: &Path) -> Vec<String> {
+    let Ok(text) = std::fs::read_to_string(web.join("package.json")) else {
+        return Vec::new();
+    };
+    let package: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    package["dependencies"]
+        .as_object()
+        .into_iter()
+        .flat_map(|deps| deps.keys())
+        .filter(|name| !web.join("node_modules").join(name).is_dir())
+        .cloned()
+        .collect()
+}
+
+/// Runs `npm install` in `web` once if its node_modules lacks a dependency of its package.json
+/// (none installed yet, or a module added since, such as the video muxer).
 fn npm_install_once(web: &Path) {
-    if !web.join("package.json").is_file() || web.join("node_modules").exists() {
+    let missing = missing_web_modules(web);
+    if missing.is_empty() {
         return;
     }
     tracing::info!(
-        "{} has no node_modules: running `npm install` once",
-        web.display()
+        "{}/node_modules lacks {}: running `npm install` once",
+        web.display(),
+        missing.join(", ")
     );
     match std::process::Command::new("npm")
         .arg("install")
@@ -176,7 +195,26 @@ async fn wait_for_signal() {
 
 #[cfg(test)]
 mod tests {
-    use super::exposure_warning;
+    use super::{exposure_warning, missing_web_modules};
+
+    #[test]
+    fn a_web_module_added_to_package_json_is_missing_until_installed() {
+        let web = std::env::temp_dir().join(format!("shellfrag-web-{}", std::process::id()));
+        std::fs::create_dir_all(web.join("node_modules/three")).unwrap();
+        assert!(
+            missing_web_modules(&web).is_empty(),
+            "no package.json: nothing to install"
+        );
+        std::fs::write(
+            web.join("package.json"),
+            r#"{"dependencies": {"three": "^0.170.0", "mediabunny": "^1.66.6"}}"#,
+        )
+        .unwrap();
+        assert_eq!(missing_web_modules(&web), ["mediabunny"]);
+        std::fs::create_dir_all(web.join("node_modules/mediabunny")).unwrap();
+        assert!(missing_web_modules(&web).is_empty());
+        std::fs::remove_dir_all(&web).unwrap();
+    }
 
     #[test]
     fn binding_beyond_loopback_without_a_token_warns() {
