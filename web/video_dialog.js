@@ -2,7 +2,7 @@
 // of video) and an optional caption; Make draws every frame of the replay at a fixed size and
 // encodes it (video_export.js), then offers the file.
 
-import { VIDEO_FORMATS, encodableFormats, encodeVideo, videoTimes } from './video_export.js';
+import { MAX_FRAMES, VIDEO_FORMATS, encodableFormats, encodeVideo, videoTimes } from './video_export.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -48,15 +48,33 @@ export class VideoDialog {
       if (this.busy) this.cancelled = true;
       else this.dialog.close();
     });
+    // Escape while a video is being made cancels it; the dialog closes once it has stopped.
+    this.dialog.addEventListener('cancel', (e) => {
+      if (!this.busy) return;
+      e.preventDefault();
+      this.cancelled = true;
+      this.closeWhenDone = true;
+    });
   }
 
-  /** The settings as entered; `error` names the field that is out of range. */
+  /**
+   * The settings as entered and the times of the video's frames; `error` names the field that
+   * is out of range.
+   */
   settings() {
     const [width, height] = $('video-size').value.split('x').map(Number);
     const fps = Number($('video-fps').value);
     const speed = Number($('video-speed').value);
     const s = { key: $('video-format').value, width, height, fps, speed, caption: $('video-caption').checked };
-    if (!(speed >= 0.01 && speed <= 1000)) s.error = 'speed: R/c per second of video, from 0.01 to 1000';
+    const frames = this.replay.frames;
+    if (!(speed >= 0.01 && speed <= 1000)) {
+      s.error = 'R/c per second: from 0.01 to 1000';
+    } else if (frames.length < 2) {
+      s.error = 'no stored frames';
+    } else {
+      Object.assign(s, videoTimes(frames[0].t, frames[frames.length - 1].t, speed, fps));
+      if (s.times.length > MAX_FRAMES) s.error = `R/c per second: ${s.times.length} frames, at most ${MAX_FRAMES}; a higher speed makes fewer`;
+    }
     return s;
   }
 
@@ -72,12 +90,12 @@ export class VideoDialog {
   async update() {
     const s = this.settings();
     const frames = this.replay.frames;
-    if (s.error || frames.length < 2) {
-      $('video-info').textContent = s.error || 'no stored frames';
+    if (s.error) {
+      $('video-info').textContent = s.error;
       $('video-make').disabled = true;
       return;
     }
-    const { times, duration } = videoTimes(frames[0].t, frames[frames.length - 1].t, s.speed, s.fps);
+    const { times, duration } = s;
     $('video-info').textContent = `${duration.toFixed(1)} s of video, ${times.length} frames, ` +
       `t ${frames[0].t.toFixed(2)}–${frames[frames.length - 1].t.toFixed(2)} R/c`;
     const ok = await encodableFormats(s.width, s.height, s.fps);
@@ -95,7 +113,7 @@ export class VideoDialog {
     const s = this.settings();
     if (s.error || this.busy) return;
     const frames = this.replay.frames;
-    const { times } = videoTimes(frames[0].t, frames[frames.length - 1].t, s.speed, s.fps);
+    const { times } = s;
     const canvas = document.createElement('canvas');
     canvas.width = s.width;
     canvas.height = s.height;
@@ -104,6 +122,7 @@ export class VideoDialog {
     const back = this.replay.index;
     this.busy = true;
     this.cancelled = false;
+    this.closeWhenDone = false;
     $('video-make').disabled = true;
     $('video-close').textContent = 'Cancel';
     $('video-link').hidden = true;
@@ -140,6 +159,7 @@ export class VideoDialog {
       $('video-close').textContent = 'Close';
       $('video-make').disabled = false;
       if (back >= 0) this.replay.seek(back);
+      if (this.closeWhenDone) this.dialog.close();
     }
   }
 

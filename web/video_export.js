@@ -15,6 +15,9 @@ export const VIDEO_FORMATS = {
 export const MAX_WIDTH = 1920;
 export const MAX_HEIGHT = 1080;
 
+/** The most frames a video may have: 10 minutes at 60 fps. */
+export const MAX_FRAMES = 36000;
+
 /** Bits per second for `width` x `height` at `fps`: about 0.15 bit per pixel and frame. */
 export function bitrateFor(width, height, fps) {
   return Math.round(0.15 * width * height * fps);

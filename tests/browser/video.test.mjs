@@ -105,3 +105,29 @@ test('the replay as an MP4 (H.264) video where Chromium encodes H.264', { timeou
   checkVideo(file, { codec: 'h264', width: 854, height: 480, fps, frames });
   assert.deepEqual(pageErrors, []);
 });
+
+test('a speed out of range or too many frames is refused at the field; Cancel stops a video', { timeout: 120_000 }, async () => {
+  await page.click('#replay-video');
+  await page.waitForSelector('#video-dialog[open]');
+  await page.selectOption('#video-fps', '60');
+  for (const [speed, want] of [['0', /R\/c per second: from 0.01 to 1000/], ['0.01', /R\/c per second: \d+ frames, at most 36000/]]) {
+    await page.fill('#video-speed', speed);
+    await page.waitForFunction((re) => new RegExp(re).test(document.getElementById('video-info').textContent), want.source);
+    assert.ok(await page.$eval('#video-make', (b) => b.disabled), `Make is disabled at speed ${speed}`);
+  }
+  // A long video (6 R/c at 0.1 R/c per second, 60 fps: about 3600 frames), cancelled early.
+  await page.fill('#video-speed', '0.1');
+  await page.selectOption('#video-size', '640x360');
+  await page.waitForFunction(() => !document.getElementById('video-make').disabled);
+  const before = await page.evaluate(() => window.__shellfrag.video);
+  await page.click('#video-make');
+  await page.waitForFunction(() => document.getElementById('video-progress').value >= 5);
+  await page.click('#video-close');
+  await page.waitForFunction(() => document.getElementById('video-status').textContent === 'cancelled', null, { timeout: 30_000 });
+  assert.deepEqual(await page.evaluate(() => window.__shellfrag.video), before, 'no video recorded');
+  const px = await page.evaluate(() => window.__shellfrag.drawnPixels());
+  assert.notEqual(`${px.width}x${px.height}`, '640x360', 'the view is back at its own size');
+  await page.click('#video-close');
+  assert.equal(await page.$('#video-dialog[open]'), null);
+  assert.deepEqual(pageErrors, []);
+});
