@@ -101,25 +101,41 @@ pub fn mesh_from_points() -> Visualizer {
     .into()])
 }
 
-/// Logs `layout` and its children; returns its blueprint path.
-fn log_layout(bp: &RecordingStream, layout: &Layout) -> RecordingStreamResult<String> {
+/// Where a layout was logged: its blueprint path, and its id if it is a container.
+struct Logged {
+    path: String,
+    container: Option<Uuid>,
+}
+
+/// Logs `layout` and its children.
+fn log_layout(bp: &RecordingStream, layout: &Layout) -> RecordingStreamResult<Logged> {
     let (kind, children, shares) = match layout {
-        Layout::View(v) => return log_view(bp, v),
+        Layout::View(v) => {
+            let path = log_view(bp, v)?;
+            return Ok(Logged {
+                path,
+                container: None,
+            });
+        }
         Layout::Horizontal(c, s) => (ContainerKind::Horizontal, c, Some(s)),
         Layout::Vertical(c) => (ContainerKind::Vertical, c, None),
     };
     let mut paths = Vec::with_capacity(children.len());
     for child in children {
-        paths.push(log_layout(bp, child)?);
+        paths.push(log_layout(bp, child)?.path);
     }
     let mut arch = ContainerBlueprint::new(kind)
         .with_contents(paths.into_iter().map(|p| IncludedContent(p.into())));
     if let Some(shares) = shares {
         arch = arch.with_col_shares(shares.iter().map(|&s| ColumnShare(s.into())));
     }
-    let path = format!("container/{}", Uuid::new_v4());
+    let id = Uuid::new_v4();
+    let path = format!("container/{id}");
     bp.log(path.as_str(), &arch)?;
-    Ok(path)
+    Ok(Logged {
+        path,
+        container: Some(id),
+    })
 }
 
 fn log_view(bp: &RecordingStream, v: &View) -> RecordingStreamResult<String> {
@@ -169,11 +185,8 @@ fn blueprint_messages(
     // The viewer takes blueprint data from this timeline.
     bp.set_time_sequence("blueprint", 0);
     let root = log_layout(&bp, &blueprint.root).map_err(|e| text(&e))?;
-    let root_id = root
-        .strip_prefix("container/")
-        .and_then(|id| Uuid::parse_str(id).ok());
     let mut viewport = ViewportBlueprint::new();
-    if let Some(id) = root_id {
+    if let Some(id) = root.container {
         viewport = viewport.with_root_container(RootContainer::from(id));
     }
     bp.log("viewport", &viewport).map_err(|e| text(&e))?;
