@@ -90,7 +90,8 @@ export class ShellView {
 
   /** Renders at `scale` x the device pixel ratio (dynamic resolution while streaming). */
   setResolutionScale(scale) {
-    if (Math.abs(scale - this.resolutionScale) < 1e-3) return;
+    // Off while a fixed size is set.
+    if (this.fixedSize || Math.abs(scale - this.resolutionScale) < 1e-3) return;
     this.resolutionScale = scale;
     this.resize();
   }
@@ -101,6 +102,7 @@ export class ShellView {
    */
   setFixedSize(size) {
     this.fixedSize = size;
+    this.resolutionScale = 1;
     this.resize();
   }
 

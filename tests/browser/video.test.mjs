@@ -106,7 +106,7 @@ test('the replay as an MP4 (H.264) video where Chromium encodes H.264', { timeou
   assert.deepEqual(pageErrors, []);
 });
 
-test('a speed out of range or too many frames is refused at the field; Cancel stops a video', { timeout: 120_000 }, async () => {
+test('a speed out of range or too many frames is refused at the field; a video is drawn at its size; Cancel stops it', { timeout: 120_000 }, async () => {
   await page.click('#replay-video');
   await page.waitForSelector('#video-dialog[open]');
   await page.selectOption('#video-fps', '60');
@@ -122,6 +122,13 @@ test('a speed out of range or too many frames is refused at the field; Cancel st
   const before = await page.evaluate(() => window.__shellfrag.video);
   await page.click('#video-make');
   await page.waitForFunction(() => document.getElementById('video-progress').value >= 5);
+  // The dynamic resolution is off meanwhile: the view draws the video's size, one pixel per pixel.
+  const during = await page.evaluate(() => {
+    window.__shellfrag.setResolutionScale(0.5);
+    const px = window.__shellfrag.drawnPixels();
+    return { scale: window.__shellfrag.resolutionScale, size: `${px.width}x${px.height}` };
+  });
+  assert.deepEqual(during, { scale: 1, size: '640x360' });
   await page.click('#video-close');
   await page.waitForFunction(() => document.getElementById('video-status').textContent === 'cancelled', null, { timeout: 30_000 });
   assert.deepEqual(await page.evaluate(() => window.__shellfrag.video), before, 'no video recorded');
