@@ -40,7 +40,7 @@ pub struct NodeMotion<'a> {
 }
 
 /// Per-fragment sums, first and second pass.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 struct Sums {
     nodes: u32,
     mass: f64,
@@ -51,13 +51,9 @@ struct Sums {
     j: DMat3,
 }
 
-/// Per-fragment sums, indexed by fragment id (entries of ids that are no fragment have no
-/// nodes): the first pass (mass, momentum, kinetic energy), then the angular momentum and
-/// inertia tensor about each centre of mass.
-fn fragment_sums(labels: &[u32], n: &NodeMotion) -> Vec<Sums> {
-    let count = labels.len();
-    // (glam's DMat3::default() is the identity, so the zeros are spelled out.)
-    let zero = Sums {
+impl Sums {
+    /// No nodes. (glam's DMat3::default() is the identity, so the zeros are spelled out.)
+    const ZERO: Sums = Sums {
         nodes: 0,
         mass: 0.0,
         mx: DVec3::ZERO,
@@ -66,9 +62,60 @@ fn fragment_sums(labels: &[u32], n: &NodeMotion) -> Vec<Sums> {
         l: DVec3::ZERO,
         j: DMat3::ZERO,
     };
-    let mut sums = vec![zero; count];
+}
+
+/// Buffers reused from call to call by [`rigid_motions_dense`] (the fragment drag needs the
+/// rigid motions at every step): the fragments numbered densely in order of their first node.
+#[derive(Clone, Debug, Default)]
+pub struct FragmentScratch {
+    /// Dense index of each fragment id (`NONE` for an id that is no fragment); as long as the
+    /// node count, and all `NONE` between calls.
+    dense_of_id: Vec<u32>,
+    /// Fragment id of each dense index.
+    ids: Vec<u32>,
+    /// Dense index of each node's fragment.
+    node_fragment: Vec<u32>,
+    sums: Vec<Sums>,
+    /// Each dense fragment's centre of mass and its velocity.
+    centres: Vec<(DVec3, DVec3)>,
+}
+
+/// Not a fragment (yet) in [`FragmentScratch::dense_of_id`].
+const NONE: u32 = u32::MAX;
+
+impl FragmentScratch {
+    /// Dense index of node i's fragment, after a call that filled the scratch.
+    pub fn node_fragment(&self, i: usize) -> usize {
+        self.node_fragment[i] as usize
+    }
+}
+
+/// Per-fragment sums into `sc.sums`, densely numbered (see [`FragmentScratch`]): the first
+/// pass (mass, momentum, kinetic energy), then the angular momentum and inertia tensor about
+/// each centre of mass. Each fragment's sums add its nodes in node order.
+fn dense_sums(labels: &[u32], n: &NodeMotion, sc: &mut FragmentScratch) {
+    let count = labels.len();
+    if sc.dense_of_id.len() != count {
+        sc.dense_of_id.clear();
+        sc.dense_of_id.resize(count, NONE);
+    }
+    sc.ids.clear();
+    sc.node_fragment.clear();
+    sc.sums.clear();
+    for &id in labels {
+        let slot = &mut sc.dense_of_id[id as usize];
+        if *slot == NONE {
+            *slot = sc.ids.len() as u32;
+            sc.ids.push(id);
+            sc.sums.push(Sums::ZERO);
+        }
+        sc.node_fragment.push(*slot);
+    }
+    for &id in &sc.ids {
+        sc.dense_of_id[id as usize] = NONE;
+    }
     for i in 0..count {
-        let s = &mut sums[labels[i] as usize];
+        let s = &mut sc.sums[sc.node_fragment[i] as usize];
         let (x, v, m) = (
             DVec3::from_array(n.x[i]),
             DVec3::from_array(n.v[i]),
@@ -83,9 +130,13 @@ fn fragment_sums(labels: &[u32], n: &NodeMotion) -> Vec<Sums> {
             s.kinetic += 0.5 * inertia[i] * w[i].length_squared();
         }
     }
+    sc.centres.clear();
+    sc.centres
+        .extend(sc.sums.iter().map(|s| (s.mx / s.mass, s.mv / s.mass)));
     for i in 0..count {
-        let s = &mut sums[labels[i] as usize];
-        let (xc, vc) = (s.mx / s.mass, s.mv / s.mass);
+        let f = sc.node_fragment[i] as usize;
+        let s = &mut sc.sums[f];
+        let (xc, vc) = sc.centres[f];
         let (m, r) = (n.mass[i], DVec3::from_array(n.x[i]) - xc);
         let u = DVec3::from_array(n.v[i]) - vc;
         s.l += m * r.cross(u);
@@ -95,7 +146,27 @@ fn fragment_sums(labels: &[u32], n: &NodeMotion) -> Vec<Sums> {
             s.j += DMat3::from_diagonal(DVec3::splat(inertia[i]));
         }
     }
+}
+
+/// Per-fragment sums, indexed by fragment id (entries of ids that are no fragment have no
+/// nodes).
+fn fragment_sums(labels: &[u32], n: &NodeMotion) -> Vec<Sums> {
+    let mut sc = FragmentScratch::default();
+    dense_sums(labels, n, &mut sc);
+    let mut sums = vec![Sums::ZERO; labels.len()];
+    for (&id, s) in sc.ids.iter().zip(&sc.sums) {
+        sums[id as usize] = *s;
+    }
     sums
+}
+
+/// The rigid motion of a fragment of sums `s` (with nodes).
+fn rigid(s: &Sums) -> RigidMotion {
+    RigidMotion {
+        centre: s.mx / s.mass,
+        velocity: s.mv / s.mass,
+        omega: solve(s.j, s.l),
+    }
 }
 
 /// The motion of every fragment of `labels` (fragment id per node), in order of id.
@@ -145,13 +216,22 @@ pub fn rigid_motions(labels: &[u32], n: &NodeMotion) -> Vec<RigidMotion> {
             if s.nodes == 0 {
                 return RigidMotion::default();
             }
-            RigidMotion {
-                centre: s.mx / s.mass,
-                velocity: s.mv / s.mass,
-                omega: solve(s.j, s.l),
-            }
+            rigid(s)
         })
         .collect()
+}
+
+/// [`rigid_motions`] densely numbered, with reused buffers: `out[sc.node_fragment(i)]` is
+/// node i's fragment's rigid motion (the same values as `rigid_motions(..)[labels[i]]`).
+pub fn rigid_motions_dense(
+    labels: &[u32],
+    n: &NodeMotion,
+    sc: &mut FragmentScratch,
+    out: &mut Vec<RigidMotion>,
+) {
+    dense_sums(labels, n, sc);
+    out.clear();
+    out.extend(sc.sums.iter().map(rigid));
 }
 
 /// Each fragment's angular momentum L about its centre of mass and its inertia tensor J (node

@@ -16,7 +16,7 @@
 
 use crate::dynamics::state::State;
 use crate::geometry::voronoi::V3;
-use crate::motion::{rigid_motions, NodeMotion};
+use crate::motion::{rigid_motions_dense, FragmentScratch, NodeMotion, RigidMotion};
 use glam::DVec3;
 
 /// The drag with rate `rate` (1/s) and its reused buffer.
@@ -24,6 +24,9 @@ pub struct FragmentDamping {
     rate: f64,
     /// The midpoints (x_n + x_{n+1}) / 2 of the last step, where v_{n+1/2} belongs.
     midpoints: Vec<V3>,
+    /// The fragments' rigid motions and their buffers, reused from step to step.
+    rigid: Vec<RigidMotion>,
+    scratch: FragmentScratch,
 }
 
 impl FragmentDamping {
@@ -31,6 +34,8 @@ impl FragmentDamping {
         FragmentDamping {
             rate,
             midpoints: Vec::new(),
+            rigid: Vec::new(),
+            scratch: FragmentScratch::default(),
         }
     }
 
@@ -57,7 +62,7 @@ impl FragmentDamping {
                 ]
             }));
         let spin = state.rot.as_ref().zip(inertia);
-        let rigid = rigid_motions(
+        rigid_motions_dense(
             labels,
             &NodeMotion {
                 x: &self.midpoints,
@@ -65,10 +70,13 @@ impl FragmentDamping {
                 mass,
                 spin: spin.map(|(r, i)| (&r.w[..], i)),
             },
+            &mut self.scratch,
+            &mut self.rigid,
         );
+        let (rigid, sc) = (&self.rigid, &self.scratch);
         let mut removed = 0.0;
         for (i, v) in state.v.iter_mut().enumerate() {
-            let f = &rigid[labels[i] as usize];
+            let f = &rigid[sc.node_fragment(i)];
             let r = DVec3::from_array(self.midpoints[i]) - f.centre;
             let v_rigid = f.velocity + f.omega.cross(r);
             let old = DVec3::from_array(*v);
@@ -78,7 +86,7 @@ impl FragmentDamping {
         }
         if let (Some(rot), Some(inertia)) = (state.rot.as_mut(), inertia) {
             for (i, w) in rot.w.iter_mut().enumerate() {
-                let omega = rigid[labels[i] as usize].omega;
+                let omega = rigid[sc.node_fragment(i)].omega;
                 let new = omega + (*w - omega) * keep;
                 removed += 0.5 * inertia[i] * (w.length_squared() - new.length_squared());
                 *w = new;
