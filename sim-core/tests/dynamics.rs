@@ -542,6 +542,8 @@ fn strong_impact_shatters_and_weak_impact_does_not() {
     assert_eq!(s.stop_reason, StopReason::Relaxed);
 }
 
+/// The AVX2 paths (four springs and four nodes at a time) and the one-at-a-time loops give the
+/// same positions, velocities, energy ledger and broken bonds, bit for bit.
 #[test]
 fn vector_and_scalar_force_paths_agree_bit_for_bit() {
     let damped = RunConfig {
@@ -552,20 +554,30 @@ fn vector_and_scalar_force_paths_agree_bit_for_bit() {
         let run = |vector: bool| {
             let mut sim = Simulation::new(&cfg).unwrap();
             sim.set_vector_path(vector);
-            for _ in 0..1500 {
-                sim.advance(false);
+            // Every 10th step a diagnostic one (the node pass's energy sums).
+            for k in 0..1500 {
+                sim.advance(k % 10 == 0);
             }
-            (sim.positions().to_vec(), sim.broken_log().to_vec())
+            let ledger = [sim.imparted_energy(), sim.residual()].map(f64::to_bits);
+            let v = sim.half_step_velocities().to_vec();
+            (
+                sim.positions().to_vec(),
+                (sim.broken_log().to_vec(), v, ledger),
+            )
         };
         let (xa, ba) = run(true);
         let (xb, bb) = run(false);
         assert!(
-            ba.len() > 100,
+            ba.0.len() > 100,
             "{:?}: only {} bonds broke",
             cfg.loading,
-            ba.len()
+            ba.0.len()
         );
-        assert!(ba == bb, "{:?}: the broken-bond logs differ", cfg.loading);
+        assert!(
+            ba == bb,
+            "{:?}: the broken-bond logs, velocities or ledgers differ",
+            cfg.loading
+        );
         assert!(xa
             .iter()
             .zip(&xb)

@@ -8,8 +8,8 @@
 //! - [`beam`]: Timoshenko beams between nodes that turn (the crack-forming model);
 //! - shared by both: [`simd`] (one lane type for one bond or four), [`accumulate`] (the chunk's
 //!   force slots), [`group`] (a chunk's entries checked once, in groups of four for the vector
-//!   paths), [`dashpot`], [`node_pass`] (load, update and diagnostics of each node) and
-//!   [`output`] (what a chunk hands back).
+//!   paths), [`dashpot`], [`node_pass`] (load, update and diagnostics of each node;
+//!   [`node_lanes`] four nodes at a time) and [`output`] (what a chunk hands back).
 //!
 //! No chunk writes to another, there are no atomics and every sum has a fixed order: results
 //! are bit-identical for any thread count.
@@ -18,6 +18,7 @@ pub mod accumulate;
 pub mod beam;
 pub mod dashpot;
 pub(crate) mod group;
+pub(crate) mod node_lanes;
 pub mod node_pass;
 pub mod output;
 pub mod row;

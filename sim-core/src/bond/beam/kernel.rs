@@ -3,8 +3,10 @@
 
 use super::entry::{beam_entry, Acc, Inputs};
 #[cfg(target_arch = "x86_64")]
-use super::node_lanes::{Kick, NodeSlots};
+use super::node_lanes::NodeSlots;
 use crate::bond::accumulate::{ready, take};
+#[cfg(target_arch = "x86_64")]
+use crate::bond::node_lanes::Kick;
 use crate::bond::node_pass::{translate, Sums};
 use crate::bond::output::ChunkOutput;
 use crate::dynamics::{Evaluation, NodeUpdate, CHUNK};

@@ -9,6 +9,10 @@
 use super::entry::Inputs;
 use super::kernel::Outputs;
 use crate::bond::accumulate::Slot;
+use crate::bond::node_lanes::{
+    all_finite, book_translation, dot, lanes4, slot_lanes, store_translation, translate_four,
+    translation_terms, zero_slots, Kick, Translation,
+};
 use crate::bond::node_pass::Sums;
 use crate::bond::simd::avx::{load4, load_interleaved3, store4, store_interleaved3, transpose4};
 use crate::bond::simd::{Real, F4, V};
@@ -28,12 +32,6 @@ pub(super) struct NodeSlots<'a> {
     pub(super) damp: &'a mut [Slot],
     pub(super) torque: &'a mut [Slot],
     pub(super) torque_damp: &'a mut [Slot],
-}
-
-/// Velocity Verlet's kick and drift factors of this evaluation.
-pub(super) struct Kick {
-    pub(super) kick: f64,
-    pub(super) drift: f64,
 }
 
 /// The nodes `from ..` of the chunk starting at node `first`, four at a time, until fewer than
@@ -89,135 +87,70 @@ pub(super) unsafe fn four_nodes<L: Load, const DAMP: bool, const DIAG: bool>(
         if !s2.all_less(F4::splat(1e-4)) {
             return local;
         }
-        let (force, damp, x, v, inv_mass) = unsafe {
+        // SAFETY: as above.
+        let t = unsafe { translate_four::<L, DAMP>(nv, i, s.force, s.damp, local, k) };
+        // SAFETY: nodes i .. i + 4 are inside the mass and inertia arrays (asserted above).
+        let (terms, spin_terms) = unsafe {
             (
-                slot_lanes(s.force, local),
-                slot_lanes(s.damp, local),
-                load_interleaved3(nv.x.as_ptr().add(i) as *const f64),
-                load_interleaved3(nv.v.as_ptr().add(i) as *const f64),
-                lanes4(nv.inv_mass, i),
+                translation_terms::<L, DAMP, DIAG>(nv, i, &t, e),
+                rotation_terms::<L, DAMP, DIAG>(inp, i, damping, alpha, w, e),
             )
         };
-        let fp = if L::ACTS {
-            V::gather(|l| nv.load.force(nodes[l], nv.x, nv.v))
-        } else {
-            V::new(F4::splat(0.0), F4::splat(0.0), F4::splat(0.0))
-        };
-        // translate: a = (f + fd + fp) / m, vs = v + a h, vn = v + a kick, xn = x + vn drift.
-        let a = ((force + damp) + fp).scale(inv_mass);
-        let vn = v + a.scale(F4::splat(k.kick));
-        let xn = x + vn.scale(F4::splat(k.drift));
-        let velocities = Velocities { a, v, alpha, w };
-        // SAFETY: nodes i .. i + 4 are inside the mass and inertia arrays (asserted above).
-        let booked =
-            unsafe { energies::<L, DAMP, DIAG>(inp, i, fp, damp, damping, x, velocities, e) };
         let q = unsafe { load4(&records(inp.q, nodes)) };
         let qn = normalize(mul_quat(turn(s2, theta), q));
         if DIAG {
-            let finite = [xn.x, xn.y, xn.z, vn.x, vn.y, vn.z, wn.x, wn.y, wn.z]
-                .iter()
-                .chain(qn.iter())
-                .all(|c| c.all_finite());
-            sums.finite &= finite;
+            sums.finite &= all_finite(&[t.xn, t.vn, wn]) && qn.iter().all(|c| c.all_finite());
         }
         // The sums node by node, in the one-at-a-time pass's order.
-        for b in &booked {
-            if L::ACTS {
-                sums.work += b[0];
-            }
+        for (tt, st) in terms.iter().zip(&spin_terms) {
+            book_translation::<L, DAMP, DIAG>(sums, tt);
             if DAMP {
-                sums.dissipated -= b[1];
+                sums.dissipated -= st[0];
             }
             if DIAG {
-                sums.kinetic += b[2];
-                sums.radius_sum += b[3];
-            }
-            if DAMP {
-                sums.dissipated -= b[4];
-            }
-            if DIAG {
-                *rotational += b[5];
+                *rotational += st[1];
             }
         }
         // SAFETY: local + 4 <= n, the length of every output and slot array (asserted above).
-        unsafe { write_group(s, o, local, [xn, vn, wn], qn) };
+        unsafe { write_group(s, o, local, &t, wn, qn) };
         local += 4;
     }
     local
 }
 
-/// A group's velocities: the translational acceleration and velocity, the angular
-/// acceleration and the spin.
-#[derive(Clone, Copy)]
-struct Velocities {
-    a: V<F4>,
-    v: V<F4>,
-    alpha: V<F4>,
-    w: V<F4>,
-}
-
-/// Each node's terms of the chunk's sums, as the one-at-a-time pass computes them at the
-/// half-step velocities: the load's work, the translational dashpots' dissipation, the
-/// kinetic energy, |x|, the rotational dashpots' dissipation and the spin energy.
+/// Each node's rotational terms of the chunk's sums, at the half-step spin ws = w + alpha h:
+/// the rotational dashpots' dissipation and the spin energy.
 ///
 /// # Safety
-/// AVX2 and FMA must be available; nodes i .. i + 4 must be inside the mass (with `DIAG`) and
-/// inertia arrays.
+/// With `DIAG`, nodes i .. i + 4 must be inside the inertia array.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn energies<L: Load, const DAMP: bool, const DIAG: bool>(
+unsafe fn rotation_terms<L, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,
     i: usize,
-    fp: V<F4>,
-    damp: V<F4>,
     damping: V<F4>,
-    x: V<F4>,
-    vel: Velocities,
+    alpha: V<F4>,
+    w: V<F4>,
     e: Evaluation,
-) -> [[f64; 6]; 4] {
-    let Velocities { a, v, alpha, w } = vel;
-    let nv = &inp.nodes;
-    let mut booked = [[0.0f64; 6]; 4];
-    if L::ACTS || DAMP || DIAG {
-        let vs = v + a.scale(F4::splat(e.half));
-        let dt = F4::splat(e.dt);
-        let put = |b: &mut [[f64; 6]; 4], c: usize, value: F4| {
-            let lanes = value.lanes();
-            for l in 0..4 {
-                b[l][c] = lanes[l];
-            }
-        };
-        if L::ACTS {
-            put(&mut booked, 0, dot(fp, vs) * dt);
-        }
-        if DAMP {
-            put(&mut booked, 1, dot(damp, vs) * dt);
-        }
-        if DIAG {
-            let half_mass = F4::splat(0.5) * unsafe { lanes4(nv.mass, i) };
-            put(&mut booked, 2, half_mass * dot(vs, vs));
-            put(&mut booked, 3, dot(x, x).sqrt());
-        }
-    }
-    // rotate: ws = w + alpha h, the dashpots' and the spin's energy at it.
+) -> [[f64; 2]; 4] {
+    let mut terms = [[0.0f64; 2]; 4];
     if DAMP || DIAG {
         let ws = w + alpha.scale(F4::splat(e.half));
-        let lanes = |value: F4| value.lanes();
         if DAMP {
-            let d = lanes(dot(damping, ws) * F4::splat(e.dt));
+            let d = (dot(damping, ws) * F4::splat(e.dt)).lanes();
             for l in 0..4 {
-                booked[l][4] = d[l];
+                terms[l][0] = d[l];
             }
         }
         if DIAG {
+            // SAFETY: the caller's contract.
             let half_inertia = F4::splat(0.5) * unsafe { lanes4(inp.inertia, i) };
-            let r = lanes(half_inertia * dot(ws, ws));
+            let r = (half_inertia * dot(ws, ws)).lanes();
             for l in 0..4 {
-                booked[l][5] = r[l];
+                terms[l][1] = r[l];
             }
         }
     }
-    booked
+    terms
 }
 
 /// Writes a group's new positions, velocities and spins (`xvw`), orientations and rotation
@@ -231,10 +164,10 @@ unsafe fn write_group(
     s: &mut NodeSlots,
     o: &mut Outputs,
     local: usize,
-    xvw: [V<F4>; 3],
+    t: &Translation,
+    wn: V<F4>,
     qn: [F4; 4],
 ) {
-    let [xn, vn, wn] = xvw;
     // SAFETY: the caller's contract.
     unsafe {
         for slots in [
@@ -243,12 +176,9 @@ unsafe fn write_group(
             &mut *s.torque,
             &mut *s.torque_damp,
         ] {
-            for l in 0..4 {
-                *slots.get_unchecked_mut(local + l) = Slot::default();
-            }
+            zero_slots(slots, local);
         }
-        store_interleaved3(o.x.as_mut_ptr().add(local) as *mut f64, xn);
-        store_interleaved3(o.v.as_mut_ptr().add(local) as *mut f64, vn);
+        store_translation(o.x, o.v, local, t);
         store_interleaved3(o.w.as_mut_ptr().add(local) as *mut f64, wn);
         let at = |p: *mut f64, stride: usize| [0, 1, 2, 3].map(|l| p.add((local + l) * stride));
         store4(&at(o.q.as_mut_ptr() as *mut f64, 4), qn);
@@ -263,34 +193,6 @@ unsafe fn write_group(
 #[inline(always)]
 unsafe fn records<T>(s: &[T], n: [usize; 4]) -> [*const f64; 4] {
     n.map(|i| unsafe { s.as_ptr().add(i) } as *const f64)
-}
-
-/// `s[i .. i + 4]` as lanes.
-///
-/// # Safety
-/// i + 4 <= s.len().
-#[inline(always)]
-unsafe fn lanes4(s: &[f64], i: usize) -> F4 {
-    F4::new(unsafe { *(s.as_ptr().add(i) as *const [f64; 4]) })
-}
-
-/// Slots `local .. local + 4` as a vector of lanes (x, y, z; the fourth value unread).
-///
-/// # Safety
-/// AVX2 must be available and local + 4 <= acc.len().
-#[inline(always)]
-unsafe fn slot_lanes(acc: &[Slot], local: usize) -> V<F4> {
-    use std::arch::x86_64::_mm256_load_pd;
-    unsafe {
-        let p = acc.as_ptr().add(local) as *const f64;
-        let [x, y, z, _] = transpose4([
-            _mm256_load_pd(p),
-            _mm256_load_pd(p.add(4)),
-            _mm256_load_pd(p.add(8)),
-            _mm256_load_pd(p.add(12)),
-        ]);
-        V::new(x, y, z)
-    }
 }
 
 /// Lane l of the columns `m` as the 9 f64s of a DMat3 at `p[l]` (column-major): two
@@ -311,13 +213,6 @@ unsafe fn store_matrices(p: [*mut f64; 4], m: [V<F4>; 3]) {
             *p[l].add(8) = last[l];
         }
     }
-}
-
-/// a . b as glam and the one-at-a-time node pass take it: (a_x b_x + a_y b_y) + a_z b_z,
-/// unfused (unlike [`V::dot`]).
-#[inline(always)]
-fn dot(a: V<F4>, b: V<F4>) -> F4 {
-    a.x * b.x + a.y * b.y + a.z * b.z
 }
 
 /// The kernel's `turn` on four lanes, all inside its series' range (s2 = |theta|^2 / 4 below

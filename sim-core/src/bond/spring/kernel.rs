@@ -15,9 +15,15 @@
 //! instruction, with the operations and order of the scalar loop (bit-identical results).
 
 use super::entry::{bond_entry, BondSums, KernelInputs};
+#[cfg(target_arch = "x86_64")]
+use super::node_lanes::Moved;
 use crate::bond::accumulate::{ready, take};
+#[cfg(target_arch = "x86_64")]
+use crate::bond::node_lanes::Kick;
 use crate::bond::node_pass::{translate, NodeView, Sums};
 use crate::bond::output::ChunkOutput;
+#[cfg(target_arch = "x86_64")]
+use crate::dynamics::NodeUpdate;
 use crate::dynamics::{Evaluation, CHUNK};
 use crate::geometry::voronoi::V3;
 use crate::load::traits::Load;
@@ -99,7 +105,31 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     };
     chunk_bonds::<L, DAMP, DIAG>(inp, c, &mut acc, e.half);
     sums.elastic = acc.elastic;
-    for local in 0..n {
+    let mut start = 0;
+    #[cfg(target_arch = "x86_64")]
+    if let (true, NodeUpdate::KickDrift { kick, drift }) =
+        (inp.vector && crate::bond::simd::lanes_available(), e.update)
+    {
+        let moved = Moved {
+            x: &mut *xo,
+            v: &mut *vo,
+        };
+        // SAFETY: AVX2 and FMA were detected; the slots are the chunk's (n + 1 each, the
+        // dashpots' with DAMP), the outputs its nodes' and the inputs the network's.
+        start = unsafe {
+            super::node_lanes::four_nodes::<L, DAMP, DIAG>(
+                &nodes,
+                first,
+                &mut spring_acc,
+                &mut damp_acc,
+                moved,
+                &mut sums,
+                e,
+                Kick { kick, drift },
+            )
+        };
+    }
+    for local in start..n {
         let fd = if DAMP {
             take(&mut damp_acc[local])
         } else {

@@ -12,6 +12,7 @@ pub mod energy;
 mod entry;
 pub mod formulas;
 pub mod kernel;
+mod node_lanes;
 #[cfg(test)]
 mod tests;
 #[cfg(target_arch = "x86_64")]
