@@ -11,6 +11,7 @@ use crate::bond::dashpot::dashpot_force;
 use crate::bond::node_pass::NodeView;
 use crate::bond::simd::{M, V};
 use crate::bond::table::{BondTable, Entry};
+use crate::geometry::voronoi::V3;
 use glam::{DMat3, DQuat, DVec3};
 
 /// What the beam kernel reads.
@@ -24,6 +25,26 @@ pub(super) struct Inputs<'a, L> {
     pub(super) m: &'a [DMat3],
     pub(super) q: &'a [DQuat],
     pub(super) w: &'a [DVec3],
+}
+
+/// The kernel's output buffers: a chunk's nodes' new positions, velocities, orientations,
+/// rotation matrices and spins.
+pub(super) struct Outputs<'a> {
+    pub(super) x: &'a mut [V3],
+    pub(super) v: &'a mut [V3],
+    pub(super) q: &'a mut [DQuat],
+    pub(super) m: &'a mut [DMat3],
+    pub(super) w: &'a mut [DVec3],
+}
+
+/// A chunk's four accumulators as its node pass reads them, one slot per node (and the
+/// spare one).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(super) struct NodeSlots<'a> {
+    pub(super) force: &'a mut [Slot],
+    pub(super) damp: &'a mut [Slot],
+    pub(super) torque: &'a mut [Slot],
+    pub(super) torque_damp: &'a mut [Slot],
 }
 
 /// The accumulators of a chunk's bond loop (see the spring kernel's `BondSums`).

@@ -1,28 +1,18 @@
 //! The beam kernel over the chunks: each chunk's bonds (four at a time where AVX2 allows, then
 //! one at a time), then its nodes' translational and rotational kick-drift.
 
-use super::entry::{beam_entry, Acc, Inputs};
 #[cfg(target_arch = "x86_64")]
-use super::node_lanes::NodeSlots;
+use super::entry::NodeSlots;
+use super::entry::{beam_entry, Acc, Inputs, Outputs};
 use crate::bond::accumulate::{ready, take};
 #[cfg(target_arch = "x86_64")]
 use crate::bond::node_lanes::Kick;
 use crate::bond::node_pass::{translate, Sums};
 use crate::bond::output::ChunkOutput;
 use crate::dynamics::{Evaluation, NodeUpdate, CHUNK};
-use crate::geometry::voronoi::V3;
 use crate::load::traits::Load;
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
-
-/// The kernel's output buffers.
-pub(super) struct Outputs<'a> {
-    pub(super) x: &'a mut [V3],
-    pub(super) v: &'a mut [V3],
-    pub(super) q: &'a mut [DQuat],
-    pub(super) m: &'a mut [DMat3],
-    pub(super) w: &'a mut [DVec3],
-}
 
 pub(super) fn dispatch<L: Load, const DAMP: bool, const DIAG: bool>(
     inp: &Inputs<L>,

@@ -42,7 +42,8 @@ use crate::geometry::voronoi::V3;
 use crate::load::traits::Load;
 use crate::load::{AnyLoad, Impact};
 use entry::Inputs;
-use kernel::{dispatch, Outputs};
+use entry::Outputs;
+use kernel::dispatch;
 pub use row::BeamEntry;
 pub use sections::BeamSections;
 

@@ -6,8 +6,7 @@
 //! bond loop when it ran one node at a time.
 #![cfg(target_arch = "x86_64")]
 
-use super::entry::Inputs;
-use super::kernel::Outputs;
+use super::entry::{Inputs, NodeSlots, Outputs};
 use crate::bond::accumulate::Slot;
 use crate::bond::node_lanes::{
     all_finite, book_translation, dot, lanes4, slot_lanes, store_translation, translate_four,
@@ -25,14 +24,6 @@ const _: () = assert!(std::mem::size_of::<DQuat>() == 32);
 const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
 const _: () = assert!(std::mem::size_of::<DMat3>() == 72);
 const _: () = assert!(std::mem::size_of::<Slot>() == 32);
-
-/// A chunk's four accumulators, one slot per node (and the spare one).
-pub(super) struct NodeSlots<'a> {
-    pub(super) force: &'a mut [Slot],
-    pub(super) damp: &'a mut [Slot],
-    pub(super) torque: &'a mut [Slot],
-    pub(super) torque_damp: &'a mut [Slot],
-}
 
 /// The nodes `from ..` of the chunk starting at node `first`, four at a time, until fewer than
 /// four are left or a group has a node that turns too far for the series of the one-at-a-time
