@@ -19,10 +19,8 @@ const LAYERS: &[&[(&str, &str)]] = &[
         ("server/files", "shellfrag_files"),
         ("server/record", "shellfrag_record"),
     ],
-    &[
-        ("server/serve", "shellfrag_serve"),
-        ("server/study", "shellfrag_study"),
-    ],
+    &[("server/study", "shellfrag_study")],
+    &[("server/serve", "shellfrag_serve")],
     &[("server", "shellfrag")],
     &[("tests", "shellfrag_e2e")],
 ];

@@ -3,6 +3,7 @@
 use crate::accept::prefers_csv;
 use crate::access::{close_session, cors_layer, open_session, require_token};
 use crate::api_error::ApiError;
+use crate::body::read_body;
 use crate::frames_api;
 use crate::lookup::{find, not_finished};
 use crate::registry::{App, SubmitError};
@@ -11,6 +12,7 @@ use crate::run::Run;
 use crate::run_id::RunId;
 use crate::status::RunState;
 use crate::stream;
+use crate::sweeps_api::{create_sweep, delete_sweep, get_sweep, list_sweeps};
 use axum::body::Body;
 use axum::extract::State;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
@@ -18,7 +20,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{any, get, post};
 use axum::{Json, Router};
 use serde_json::{json, Value};
-use shellfrag_files::config::{body_text, load_product_config, Limits};
+use shellfrag_files::config::{body_text, load_product_config};
 use shellfrag_files::series::{read_series, series_column_names};
 use shellfrag_wire::protocol::PROTOCOL_VERSION;
 use sim_core::RunConfig;
@@ -44,6 +46,8 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/runs/{id}/frames", get(frames_api::get_index))
         .route("/runs/{id}/frames/{index}", get(frames_api::get_frame))
         .route("/runs/{id}/stream", get(stream::handler))
+        .route("/sweeps", get(list_sweeps).post(create_sweep))
+        .route("/sweeps/{id}", get(get_sweep).delete(delete_sweep))
         .fallback(api_not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(axum::middleware::from_fn_with_state(
@@ -156,7 +160,7 @@ fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
     if with_detail {
         v["config"] = run.config.clone();
         v["summary"] = if s.state.is_terminal() {
-            read_artifact(run, "summary.json")
+            run.read_result("summary.json")
                 .and_then(|b| serde_json::from_slice(&b).ok())
                 .unwrap_or(Value::Null)
         } else {
@@ -164,15 +168,6 @@ fn status_json(app: &App, run: &Run, with_detail: bool) -> Value {
         };
     }
     v
-}
-
-/// summary.json, fragments.json, events.json, series.csv or figure3.svg: from memory until written, then
-/// from disk.
-fn read_artifact(run: &Run, name: &str) -> Option<Vec<u8>> {
-    if let Some(files) = run.artifacts() {
-        return files.file(name).map(<[u8]>::to_vec);
-    }
-    std::fs::read(run.dir.join(name)).ok()
 }
 
 async fn list_runs(State(app): State<Arc<App>>) -> Json<Value> {
@@ -240,7 +235,7 @@ async fn finished_artifact(
     if !state.is_terminal() {
         return Err(not_finished(state, what));
     }
-    tokio::task::spawn_blocking(move || read_artifact(&run, name))
+    tokio::task::spawn_blocking(move || run.read_result(name))
         .await
         .ok()
         .flatten()
@@ -384,13 +379,8 @@ async fn delete_run(State(app): State<Arc<App>>, RunId(id): RunId) -> Result<Res
 /// not a JSON object or has a wrong shape (types, unknown fields), 422 for values out of range
 /// or over the server's limits.
 pub fn parse_config(bytes: &[u8], app: &App) -> Result<RunConfig, ApiError> {
-    let limits = Limits {
-        max_nodes: Some(app.settings.max_nodes),
-        max_time: Some(app.settings.max_time),
-        cost: Some(app.settings.cost),
-    };
     body_text(bytes)
-        .and_then(|text| load_product_config(text, &[], &limits))
+        .and_then(|text| load_product_config(text, &[], &app.limits()))
         .map_err(|e| {
             let status = match e.is_malformed() {
                 true => StatusCode::BAD_REQUEST,
@@ -405,26 +395,7 @@ async fn create_run(
     headers: HeaderMap,
     body: Body,
 ) -> Result<Response, ApiError> {
-    let max = app.settings.max_body_bytes;
-    let too_big = || {
-        ApiError::new(
-            StatusCode::PAYLOAD_TOO_LARGE,
-            format!("the request body exceeds {max} bytes (--max-body-bytes)"),
-        )
-        .field("config")
-    };
-    if let Some(len) = headers
-        .get(header::CONTENT_LENGTH)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.parse::<u64>().ok())
-    {
-        if len > max as u64 {
-            return Err(too_big());
-        }
-    }
-    let bytes = axum::body::to_bytes(body, max)
-        .await
-        .map_err(|_| too_big())?;
+    let bytes = read_body(&app, &headers, body, "config").await?;
     let cfg = parse_config(&bytes, &app)?;
     let app2 = app.clone();
     let submitted = tokio::task::spawn_blocking(move || app2.submit(cfg))

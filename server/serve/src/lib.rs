@@ -15,6 +15,11 @@
 //!   over `--max-data-bytes`); `accept`: JSON or CSV by the request's `Accept`;
 //! - [`settings`], [`server`]: the limits, and serving until a signal; `connections`: the
 //!   accept loop with its header timeout and connection limit;
+//! - sweeps ([`sweep_plan`]: what one runs; [`sweep_book`]: the sweeps and their points
+//!   under `<data-dir>/sweeps/<id>/`; [`sweep_feed`]: their points into the run queue, and
+//!   resuming them at start; [`sweep_results`]: their curves, F(m) and analysis;
+//!   [`sweep_view`]: their JSON; [`sweeps_api`]: their handlers; [`sweep_import`]: the CLI's
+//!   sweep files shown as sweeps); `body`: a request's body within its limit;
 //! - [`access`]: who may use the API (the token of [`token`], the page's cookie, CORS).
 //!
 //! The bytes on the wire are shellfrag-wire's (docs/protocol.md); endpoints, status codes,
@@ -24,6 +29,7 @@ mod accept;
 pub mod access;
 pub mod api;
 pub mod api_error;
+mod body;
 mod connections;
 mod data_dir;
 mod error;
@@ -43,6 +49,13 @@ pub mod sessions;
 pub mod settings;
 pub mod status;
 pub mod stream;
+pub mod sweep_book;
+pub mod sweep_feed;
+pub mod sweep_import;
+pub mod sweep_plan;
+pub mod sweep_results;
+pub mod sweep_view;
+pub mod sweeps_api;
 mod sync;
 pub mod token;
 pub mod worker;

@@ -13,7 +13,9 @@ use crate::run::{new_id, now_s, Run};
 use crate::sessions::Sessions;
 use crate::settings::Settings;
 use crate::status::{end_message, RunState};
+use crate::sweep_book::SweepBook;
 use crate::sync::lock;
+use shellfrag_files::config::Limits;
 use sim_core::RunConfig;
 use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
@@ -41,6 +43,8 @@ pub struct App {
     runs: Mutex<BTreeMap<String, Arc<Run>>>,
     queue: Queue,
     pub sessions: Arc<Sessions>,
+    /// The sweeps, whose runs are ordinary runs of this registry ([`crate::sweep_feed`]).
+    pub sweeps: SweepBook,
     /// `true` once the server shuts down (the stream sessions watch it).
     shutdown: tokio::sync::watch::Sender<bool>,
 }
@@ -50,14 +54,25 @@ impl App {
     pub fn open(settings: Settings) -> std::io::Result<Arc<App>> {
         let (store, runs) = RunStore::open(&settings.data_dir)?;
         let queue = Queue::new(settings.max_concurrent + settings.queue_len);
+        let sweeps = SweepBook::open(&settings.data_dir)?;
         Ok(Arc::new(App {
             settings,
             store,
             runs: Mutex::new(runs),
             queue,
             sessions: Arc::default(),
+            sweeps,
             shutdown: tokio::sync::watch::channel(false).0,
         }))
+    }
+
+    /// The limits a config must pass here (`--max-nodes`, `--max-time`, the cost limits).
+    pub fn limits(&self) -> Limits {
+        Limits {
+            max_nodes: Some(self.settings.max_nodes),
+            max_time: Some(self.settings.max_time),
+            cost: Some(self.settings.cost),
+        }
     }
 
     pub fn get(&self, id: &str) -> Option<Arc<Run>> {
@@ -94,12 +109,22 @@ impl App {
 
     /// Creates a run: its files first, then its place in the list and in the queue.
     pub fn submit(&self, cfg: RunConfig) -> Result<Arc<Run>, SubmitError> {
+        self.submit_with(cfg, true)
+    }
+
+    /// [`App::submit`], storing the replay's frames only if `replay_frames`.
+    pub fn submit_with(
+        &self,
+        cfg: RunConfig,
+        replay_frames: bool,
+    ) -> Result<Arc<Run>, SubmitError> {
         if let Some(refused) = self.queue.refusal() {
             return Err(refused.into());
         }
         let id = new_id();
-        let run = Run::queued(id.clone(), self.store.run_dir(&id), cfg)
+        let mut run = Run::queued(id.clone(), self.store.run_dir(&id), cfg)
             .map_err(|e| SubmitError::Io(e.to_string()))?;
+        run.replay_frames = replay_frames;
         let run = Arc::new(run);
         self.store
             .create(&run)

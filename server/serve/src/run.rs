@@ -28,6 +28,9 @@ pub struct Run {
     pub(crate) cancel_reason: Mutex<Option<String>>,
     /// The config to run (`None` for a run loaded from disk).
     pub(crate) parsed: Option<RunConfig>,
+    /// Whether the run stores frames for its replay (a sweep's runs do not, unless asked: a
+    /// sweep of hundreds of runs stays small on disk).
+    pub(crate) replay_frames: bool,
 }
 
 impl Run {
@@ -65,6 +68,7 @@ impl Run {
             artifacts: Mutex::new(None),
             cancel_reason: Mutex::new(None),
             parsed: None,
+            replay_frames: true,
         }
     }
 
@@ -79,6 +83,14 @@ impl Run {
     }
     pub fn artifacts(&self) -> Option<Arc<RunFiles>> {
         lock(&self.artifacts).clone()
+    }
+    /// A result file (summary.json, fragments.json, events.json, series.csv, figure3.svg):
+    /// from memory until written, then from disk.
+    pub fn read_result(&self, name: &str) -> Option<Vec<u8>> {
+        if let Some(files) = self.artifacts() {
+            return files.file(name).map(<[u8]>::to_vec);
+        }
+        std::fs::read(self.dir.join(name)).ok()
     }
     pub fn snapshot(&self) -> Status {
         let mut s = lock(&self.status).clone();

@@ -78,7 +78,20 @@ async fn serve(settings: Settings) -> Result<(), ServeError> {
         ServeError::Failure(format!("--data-dir {}: {e}", settings.data_dir.display()))
     })?;
     crate::retention::enforce_limit(&app);
+    for dir in &settings.import {
+        let imported = crate::sweep_import::import_dir(dir)
+            .map_err(|e| ServeError::Failure(format!("--import {}: {e}", dir.display())))?;
+        tracing::info!(
+            "--import {}: {} sweep file(s)",
+            dir.display(),
+            imported.len()
+        );
+        for sweep in imported {
+            app.sweeps.insert(sweep);
+        }
+    }
     let workers = start_workers(&app);
+    crate::sweep_feed::resume(&app);
     // Built before the address is announced: a client that reads it finds the routes ready.
     let router = router(app.clone());
     let listener = tokio::net::TcpListener::bind(settings.addr)

@@ -14,6 +14,7 @@ pub const DEFAULT_MAX_BODY_BYTES: usize = 1 << 20;
 pub const DEFAULT_MAX_CLIENTS: usize = 256;
 pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
 pub const DEFAULT_HEADER_TIMEOUT_S: f64 = 10.0;
+pub const DEFAULT_MAX_SWEEP_RUNS: usize = 10_000;
 
 /// The settings of a server (docs/api.md lists them with their flags).
 #[derive(Clone, Debug, serde::Serialize)]
@@ -43,6 +44,10 @@ pub struct Settings {
     /// Bytes the finished runs' files may take; over it the runs that finished first are
     /// removed. `None`: unlimited (the default). >= 1.
     pub max_data_bytes: Option<u64>,
+    /// Largest number of runs (values x seeds) of one sweep, >= 1.
+    pub max_sweep_runs: usize,
+    /// Directories of CLI sweep files shown as sweeps (`--import DIR`, repeatable).
+    pub import: Vec<PathBuf>,
     /// Directory of the viewer page.
     pub web_dir: PathBuf,
     /// The token every `/api` request must show (`--token FILE` or `SHELLFRAG_TOKEN`);
@@ -77,6 +82,8 @@ impl Settings {
             header_timeout_s: DEFAULT_HEADER_TIMEOUT_S,
             cost: CostLimits::default(),
             max_data_bytes: None,
+            max_sweep_runs: DEFAULT_MAX_SWEEP_RUNS,
+            import: Vec::new(),
             web_dir,
             token: None,
             allow_origins: Vec::new(),
@@ -114,6 +121,9 @@ impl Settings {
         }
         if !(self.header_timeout_s > 0.0 && self.header_timeout_s <= 3600.0) {
             return bad("--header-timeout", "must be in (0, 3600] seconds");
+        }
+        if self.max_sweep_runs == 0 {
+            return bad("--max-sweep-runs", "must be at least 1");
         }
         if self.max_data_bytes == Some(0) {
             return bad(

@@ -30,6 +30,8 @@ pub fn start_workers(app: &Arc<App>) -> Vec<std::thread::JoinHandle<()>> {
                         execute(&app, &run);
                         app.run_done();
                         crate::retention::enforce_limit(&app);
+                        // A sweep may have room for its next run now.
+                        crate::sweep_feed::top_up_all(&app);
                     }
                 })
                 .expect("spawn a worker thread")
@@ -93,12 +95,17 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
         None
     };
     let mut live_sink = LiveSink::new(live.clone());
-    let mut replay = ReplaySink::new(cfg.max_time, cfg.natural_units().transit_time);
+    let mut replay = run
+        .replay_frames
+        .then(|| ReplaySink::new(cfg.max_time, cfg.natural_units().transit_time));
     let control = RunControl {
         cancel: run.cancel.clone(),
     };
     let summary = {
-        let mut sinks: Vec<&mut dyn Sink> = vec![&mut live_sink, &mut replay];
+        let mut sinks: Vec<&mut dyn Sink> = vec![&mut live_sink];
+        if let Some(r) = replay.as_mut() {
+            sinks.push(r);
+        }
         if let Some(r) = recorder.as_mut() {
             sinks.push(r.as_mut());
         }
@@ -120,8 +127,7 @@ fn simulate(app: &App, run: &Arc<Run>) -> Result<(), String> {
     *lock(&run.artifacts) = Some(files.clone());
     // Files first, then state.json, and only then is the run finished for the API: a state
     // reported is a state saved, and a failed write fails the run with its reason.
-    let frames = replay.files();
-    drop(replay);
+    let frames = replay.take().and_then(|r| r.files());
     let saved = save_files(run, &live, &files, frames);
     let (state, error, state_saved) = save_end_state(run, &summary, &saved, has_recording);
     live.set_end(end_message(

@@ -59,6 +59,13 @@ pub struct ServeArgs {
     /// removed, never a queued or running one (default: no limit).
     #[arg(long)]
     pub max_data_bytes: Option<u64>,
+    /// Largest number of runs (values x seeds) one sweep may have (default 10000).
+    #[arg(long)]
+    pub max_sweep_runs: Option<usize>,
+    /// A directory of sweep files written by `shellfrag sweep` or `reproduce` (NAME.csv with
+    /// NAME.masses.jsonl), shown as sweeps; repeatable.
+    #[arg(long, value_name = "DIR")]
+    pub import: Vec<PathBuf>,
     /// Directory of the viewer page (default: the web/ directory of the source tree).
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
@@ -100,6 +107,8 @@ impl ServeArgs {
                     .unwrap_or(d.cost.max_recording_bytes),
             },
             max_data_bytes: self.max_data_bytes.or(d.max_data_bytes),
+            max_sweep_runs: self.max_sweep_runs.unwrap_or(d.max_sweep_runs),
+            import: self.import.clone(),
             web_dir: d.web_dir,
             token: self.token()?,
             allow_origins: self.allow_origin.clone(),

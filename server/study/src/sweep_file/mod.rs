@@ -316,6 +316,42 @@ pub struct SweepRun {
     pub line: String,
 }
 
+impl SweepRun {
+    /// The run a sweep file's row and masses line of `s` read back as (the same numbers
+    /// [`read_runs`] gives), for runs that have a summary but no sweep file: a server's sweep.
+    /// `load` is the swept value.
+    pub fn of_summary(kind: LoadKind, load: f64, s: &RunSummary) -> SweepRun {
+        let m_tot: f64 = s.fragment_masses.iter().sum();
+        let mut masses: Vec<f64> = s
+            .fragment_masses
+            .iter()
+            .map(|m| if m_tot > 0.0 { m / m_tot } else { *m })
+            .collect();
+        masses.sort_by(|a, b| b.total_cmp(a));
+        SweepRun {
+            kind: kind.name().to_string(),
+            load,
+            seed: s.config.seed,
+            n_nodes: s.n_nodes,
+            m_max: s.m_max_over_m_tot,
+            mbar: if m_tot > 0.0 { s.mbar / m_tot } else { 0.0 },
+            n_fragments: s.n_fragments as f64,
+            stop_reason: stop_name(s.stop_reason).to_string(),
+            damping: s.config.damping,
+            cpu_s: f64::NAN,
+            cracks: CrackColumns {
+                broken_fraction: s.cracks.broken_fraction,
+                boundary_fraction: s.cracks.boundary_fraction,
+                clusters: s.cracks.clusters as f64,
+                time_to_half: s.cracks.time_to_half.unwrap_or(f64::NAN),
+                time_to_90: s.cracks.time_to_90.unwrap_or(f64::NAN),
+            },
+            masses,
+            line: csv_row(kind, load, s, s.wall_s, f64::NAN),
+        }
+    }
+}
+
 /// A run's crack diagnostics as the sweep file holds them (see sim-core's `CrackStats`).
 #[derive(Clone, Copy, Debug)]
 pub struct CrackColumns {
