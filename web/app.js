@@ -5,7 +5,7 @@ import { parseTopology, parseFrame, applyFragmentIds, messageType, MSG_TOPOLOGY,
 import { ShellView } from './view3d.js';
 import { PlateView } from './plate.js';
 import { SeriesPlots, MassPlot } from './plots.js';
-import { buildConfig, clearErrors, initForm, showError } from './form.js';
+import { buildConfig, clearErrors, fillForm, initForm, showDifferences, showError } from './form.js';
 import { Replay, showDownloads } from './replay.js';
 import { EventMarkers } from './event_markers.js';
 import { EventStrip } from './event_strip.js';
@@ -19,6 +19,8 @@ import { FrameRate } from './frame_rate.js';
 import { reportError } from './page_errors.js';
 import { installTestHooks } from './test_hooks.js';
 import { ensureAccess } from './access.js';
+import { StudyView } from './study.js';
+import { Sweeps } from './sweeps.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -39,9 +41,11 @@ const stream = new RunStream();
 const fragments = new FragmentUpdates(view, run);
 const counters = new Counters();
 const frameRate = new FrameRate(view, !params.has('fullres'));
+const study = new StudyView((id) => openRun(id));
+const sweeps = new Sweeps((id) => openSweep(id));
 // Whether the New run form has been built from GET /api/schema.
-const form = { built: false };
-installTestHooks({ run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video });
+const form = { built: false, filledFrom: null };
+installTestHooks({ study, run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video });
 
 // ---------------------------------------------------------------- run state
 function resetRun(id) {
@@ -94,7 +98,16 @@ async function fetchRun(id) {
   }
 }
 
+/** Opens a sweep in the study view, with `?sweep=ID` in the address. */
+function openSweep(id) {
+  const u = new URL(location.href);
+  u.searchParams.set('sweep', id);
+  history.replaceState(null, '', u);
+  study.show(id);
+}
+
 async function openRun(id) {
+  if (study.open) study.close();
   resetRun(id);
   keepRunInUrl(id);
   setState('connecting');
@@ -103,6 +116,7 @@ async function openRun(id) {
   $('view-hint').style.display = '';
   const status = await fetchRun(id);
   if (run.id !== id) return;
+  showRunConfig(id, status?.config);
   const unit = energyUnit(status?.config);
   series.setEnergyUnit(unit.scale, unit.unit);
   stream.open(id, STREAM_FPS, {
@@ -305,6 +319,19 @@ async function loadSeries(id, summary) {
 }
 
 // ---------------------------------------------------------------- form
+/** Fills the form with the open run's config once the form is built: Start becomes "Run again". */
+async function showRunConfig(id, config) {
+  if (!config) return;
+  await formReady;
+  if (run.id !== id) return;
+  fillForm(config);
+  form.filledFrom = id;
+  $('start').textContent = 'Run again';
+}
+
+// An edit makes it a new run: the list of differences follows the form.
+$('run-form').addEventListener('input', () => { showDifferences(); $('start').textContent = 'Start'; });
+$('run-form').addEventListener('change', () => { showDifferences(); $('start').textContent = 'Start'; });
 
 $('run-form').addEventListener('submit', async (ev) => {
   ev.preventDefault();
@@ -437,12 +464,15 @@ startRenderLoop();
 // API waits for access (a server with --token asks for it first).
 $('start').disabled = true;
 await ensureAccess();
-initForm()
-  .then(() => { $('start').disabled = false; form.built = true; })
+const formReady = initForm()
+  .then(() => { $('start').disabled = false; form.built = true; showDifferences(); })
   .catch((e) => { showError(null, `the form could not be built: ${e}`); reportError(`form: ${e}`); });
 checkHealth();
 loadRuns();
 setInterval(checkHealth, 15000);
 // While a run is on screen and not finished, keep the list's states fresh.
 setInterval(() => { if (run.active) loadRuns(); }, 3000);
+sweeps.load();
+setInterval(() => { if (study.open) sweeps.load(); }, 5000);
 if (params.get('run')) openRun(params.get('run'));
+if (params.get('sweep')) openSweep(params.get('sweep'));

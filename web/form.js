@@ -160,10 +160,11 @@ export async function initForm() {
   showChosenKind();
 }
 
-/** The value of a field's input, or undefined for an empty one. */
+/** The value of a field's input, or undefined for an empty one; `none` is null. */
 function inputValue(input) {
   if (input.type === 'checkbox') return input.checked;
   if (input.tagName === 'SELECT') return input.value || undefined;
+  if (input.value.trim().toLowerCase() === 'none') return null;
   return numberOrRaw(input.value);
 }
 
@@ -220,4 +221,81 @@ export function showError(field, message) {
   } else {
     $('form-error').textContent = field ? `${field}: ${message}` : message;
   }
+}
+
+/**
+ * Puts `value` into a field's input: empty for the default, `none` for a null where the
+ * default is not null (an optional field turned off, which an empty input would not give).
+ */
+function setInput(input, value, byDefault) {
+  if (input.type === 'checkbox') input.checked = value === true;
+  else if (input.tagName === 'SELECT') { if (value != null) input.value = String(value); }
+  else if (value === null || value === undefined) input.value = byDefault === null || byDefault === undefined ? '' : 'none';
+  else input.value = String(value);
+}
+
+/**
+ * Fills the form with a run's config (GET /api/runs/{id}'s `config`, advanced fields and the
+ * loading included), so that "Run again" starts from it; shows what differs from the defaults.
+ */
+export function fillForm(cfg) {
+  if (!schema || !cfg) return;
+  for (const name of schema['x-order']) {
+    if (name === 'loading') continue;
+    const input = $(inputId(name));
+    if (input) setInput(input, cfg[name], schema.properties[name].default);
+  }
+  const loading = cfg.loading || {};
+  if (loading.kind) $('f-kind').value = loading.kind;
+  showChosenKind();
+  const group = $(`loading-${$('f-kind').value}`);
+  const dl = schema.properties.loading.default || {};
+  for (const input of group.querySelectorAll('input, select')) {
+    setInput(input, loading[input.name], loading.kind === dl.kind ? dl[input.name] : undefined);
+  }
+  showDifferences();
+}
+
+/** Same value for the form: null, undefined and an empty input all mean the default. */
+function same(a, b) {
+  if (a === undefined || a === null) return b === undefined || b === null;
+  if (typeof a === 'object' || typeof b === 'object') return JSON.stringify(a) === JSON.stringify(b);
+  return a === b;
+}
+
+/**
+ * The fields whose value in the form is not the default: [path, value, default]. A loading of
+ * another kind than the default's differs as a whole (`loading.kind`), else field by field.
+ */
+export function differences() {
+  if (!schema) return [];
+  const cfg = buildConfig();
+  const out = [];
+  for (const name of schema['x-order']) {
+    if (name === 'loading') continue;
+    const d = schema.properties[name].default;
+    if (!same(cfg[name], d)) out.push([name, cfg[name], d]);
+  }
+  const dl = schema.properties.loading.default || {};
+  const l = cfg.loading;
+  if (l.kind !== dl.kind) out.push(['loading.kind', l.kind, dl.kind]);
+  for (const [k, v] of Object.entries(l)) {
+    if (k === 'kind') continue;
+    const d = l.kind === dl.kind ? dl[k] : undefined;
+    if (!same(v, d)) out.push([`loading.${k}`, v, d]);
+  }
+  return out;
+}
+
+/** Marks the fields that differ from the defaults and lists them under the form. */
+export function showDifferences() {
+  const diffs = differences();
+  const changed = new Set(diffs.map(([p]) => p));
+  for (const el of document.querySelectorAll('.field[data-field]')) {
+    el.classList.toggle('changed', el.dataset.field.split(' ').some((f) => changed.has(f)) && !el.closest('[hidden]'));
+  }
+  const text = (v) => (v === undefined || v === null ? 'default' : String(v));
+  $('form-diff').textContent = diffs.length
+    ? 'differs from the defaults: ' + diffs.map(([p, v, d]) => `${p} = ${text(v)} (${text(d)})`).join(' · ')
+    : 'the defaults';
 }

@@ -18,7 +18,7 @@ const DEFAULT_ENERGIES = [
 const fmt = (v) => (v == null ? '–' : Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : +v.toPrecision(4));
 
 // The plot area fills its box minus the title and legend that uPlot adds around it.
-function sizeOf(el, u) {
+export function sizeOf(el, u) {
   let extra = 0;
   if (u) {
     for (const sel of ['.u-title', '.u-legend']) {
@@ -31,7 +31,7 @@ function sizeOf(el, u) {
   return { width: Math.max(200, el.clientWidth), height: Math.max(90, el.clientHeight - extra - 4) };
 }
 
-function axisFont() {
+export function axisFont() {
   return { stroke: '#4b5563', grid: { stroke: '#e5e7eb', width: 1 }, ticks: { stroke: '#d1d5db', width: 1 } };
 }
 

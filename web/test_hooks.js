@@ -9,7 +9,7 @@ import { pageErrors } from './page_errors.js';
 
 /** `page`: the page's parts (app.js); `showReplayFrame` draws a frame message as the replay does. */
 export function installTestHooks(page) {
-  const { run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video } = page;
+  const { study, run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video } = page;
   window.__shellfrag = {
     get state() { return run.state; },
     get runId() { return run.id; },
@@ -30,6 +30,8 @@ export function installTestHooks(page) {
     get endMessage() { return run.endMessage; },
     // The New run form has been built from GET /api/schema.
     get formBuilt() { return form.built; },
+    // The run whose config the form was filled with (?run=ID, a click in the list).
+    get formFilledFrom() { return form.filledFrom; },
     // The F(m) plot of the summary's fragment masses.
     get fm() { return run.summary ? { points: massPlot.points, x: massPlot.data?.x, y: massPlot.data?.y } : { points: 0 }; },
     get errors() { return pageErrors(); },
@@ -52,6 +54,9 @@ export function installTestHooks(page) {
       return { received: run.events?.length ?? null, marked: markers.events.length, shown: markers.shown,
         ticks: strip.events.length };
     },
+    // The study view of a sweep (study.js): what it draws, and where a point of its M_max plot is.
+    get study() { return study.describe(); },
+    studyPointPosition: (value, seed) => study.mMax.clientPosition(value, seed),
     setMarkersHidden: (on) => markers.setHidden(on),
     // The last video made from the replay: bytes, frames, size, fps, speed, format, ms taken.
     get video() { return video.last; },

@@ -2,9 +2,9 @@
 # The browser test of the viewer: installs Chromium (Debian) and the npm packages if missing,
 # builds and starts the real server on a free loopback port with a temporary data directory
 # (and a second one that needs a token), runs tests/browser/viewer.test.mjs, replay.test.mjs,
-# events.test.mjs, plate.test.mjs, video.test.mjs and access.test.mjs with node's test runner,
-# and stops the servers. Screenshots go to tests/artifacts/. ffmpeg (Debian package) reads the
-# videos back; it is installed if missing.
+# events.test.mjs, plate.test.mjs, video.test.mjs, access.test.mjs and study.test.mjs with node's
+# test runner, and stops the servers. Screenshots go to tests/artifacts/. ffmpeg (Debian package)
+# reads the videos back; it is installed if missing.
 #
 # `run.sh perf [nodes] [seconds]` instead measures the page's cost per frame and its frame rate
 # during the break-up (tests/browser/frame_cost.mjs, default 10^5 nodes; on demand, not in CI).
@@ -84,7 +84,7 @@ printf '%s\n' "$TOKEN_VALUE" >"$DATA/token"
 start_server guarded --token "$DATA/token"
 status=0
 SHELLFRAG_URL="$OPEN_URL" SHELLFRAG_TOKEN_URL="$URL" SHELLFRAG_TOKEN_VALUE="$TOKEN_VALUE" \
-  node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs video.test.mjs access.test.mjs || status=$?
+  node --test --test-concurrency=1 --test-reporter=spec viewer.test.mjs replay.test.mjs events.test.mjs plate.test.mjs video.test.mjs access.test.mjs study.test.mjs || status=$?
 if [ "$status" -ne 0 ]; then
   for log in "$DATA"/*.log; do echo "== server log $log"; tail -n 50 "$log"; done
 fi
