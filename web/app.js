@@ -20,6 +20,7 @@ import { reportError } from './page_errors.js';
 import { installTestHooks } from './test_hooks.js';
 import { ensureAccess } from './access.js';
 import { StudyView } from './study.js';
+import { CompareView } from './compare.js';
 import { Sweeps } from './sweeps.js';
 
 const $ = (id) => document.getElementById(id);
@@ -43,9 +44,10 @@ const counters = new Counters();
 const frameRate = new FrameRate(view, !params.has('fullres'));
 const study = new StudyView((id) => openRun(id));
 const sweeps = new Sweeps((id) => openSweep(id));
+const compare = new CompareView();
 // Whether the New run form has been built from GET /api/schema.
 const form = { built: false, filledFrom: null };
-installTestHooks({ study, run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video });
+installTestHooks({ study, compare, run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video });
 
 // ---------------------------------------------------------------- run state
 function resetRun(id) {
@@ -100,14 +102,22 @@ async function fetchRun(id) {
 
 /** Opens a sweep in the study view, with `?sweep=ID` in the address. */
 function openSweep(id) {
+  if (compare.open) compare.close();
   const u = new URL(location.href);
   u.searchParams.set('sweep', id);
   history.replaceState(null, '', u);
   study.show(id);
 }
 
+/** Two runs side by side, with `?compare=A,B` in the address. */
+function openCompare(a, b) {
+  if (study.open) study.close();
+  compare.show(a, b);
+}
+
 async function openRun(id) {
   if (study.open) study.close();
+  if (compare.open) compare.close();
   resetRun(id);
   keepRunInUrl(id);
   setState('connecting');
@@ -391,7 +401,11 @@ function describe(status) {
 }
 
 function highlightRun() {
-  for (const li of document.querySelectorAll('#runs li')) li.classList.toggle('current', li.dataset.id === run.id);
+  for (const li of document.querySelectorAll('#runs li')) {
+    li.classList.toggle('current', li.dataset.id === run.id);
+    const cmp = li.querySelector('.compare');
+    if (cmp) cmp.disabled = !run.id || li.dataset.id === run.id;
+  }
 }
 
 async function loadRuns() {
@@ -410,7 +424,11 @@ async function loadRuns() {
       const id = document.createElement('span'); id.className = 'rid'; id.textContent = String(status.id).slice(0, 12);
       const st = document.createElement('span'); st.className = `rstate state-${status.state}`; st.textContent = status.state;
       const d = document.createElement('span'); d.className = 'rdesc'; d.textContent = describe(status);
-      li.append(id, st, d);
+      const cmp = document.createElement('button');
+      cmp.type = 'button'; cmp.className = 'small compare'; cmp.textContent = 'compare';
+      cmp.title = 'compare the run on screen with this one';
+      cmp.addEventListener('click', (ev) => { ev.stopPropagation(); openCompare(run.id, status.id); });
+      li.append(id, st, d, cmp);
       li.title = `open run ${status.id}`;
       li.addEventListener('click', () => openRun(status.id));
       ul.append(li);
@@ -476,3 +494,4 @@ sweeps.load();
 setInterval(() => { if (study.open) sweeps.load(); }, 5000);
 if (params.get('run')) openRun(params.get('run'));
 if (params.get('sweep')) openSweep(params.get('sweep'));
+if (params.get('compare')) openCompare(...params.get('compare').split(',', 2));

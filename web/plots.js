@@ -31,6 +31,17 @@ export function sizeOf(el, u) {
   return { width: Math.max(200, el.clientWidth), height: Math.max(90, el.clientHeight - extra - 4) };
 }
 
+/**
+ * Sizes a plot to its box once its title and legend are laid out at its width (next frame), and
+ * not while the box is hidden (its size then is none).
+ */
+export function fitHeight(el, u) {
+  requestAnimationFrame(() => {
+    if (el.clientHeight === 0) return;
+    u.setSize(sizeOf(el, u));
+  });
+}
+
 export function axisFont() {
   return { stroke: '#4b5563', grid: { stroke: '#e5e7eb', width: 1 }, ticks: { stroke: '#d1d5db', width: 1 } };
 }

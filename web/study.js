@@ -85,7 +85,8 @@ export class StudyView {
 
   /** The values whose F(m) is overlaid: chosen ones, else the lowest, middle and highest. */
   fmValues(sweep) {
-    const have = sweep.mass_distributions.map((d) => d.value);
+    // Values where some run broke (F(m) leaves each run's largest fragment out).
+    const have = sweep.mass_distributions.filter((d) => d.bins.length).map((d) => d.value);
     if (this.chosen) return have.filter((v) => this.chosen.includes(v));
     if (have.length <= 3) return have;
     return [have[0], have[Math.floor(have.length / 2)], have[have.length - 1]];

@@ -4,7 +4,7 @@
 
 /* global uPlot */
 
-import { sizeOf, axisFont } from './plots.js';
+import { sizeOf, fitHeight, axisFont } from './plots.js';
 
 const SEED_COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22', '#7f7f7f'];
 const FM_COLOURS = ['#111827', '#2563eb', '#dc2626', '#16a34a', '#9333ea', '#ea580c'];
@@ -25,7 +25,7 @@ export class CurvePlot {
     this.values = [];
     this.plot = null;
     this.build([]);
-    new ResizeObserver(() => this.plot.setSize(sizeOf(this.el, this.plot))).observe(el);
+    new ResizeObserver(() => fitHeight(this.el, this.plot)).observe(el);
     el.addEventListener('click', (ev) => {
       const p = this.pointAtClient(ev.clientX, ev.clientY);
       if (p) this.onPick(p);
@@ -52,6 +52,7 @@ export class CurvePlot {
       series,
       axes: [{ ...axisFont(), values: (u, v) => v.map(fmt) }, { ...axisFont(), size: 60, values: (u, v) => v.map(fmt) }],
     }, series.map(() => []), this.el);
+    fitHeight(this.el, this.plot);
   }
 
   /**
@@ -123,7 +124,7 @@ export class MassOverlay {
     this.plot = null;
     this.shown = [];
     this.build([]);
-    new ResizeObserver(() => this.plot.setSize(sizeOf(this.el, this.plot))).observe(el);
+    new ResizeObserver(() => fitHeight(this.el, this.plot)).observe(el);
   }
 
   build(labels) {
@@ -140,6 +141,7 @@ export class MassOverlay {
       series,
       axes: [{ label: 'm / M_tot', ...axisFont(), values: logTicks }, { ...axisFont(), size: 55, values: logTicks }],
     }, series.map(() => []), this.el);
+    fitHeight(this.el, this.plot);
     this.labels = labels;
   }
 

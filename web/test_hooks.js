@@ -9,7 +9,7 @@ import { pageErrors } from './page_errors.js';
 
 /** `page`: the page's parts (app.js); `showReplayFrame` draws a frame message as the replay does. */
 export function installTestHooks(page) {
-  const { study, run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video } = page;
+  const { study, compare, run, counters, view, plate, series, massPlot, replay, markers, strip, frameRate, form, showReplayFrame, video } = page;
   window.__shellfrag = {
     get state() { return run.state; },
     get runId() { return run.id; },
@@ -56,6 +56,8 @@ export function installTestHooks(page) {
     },
     // The study view of a sweep (study.js): what it draws, and where a point of its M_max plot is.
     get study() { return study.describe(); },
+    // Two runs compared (compare.js): their ids, the lines drawn, the configs' differences.
+    get compare() { return compare.describe(); },
     studyPointPosition: (value, seed) => study.mMax.clientPosition(value, seed),
     setMarkersHidden: (on) => markers.setHidden(on),
     // The last video made from the replay: bytes, frames, size, fps, speed, format, ms taken.

@@ -113,3 +113,28 @@ test('a sweep\'s curve gains points as its runs finish, and a click on one opens
   assert.equal(new URL(page.url()).searchParams.get('run'), point.run);
   assert.deepEqual(pageErrors, []);
 });
+
+test('two runs compared: their curves on shared axes, F(m) overlaid, Figure 3 side by side', { timeout: 60_000 }, async () => {
+  const other = await finishedRun(BASE, { ...RUN, seed: 6, loading: { kind: 'impact', energy_ratio: 1.6 } });
+  await page.goto(`${BASE}/?run=${runId}`);
+  await page.waitForFunction((id) => window.__shellfrag.runId === id && window.__shellfrag.state === 'completed', runId, { timeout: 20_000 });
+  await page.click('#refresh-runs');
+  await page.click(`#runs li[data-id="${other}"] .compare`);
+  await page.waitForFunction(() => window.__shellfrag.compare.energyLines, null, { timeout: 20_000 });
+  const c = await page.evaluate(() => window.__shellfrag.compare);
+  assert.deepEqual(c.ids, [runId, other]);
+  assert.equal(new URL(page.url()).searchParams.get('compare'), `${runId},${other}`);
+  assert.equal(c.energyLines, 6, 'three energies of each run');
+  assert.equal(c.fragLines, 4, 'fragments and M_max/M_tot of each run');
+  assert.deepEqual(c.fm, ['A', 'B']);
+  assert.deepEqual(c.diffs.sort(), ['loading.energy_ratio', 'seed']);
+  // Both pictures loaded, side by side.
+  await page.waitForFunction(() => ['compare-fig-a', 'compare-fig-b'].every((id) => document.getElementById(id).naturalWidth > 0), null, { timeout: 20_000 });
+  const boxes = await page.$$eval('.compare-figures img', (imgs) => imgs.map((i) => i.getBoundingClientRect().toJSON()));
+  assert.ok(boxes[0].right <= boxes[1].left && Math.abs(boxes[0].top - boxes[1].top) < 1, JSON.stringify(boxes));
+  await page.screenshot({ path: path.join(ARTIFACTS, 'compare.png') });
+  // The address opens the comparison again.
+  await page.goto(`${BASE}/?compare=${runId},${other}`);
+  await page.waitForFunction(() => window.__shellfrag.compare.energyLines === 6, null, { timeout: 20_000 });
+  assert.deepEqual(pageErrors, []);
+});

@@ -4,8 +4,8 @@
 //   node tests/browser/study_screenshot.mjs http://127.0.0.1:3000 docs/img/study.png [nodes] [values] [seeds]
 //
 // The base is the server's default (the crack-forming model of configs/paper-impact.json) on
-// `nodes` nodes for 15 R/c, swept over E0/E* = `values` (comma separated) with `seeds`.
-// docs/img/study.png is `... 2000 0.05,0.1,0.15,0.2,0.3,0.45,0.6 1,2,3`, reduced to 256 colours
+// `nodes` nodes for 25 R/c, swept over E0/E* = `values` (comma separated) with `seeds`.
+// docs/img/study.png is `... 4000 0.05,0.1,0.15,0.2,0.25,0.3,0.45,0.6 1,2,3`, reduced to 256 colours
 // with `pngquant --quality 70-95 --speed 1`.
 
 import { launch, api } from './lib.mjs';
@@ -14,7 +14,7 @@ const [base = 'http://127.0.0.1:3000', out = 'study.png', nodes = '2000', values
   process.argv.slice(2);
 const url = base.replace(/\/$/, '');
 const body = {
-  base: { nodes: Number(nodes), max_time: 15 },
+  base: { nodes: Number(nodes), max_time: 25 },
   field: 'loading.energy_ratio',
   values: values.split(',').map(Number),
   seeds: seeds.split(',').map(Number),
