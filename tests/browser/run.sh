@@ -2,9 +2,9 @@
 # The browser test of the viewer: installs Chromium (Debian) and the npm packages if missing,
 # builds and starts the real server on a free loopback port with a temporary data directory
 # (and a second one that needs a token), runs tests/browser/viewer.test.mjs, replay.test.mjs,
-# events.test.mjs, plate.test.mjs, video.test.mjs, access.test.mjs and study.test.mjs with node's
-# test runner, and stops the servers. Screenshots go to tests/artifacts/. ffmpeg (Debian package)
-# reads the videos back; it is installed if missing.
+# events.test.mjs, plate.test.mjs, video.test.mjs, access.test.mjs and study.test.mjs (the open
+# server imports a CLI sweep file) with node's test runner, and stops the servers. Screenshots go
+# to tests/artifacts/. ffmpeg (Debian package) reads the videos back; it is installed if missing.
 #
 # `run.sh perf [nodes] [seconds]` instead measures the page's cost per frame and its frame rate
 # during the break-up (tests/browser/frame_cost.mjs, default 10^5 nodes; on demand, not in CI).
@@ -67,7 +67,10 @@ start_server() {
   done
 }
 
-start_server open
+# A CLI sweep file the open server imports (study.test.mjs: its points have rows, not runs).
+"$BIN" sweep --kind impact --loads 0.6,1.5 --realizations 2 --config "$ROOT/configs/springs.json" \
+  --set nodes=300 --set max_time=4 --out "$DATA/import/cli.csv" --quiet
+start_server open --import "$DATA/import"
 cd "$HERE"
 if [ "${1:-}" = perf ]; then
   node frame_cost.mjs "$URL" "${2:-100000}" "${3:-10}"

@@ -138,3 +138,22 @@ test('two runs compared: their curves on shared axes, F(m) overlaid, Figure 3 si
   await page.waitForFunction(() => window.__shellfrag.compare.energyLines === 6, null, { timeout: 20_000 });
   assert.deepEqual(pageErrors, []);
 });
+
+test('an imported CLI sweep file shows its points, and a click shows a point\'s row', { timeout: 60_000 }, async (t) => {
+  const imported = await api('/api/sweeps/import-cli');
+  if (imported.status === 404) {
+    t.skip('the server was started without --import (run.sh imports a CLI sweep file)');
+    return;
+  }
+  await page.goto(`${BASE}/?sweep=import-cli`);
+  await page.waitForFunction(() => window.__shellfrag.study.state === 'imported' && window.__shellfrag.study.drawn === 4, null, { timeout: 20_000 });
+  const at = await page.evaluate(() => window.__shellfrag.studyPointPosition(1.5, 2));
+  await page.mouse.click(at.x, at.y);
+  await page.waitForFunction(() => window.__shellfrag.study.row !== '', null, { timeout: 5_000 });
+  const row = await page.evaluate(() => window.__shellfrag.study.row);
+  assert.match(row, /kind = impact/);
+  assert.match(row, /load = 1\.5 /);
+  assert.match(row, /seed = 2 /);
+  assert.equal(await page.evaluate(() => window.__shellfrag.study.id), 'import-cli', 'no run to open: the view stays');
+  assert.deepEqual(pageErrors, []);
+});

@@ -3,6 +3,7 @@
 //! imported.
 
 use serde_json::{json, Value};
+use shellfrag_e2e::client::{compare_with_fragments, watch};
 use shellfrag_e2e::http::{get, post_json, request};
 use shellfrag_e2e::server::{binary, endless_run, springs};
 use shellfrag_e2e::{Server, TempDir};
@@ -118,6 +119,12 @@ fn a_load_sweep_runs_its_points_as_runs_and_is_analysed() {
     assert_eq!(r["config"]["loading"]["energy_ratio"], 0.9);
     assert_eq!(p["m_max"], r["result"]["m_max_over_m_tot"]);
     assert_eq!(get(s.addr, &format!("/api/runs/{run}/frames")).status, 404);
+    // Its stream replays its final state, byte for byte as any run's.
+    let log = watch(s.addr, run, 30);
+    log.assert_clean();
+    assert_eq!(log.end.as_ref().unwrap()["summary"]["config"]["seed"], 2);
+    let fragments = get(s.addr, &format!("/api/runs/{run}/fragments")).json();
+    compare_with_fragments(&log, &fragments).unwrap();
     assert!(!s
         .data_dir
         .join("runs")
@@ -167,10 +174,20 @@ fn a_sweep_over_nodes_gets_curves_only_and_a_cancel_stops_what_has_not_run() {
         .pop()
         .unwrap();
     let running = v["points"][0]["run"].as_str().unwrap().to_string();
+    // A running sweep's run streams live as any run does, until the cancel ends it.
+    let live = std::thread::spawn({
+        let (addr, running) = (s.addr, running.clone());
+        move || watch(addr, &running, 30)
+    });
+    std::thread::sleep(Duration::from_millis(500));
     let r = request(s.addr, "DELETE", &format!("/api/sweeps/{id}"), None);
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(r.json()["state"], "cancelled");
     assert_eq!(s.wait_done(&running, T)["state"], "cancelled");
+    let log = live.join().unwrap();
+    log.assert_clean();
+    assert!(log.frames > 1, "live frames: {}", log.frames);
+    assert_eq!(log.end.as_ref().unwrap()["state"], "cancelled");
     std::thread::sleep(Duration::from_millis(300));
     let v = sweep(&s, &id);
     assert_eq!(
