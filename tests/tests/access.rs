@@ -89,6 +89,8 @@ fn every_route_refuses_a_missing_or_wrong_token_and_serves_the_right_one() {
         ("/api/health".into(), 200),
         ("/api/schema".into(), 200),
         ("/api/runs".into(), 200),
+        ("/api/sweeps".into(), 200),
+        ("/api/sweeps/1798000000000-abcdef".into(), 404),
         (run.clone(), 200),
         ("/api/".into(), 404),
         ("/api/no-such-route".into(), 404),
@@ -121,6 +123,11 @@ fn every_route_refuses_a_missing_or_wrong_token_and_serves_the_right_one() {
             "POST",
         );
         assert_refused(&call(s.addr, "DELETE", &run, auth, None), "DELETE");
+        let sweep = r#"{"field": "nodes", "values": [300], "seeds": [1]}"#;
+        assert_refused(
+            &call(s.addr, "POST", "/api/sweeps", auth, Some(sweep)),
+            "POST a sweep",
+        );
     }
     let list = call(s.addr, "GET", "/api/runs", Some(BEARER), None).json();
     assert_eq!(list["runs"].as_array().unwrap().len(), 1, "{list}");
