@@ -208,9 +208,19 @@ fn a_sweep_over_nodes_gets_curves_only_and_a_cancel_stops_what_has_not_run() {
 
 #[test]
 fn a_killed_server_resumes_its_sweep_after_a_restart() {
+    resumes_after("KILL", "server stopped");
+}
+
+#[test]
+fn a_server_stopped_by_sigterm_resumes_its_sweep_after_a_restart() {
+    resumes_after("TERM", "server shutting down");
+}
+
+/// Stops the server by `signal` while one of a sweep's runs is done and one runs, restarts it:
+/// the finished run is kept, the stopped one (ended with `error`) runs again.
+fn resumes_after(signal: &str, error: &str) {
     let dir = TempDir::new("sweep-resume");
     let mut s = Server::start(dir.path(), &["--max-concurrent", "1"]);
-    // About 1 s a run at 2000 nodes.
     let id = create(
         &s,
         &sweep_of(tiny_base(2000, 8.0), &[0.8, 1.2, 1.6], &[1, 2]),
@@ -222,7 +232,7 @@ fn a_killed_server_resumes_its_sweep_after_a_restart() {
     .unwrap();
     let kept: Vec<(usize, String)> = points_in(&before, "completed");
     let stopped: Vec<(usize, String)> = points_in(&before, "running");
-    s.signal_and_wait("KILL", Duration::from_secs(10));
+    s.signal_and_wait(signal, Duration::from_secs(30));
     let s = Server::start(dir.path(), &["--max-concurrent", "1"]);
     let after = wait_for(&s, &id, |v| v["state"] == "completed")
         .pop()
@@ -238,7 +248,7 @@ fn a_killed_server_resumes_its_sweep_after_a_restart() {
     }
     for (i, run) in &stopped {
         assert_ne!(points[*i]["run"].as_str(), Some(run.as_str()), "ran again");
-        assert_eq!(s.run_status(run)["error"], "server stopped");
+        assert_eq!(s.run_status(run)["error"], error);
     }
     assert!(
         s.log().contains("resuming: 1 point(s) to run again"),
