@@ -1,6 +1,7 @@
 //! Tests of the sweep runner: shards, resuming, refinement, the sweep record.
 
 use super::*;
+use crate::sweep_file::SweepRun;
 use sim_core::Loading;
 
 fn spec(out: &Path, shard: Shard) -> SweepSpec {
@@ -349,4 +350,55 @@ fn the_progress_line_says_which_run_finished() {
         summary.n_nodes, summary.m_max_over_m_tot
     );
     assert_eq!(line, want);
+}
+
+#[test]
+fn a_run_of_a_summary_is_the_run_its_sweep_file_reads_back_as() {
+    let d = tmpdir("of-summary");
+    let p = d.join("a.csv");
+    let s = small(&p, 0.1, 300);
+    let cfg = run_config(&s.base, s.kind, false, 1.5, 7).unwrap();
+    let summary = Simulation::new(&cfg)
+        .unwrap()
+        .run(&mut [], &RunControl::default());
+    assert!(summary.n_fragments > 2, "the run broke");
+    let row = csv_row(LoadKind::Impact, 1.5, &summary, 0.5, 0.25);
+    std::fs::write(&p, format!("{}\n{row}\n", COLUMNS.join(","))).unwrap();
+    std::fs::write(masses_path(&p), format!("{}\n", masses_line(1.5, &summary))).unwrap();
+    let read = read_runs(std::slice::from_ref(&p)).unwrap().runs.remove(0);
+    let made = SweepRun::of_summary(LoadKind::Impact, 1.5, &summary);
+    let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+    assert_eq!(
+        (
+            &made.kind,
+            made.load,
+            made.seed,
+            made.n_nodes,
+            &made.stop_reason
+        ),
+        (
+            &read.kind,
+            read.load,
+            read.seed,
+            read.n_nodes,
+            &read.stop_reason
+        )
+    );
+    assert_eq!(made.masses, read.masses);
+    let numbers = |r: &SweepRun| {
+        [
+            r.m_max,
+            r.mbar,
+            r.n_fragments,
+            r.damping,
+            r.cracks.broken_fraction,
+            r.cracks.boundary_fraction,
+            r.cracks.clusters,
+            r.cracks.time_to_half,
+            r.cracks.time_to_90,
+        ]
+    };
+    for (a, b) in numbers(&made).into_iter().zip(numbers(&read)) {
+        assert!(same(a, b), "{a} vs {b}");
+    }
 }
