@@ -44,6 +44,11 @@ test('a larger run is shown live and Cancel stops it', { timeout: 120_000 }, asy
   await page.selectOption('#f-kind', 'impact');
   await page.fill(strengthInput('impact'), '0.9');
   await page.fill('#f-nodes', '20000');
+  // No quiet stop: the run goes on to its time limit (30 R/c), so that Cancel reaches it while it
+  // runs (it relaxed after 16 s, before the click, once the kernel got faster).
+  await page.click('#advanced summary');
+  await page.fill('#f-quiet-time', '30');
+  await page.click('#advanced summary');
   const before = await page.evaluate(() => window.__shellfrag.runId);
   await page.click('#start');
   await page.waitForFunction((prev) => window.__shellfrag.runId !== prev && window.__shellfrag.topology && window.__shellfrag.frames >= 2,

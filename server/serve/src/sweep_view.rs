@@ -2,51 +2,56 @@
 //! points (each with its run's state and result), curves, F(m) per value and analysis.
 
 use crate::registry::App;
-use crate::status::RunState;
 use crate::sweep_book::{Point, Sweep};
 use crate::sweep_results::{analysis, curves, mass_distributions, point_results};
 use crate::sync::lock;
 use serde_json::{json, Value};
 use shellfrag_study::sweep_file::SweepRun;
+use std::collections::BTreeMap;
 
-/// A sweep's state: `imported` (rows of a sweep file), `cancelled`, `completed` (every point
-/// has a finished run, or could not get one), `running` (a run of it is), else `queued`.
-/// With the counts of points by their run's state.
-fn state(app: &App, sweep: &Sweep, points: &[Point]) -> (&'static str, Value) {
-    let mut counts = [0usize; 5];
-    let mut unsubmitted = 0;
-    for p in points {
-        match p
-            .run
-            .as_deref()
-            .and_then(|id| app.get(id))
-            .map(|r| r.state())
-        {
-            Some(s) => counts[s as usize] += 1,
-            None if p.row.is_some() => counts[RunState::Completed as usize] += 1,
-            None if p.run.is_some() || p.error.is_some() => counts[RunState::Failed as usize] += 1,
-            None => unsubmitted += 1,
-        }
+/// The counts' names: the runs' states, `removed` (its run was deleted), `not_submitted`.
+const COUNTED: [&str; 7] = [
+    "queued",
+    "running",
+    "completed",
+    "failed",
+    "cancelled",
+    "removed",
+    "not_submitted",
+];
+
+/// What a point counts as: its run's state; an imported row is `completed`, a point that could
+/// not get a run `failed`.
+fn counted_as(app: &App, p: &Point) -> &'static str {
+    match (&p.run, &p.row, &p.error) {
+        (Some(id), _, _) => app.get(id).map_or("removed", |r| r.state().as_str()),
+        (None, Some(_), _) => "completed",
+        (None, None, Some(_)) => "failed",
+        (None, None, None) => "not_submitted",
     }
-    let active = counts[RunState::Queued as usize] + counts[RunState::Running as usize];
+}
+
+/// A sweep's state: `imported` (rows of a sweep file), `cancelled`, `completed` (no point is
+/// queued, running or waiting for a run), `running` (a run of it is), else `queued`. With the
+/// counts of points by [`COUNTED`].
+fn state(app: &App, sweep: &Sweep, points: &[Point]) -> (&'static str, Value) {
+    let mut counts: BTreeMap<&str, usize> = COUNTED.iter().map(|&c| (c, 0)).collect();
+    for p in points {
+        *counts.entry(counted_as(app, p)).or_default() += 1;
+    }
+    let to_go = counts["queued"] + counts["running"] + counts["not_submitted"];
     let state = if sweep.imported.is_some() {
         "imported"
     } else if sweep.is_cancelled() {
         "cancelled"
-    } else if active + unsubmitted == 0 {
+    } else if to_go == 0 {
         "completed"
-    } else if counts[RunState::Running as usize] > 0 {
+    } else if counts["running"] > 0 {
         "running"
     } else {
         "queued"
     };
-    let names = ["queued", "running", "completed", "failed", "cancelled"];
-    let mut by_state = serde_json::Map::new();
-    for (name, n) in names.iter().zip(counts) {
-        by_state.insert(name.to_string(), json!(n));
-    }
-    by_state.insert("not_submitted".into(), json!(unsubmitted));
-    (state, Value::Object(by_state))
+    (state, json!(counts))
 }
 
 /// The sweep's state, plan and progress (what `GET /api/sweeps` lists).
