@@ -16,10 +16,11 @@ const BASE = (process.env.SHELLFRAG_URL || 'http://127.0.0.1:3000').replace(/\/$
 const here = path.dirname(fileURLToPath(import.meta.url));
 const ARTIFACTS = process.env.SHELLFRAG_ARTIFACTS || path.resolve(here, '../artifacts');
 const springs = JSON.parse(fs.readFileSync(path.resolve(here, '../../configs/springs.json'), 'utf8'));
-// The paper's springs on 1000 nodes for 40 R/c (about 0.7 s a run), with advanced fields
-// changed too: the form must carry all of it.
+// The paper's springs on 1000 nodes for 400 R/c (about 1.6 s a run with the kernel of
+// 2026-12: long enough that a sweep of ten is seen filling in at the page's 0.7 s polls),
+// with advanced fields changed too: the form must carry all of it.
 const RUN = {
-  ...springs, nodes: 1000, seed: 5, max_time: 40, quiet_time: 40, damping: 0.01, dt_fraction: 0.09,
+  ...springs, nodes: 1000, seed: 5, max_time: 400, quiet_time: 400, damping: 0.01, dt_fraction: 0.09,
   loading: { kind: 'impact', energy_ratio: 1.1 },
 };
 const VALUES = [0.6, 0.9, 1.2, 1.5, 2.0];
