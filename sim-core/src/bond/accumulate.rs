@@ -37,8 +37,9 @@ pub(crate) fn energy_fraction(inside: bool) -> f64 {
 
 /// `buf` ready for a step's sums of `n` nodes and the spare slot. Unless `clean`, zeroed
 /// whole (its allocation reused); when `clean`, the last step's node pass has zeroed every
-/// node's slot as it read it ([`take`]), while its sums were still in cache, and only the spare
-/// slot, which no node pass reads, is cleared: a separate pass over the accumulators cost a
+/// node's slot as it read it ([`take`]), while its sums were still in cache (a buffer that
+/// step did not use, such as the dashpots' of an undamped one, is as the last pass that used
+/// it left it: zero), and only the spare slot, which no node pass reads, is cleared: a separate pass over the accumulators cost a
 /// few percent of a step, as it ran through memory the cache no longer held.
 pub(crate) fn ready(buf: &mut Vec<Slot>, n: usize, clean: bool) {
     if clean && buf.len() == n + 1 {

@@ -1,8 +1,10 @@
 //! Groups of four entries for the four-lane paths: a chunk's entries checked once per step, so
 //! that the lanes' reads of node records and writes to accumulator slots need no bounds check
-//! each (about 20 checks per bond, a fifth of the beam loop's instructions).
+//! each (about 20 checks per bond, a fifth of the beam loop's instructions), and the unchecked
+//! reads ([`records`], [`lanes4`]) those paths and the four-node pass use.
 
 use super::accumulate::{slots, Slot};
+use super::simd::F4;
 use super::table::Entry;
 
 /// The entries of one chunk's range, checked: every entry's own node is in the chunk and its
@@ -90,18 +92,6 @@ impl Group<'_> {
     pub(crate) fn lower(&self, l: usize) -> bool {
         self.me[l] < self.other[l]
     }
-
-    /// Pointers to the records `s[n[l]]` of the four nodes `n` (one of this group's node
-    /// lists), read as f64s.
-    ///
-    /// # Safety
-    /// `s` must have one record per node of the network the group was checked against, and
-    /// `T` must be made of f64s.
-    #[inline(always)]
-    pub(crate) unsafe fn records<T>(s: &[T], n: [usize; 4]) -> [*const f64; 4] {
-        // SAFETY: the caller's contract; the indices were checked below the node count.
-        n.map(|i| unsafe { s.as_ptr().add(i) } as *const f64)
-    }
 }
 
 /// Slot `s` of a chunk's accumulators, unchecked.
@@ -114,4 +104,25 @@ pub(crate) unsafe fn slot(acc: &mut [Slot], s: usize) -> &mut Slot {
     debug_assert!(s < acc.len());
     // SAFETY: the caller's contract.
     unsafe { acc.get_unchecked_mut(s) }
+}
+
+/// Pointers to the records `s[n[l]]` of four nodes, read as f64s (unchecked: the gathers'
+/// callers check their indices once, not per read).
+///
+/// # Safety
+/// Every `n[l]` must be an index of `s`, and `T` must be made of f64s.
+#[inline(always)]
+pub unsafe fn records<T>(s: &[T], n: [usize; 4]) -> [*const f64; 4] {
+    // SAFETY: the caller's contract.
+    n.map(|i| unsafe { s.as_ptr().add(i) } as *const f64)
+}
+
+/// `s[i .. i + 4]` as lanes (unchecked).
+///
+/// # Safety
+/// i + 4 <= s.len().
+#[inline(always)]
+pub unsafe fn lanes4(s: &[f64], i: usize) -> F4 {
+    // SAFETY: the caller's contract.
+    F4::new(unsafe { *(s.as_ptr().add(i) as *const [f64; 4]) })
 }

@@ -6,6 +6,7 @@
 #![cfg(target_arch = "x86_64")]
 
 use super::accumulate::Slot;
+use super::group::lanes4;
 #[cfg(doc)]
 use super::node_pass::translate;
 use super::node_pass::{NodeView, Sums};
@@ -174,15 +175,6 @@ pub(crate) unsafe fn zero_slots(acc: &mut [Slot], local: usize) {
         // SAFETY: the caller's contract.
         unsafe { *acc.get_unchecked_mut(local + l) = Slot::default() };
     }
-}
-
-/// `s[i .. i + 4]` as lanes.
-///
-/// # Safety
-/// i + 4 <= s.len().
-#[inline(always)]
-pub(crate) unsafe fn lanes4(s: &[f64], i: usize) -> F4 {
-    F4::new(unsafe { *(s.as_ptr().add(i) as *const [f64; 4]) })
 }
 
 /// Slots `local .. local + 4` as a vector of lanes (x, y, z; the fourth value unread).

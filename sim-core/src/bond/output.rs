@@ -35,8 +35,6 @@ pub struct ChunkOutput {
     /// Whether the last node pass zeroed every node's slot as it read it (see
     /// [`ready`](super::accumulate::ready)).
     pub(crate) slots_clean: bool,
-    /// Whether that pass had dashpots (the spring kernel zeroes their slots only then).
-    pub(crate) slots_damped: bool,
 }
 
 impl ChunkOutput {

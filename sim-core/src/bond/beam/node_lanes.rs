@@ -8,12 +8,13 @@
 
 use super::entry::{Inputs, NodeSlots, Outputs};
 use crate::bond::accumulate::Slot;
+use crate::bond::group::{lanes4, records};
 use crate::bond::node_lanes::{
-    all_finite, book_translation, dot, lanes4, slot_lanes, store_translation, translate_four,
+    all_finite, book_translation, dot, slot_lanes, store_translation, translate_four,
     translation_terms, zero_slots, Kick, Translation,
 };
 use crate::bond::node_pass::Sums;
-use crate::bond::simd::avx::{load4, load_interleaved3, store4, store_interleaved3, transpose4};
+use crate::bond::simd::avx::{load_interleaved3, quad, store4, store_interleaved3, transpose4};
 use crate::bond::simd::{Real, F4, V};
 use crate::dynamics::Evaluation;
 use crate::load::traits::Load;
@@ -87,7 +88,7 @@ pub(super) unsafe fn four_nodes<L: Load, const DAMP: bool, const DIAG: bool>(
                 rotation_terms::<L, DAMP, DIAG>(inp, i, damping, alpha, w, e),
             )
         };
-        let q = unsafe { load4(&records(inp.q, nodes)) };
+        let q = unsafe { quad(&records(inp.q, nodes), 0) };
         let qn = normalize(mul_quat(turn(s2, theta), q));
         if DIAG {
             sums.finite &= all_finite(&[t.xn, t.vn, wn]) && qn.iter().all(|c| c.all_finite());
@@ -175,15 +176,6 @@ unsafe fn write_group(
         store4(&at(o.q.as_mut_ptr() as *mut f64, 4), qn);
         store_matrices(at(o.m.as_mut_ptr() as *mut f64, 9), from_quat(qn));
     }
-}
-
-/// Pointers to the records `s[n[l]]`, read as f64s.
-///
-/// # Safety
-/// Every `n[l]` must be an index of `s`.
-#[inline(always)]
-unsafe fn records<T>(s: &[T], n: [usize; 4]) -> [*const f64; 4] {
-    n.map(|i| unsafe { s.as_ptr().add(i) } as *const f64)
 }
 
 /// Lane l of the columns `m` as the 9 f64s of a DMat3 at `p[l]` (column-major): two

@@ -8,7 +8,7 @@ use super::formulas::{axial_energy2, geometry, loads, rule_parts, Geometry, Para
 use super::row::BeamEntry;
 use crate::bond::accumulate::{add_row, energy_fraction, sub_row, Slot};
 use crate::bond::dashpot::dashpot;
-use crate::bond::group::{slot, CheckedEntries, Group};
+use crate::bond::group::{lanes4, records, slot, CheckedEntries, Group};
 use crate::bond::simd::{Real, F4, M, V};
 use crate::bond::table::Entry;
 use glam::{DMat3, DVec3};
@@ -53,7 +53,7 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
         // length of every node array (asserted above).
         let (g, p, limits) = unsafe { load_four(inp, k, &grp) };
         let (strain2, bend2) = rule_parts(&g, &p);
-        if any_special(strain2, bend2, limits) {
+        if any_special(strain2, bend2, &p, limits) {
             for k in k..k + 4 {
                 beam_entry::<L, DAMP, DIAG>(inp, k, acc, half);
             }
@@ -109,22 +109,21 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
     range.end
 }
 
-/// The last row of four beam entries' constants: 1 / eps_th, 1 / theta_th, the rotational
-/// dashpot and the damage, lane by lane.
+/// What four beam entries' rows hold beyond [`Params`]: the rotational dashpot and the
+/// damage, lane by lane.
 #[derive(Clone, Copy)]
 struct Limits {
-    inv_bending_threshold: F4,
     rotational_damping: F4,
     damage: F4,
 }
 
-/// Whether a lane is damaged or breaks: [`breaks`](super::formulas::breaks)'s comparisons on four lanes (the same
-/// operations, so the same decisions, NaN included: an ordered comparison with NaN is false
-/// on both paths).
+/// Whether a lane is damaged or breaks: [`breaks`](super::formulas::breaks)'s comparisons on
+/// four lanes (the same operations, so the same decisions, NaN included: an ordered
+/// comparison with NaN is false on both paths).
 #[inline(always)]
-fn any_special(strain2: F4, bend2: F4, l: Limits) -> bool {
+fn any_special(strain2: F4, bend2: F4, p: &Params<F4>, l: Limits) -> bool {
     let room = F4::splat(1.0) - strain2;
-    let inv = l.inv_bending_threshold;
+    let inv = p.inv_bending_threshold;
     l.damage.any_greater(F4::splat(0.0))
         || F4::splat(0.0).any_greater_or_equal(room)
         || (bend2 * inv * inv).any_greater_or_equal(room * room)
@@ -158,10 +157,10 @@ unsafe fn load_four<L>(
         let bm = b.rows.as_ptr().add(k);
         (
             [0, 1, 2, 3].map(|l| bm.add(l) as *const f64),
-            Group::records(x, grp.lo),
-            Group::records(x, grp.hi),
-            Group::records(m, grp.lo),
-            Group::records(m, grp.hi),
+            records(x, grp.lo),
+            records(x, grp.hi),
+            records(m, grp.lo),
+            records(m, grp.hi),
         )
     };
     // SAFETY: AVX2 is available (this function's contract); an Entry is 4 and a BeamEntry
@@ -190,7 +189,6 @@ unsafe fn load_four<L>(
             inv_bending_threshold: a3[1],
         };
         let limits = Limits {
-            inv_bending_threshold: a3[1],
             rotational_damping: a3[2],
             damage: a3[3],
         };
@@ -240,11 +238,11 @@ unsafe fn dashpots_four<L>(
     // a velocity and a DVec3 spin are three f64s each (checked at compile time below).
     let (c, v_lo, v_hi, w_lo, w_hi) = unsafe {
         (
-            F4::new(*(inp.bonds.damp.as_ptr().add(k) as *const [f64; 4])),
-            gather3(&Group::records(v, grp.lo)),
-            gather3(&Group::records(v, grp.hi)),
-            gather3(&Group::records(w, grp.lo)),
-            gather3(&Group::records(w, grp.hi)),
+            lanes4(&inp.bonds.damp, k),
+            gather3(&records(v, grp.lo)),
+            gather3(&records(v, grp.hi)),
+            gather3(&records(w, grp.lo)),
+            gather3(&records(w, grp.hi)),
         )
     };
     let fd = dashpot(c, g.d, v_lo, v_hi, g.inv_len);

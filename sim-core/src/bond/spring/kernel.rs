@@ -89,8 +89,8 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     let first = c * CHUNK;
     let mut spring_acc = std::mem::take(&mut out.spring_acc);
     let mut damp_acc = std::mem::take(&mut out.damp_acc);
-    // Clean only if the last step had the same dashpots (it zeroed what it read).
-    let clean = std::mem::replace(&mut out.slots_clean, false) && out.slots_damped == DAMP;
+    // An undamped step leaves the dashpot slots as the last damped one left them: zero.
+    let clean = std::mem::replace(&mut out.slots_clean, false);
     ready(&mut spring_acc, n, clean);
     if DAMP {
         ready(&mut damp_acc, n, clean);
@@ -149,7 +149,6 @@ fn chunk<L: Load, const DAMP: bool, const DIAG: bool>(
     out.spring_acc = spring_acc;
     out.damp_acc = damp_acc;
     out.slots_clean = true;
-    out.slots_damped = DAMP;
     out.work = sums.work;
     out.dissipated = sums.dissipated;
     out.kinetic = sums.kinetic;

@@ -7,7 +7,7 @@ use super::entry::{bond_entry, BondSums, KernelInputs};
 use super::formulas::{energy_share, scaled_stretch, spring_force};
 use crate::bond::accumulate::{add_row, energy_fraction, sub_row};
 use crate::bond::dashpot::dashpot;
-use crate::bond::group::{slot, CheckedEntries, Group};
+use crate::bond::group::{lanes4, records, slot, CheckedEntries};
 use crate::bond::simd::avx::{gather3, quad};
 use crate::bond::simd::{Real, F4};
 use crate::bond::table::Entry;
@@ -55,8 +55,8 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
         let ([break_len2, k, k_l0, _], xi, xj) = unsafe {
             (
                 quad(&rows, 0),
-                gather3(&Group::records(x, grp.me)),
-                gather3(&Group::records(x, grp.other)),
+                gather3(&records(x, grp.me)),
+                gather3(&records(x, grp.other)),
             )
         };
         let d = xj - xi;
@@ -78,9 +78,9 @@ pub(super) unsafe fn four_at_a_time<L, const DAMP: bool, const DIAG: bool>(
             // n_nodes = v.len() (asserted above).
             let (c, vi, vj) = unsafe {
                 (
-                    F4::new(*(b.damp.as_ptr().add(e) as *const [f64; 4])),
-                    gather3(&Group::records(v, grp.me)),
-                    gather3(&Group::records(v, grp.other)),
+                    lanes4(&b.damp, e),
+                    gather3(&records(v, grp.me)),
+                    gather3(&records(v, grp.other)),
                 )
             };
             gd = dashpot(c, d, vi, vj, inv_r).rows();
