@@ -2,6 +2,9 @@
 //! bootstrap errors and draw the figures (method: docs/analysis.md); writes analysis.json,
 //! merged.csv and figures/*.svg.
 
+use crate::analysis::across_sizes::{across_sizes, bimodality_tests, AcrossSizes};
+use crate::analysis::bimodality::Bimodality;
+use crate::analysis::size_figures::{histogram_figure, scaling_figure};
 use crate::analysis::windows::{window_table, WindowRow};
 use crate::analysis::{self, figures, Dataset, DatasetResult, Options};
 use crate::error::StudyError;
@@ -32,6 +35,10 @@ pub struct AnalysisOutput {
     pub datasets: Vec<DatasetResult>,
     /// Per dataset (same order): the exponents at each fit window end.
     pub window_tables: Vec<Vec<WindowRow>>,
+    /// Per kind with more than one N: the finite-size scaling over the sizes.
+    pub across_sizes: Vec<AcrossSizes>,
+    /// M_max/M_tot at each load with enough realizations: one population or two.
+    pub bimodality: Vec<Bimodality>,
     /// Figure files written (relative to the output directory).
     pub figures: Vec<String>,
 }
@@ -97,6 +104,37 @@ pub fn run_analysis(
         write(&figures_dir.join(&name), svg.as_bytes())?;
         figs.push(format!("figures/{name}"));
     }
+    let all_pairs: Vec<(&Dataset, &DatasetResult)> = results.iter().map(|(d, r)| (d, r)).collect();
+    let scaling: Vec<AcrossSizes> = ["impact", "pressure", "plate"]
+        .iter()
+        .filter_map(|kind| across_sizes(&all_pairs, kind, &opts))
+        .collect();
+    for a in &scaling {
+        let sizes: Vec<&Dataset> = {
+            let mut v: Vec<&Dataset> = all_pairs
+                .iter()
+                .filter(|p| p.0.kind == a.kind)
+                .map(|p| p.0)
+                .collect();
+            v.sort_by_key(|d| d.n_nodes);
+            v
+        };
+        let name = format!("finite_size_scaling_{}.svg", a.kind);
+        write(
+            &figures_dir.join(&name),
+            scaling_figure(a, &sizes).as_bytes(),
+        )?;
+        figs.push(format!("figures/{name}"));
+    }
+    let bimodality: Vec<Bimodality> = results
+        .iter()
+        .flat_map(|(d, _)| bimodality_tests(d, &opts))
+        .collect();
+    if let Some(svg) = histogram_figure(&bimodality) {
+        let name = "m_max_histograms.svg";
+        write(&figures_dir.join(name), svg.as_bytes())?;
+        figs.push(format!("figures/{name}"));
+    }
     let window_tables = results
         .iter()
         .map(|(d, _)| window_table(d, &opts, opts.bootstrap.min(50)))
@@ -113,6 +151,8 @@ pub fn run_analysis(
         options: opts,
         datasets: results.iter().map(|(_, r)| r.clone()).collect(),
         window_tables,
+        across_sizes: scaling,
+        bimodality,
         figures: figs,
     };
     let json = serde_json::to_vec_pretty(&out).map_err(|e| StudyError::Failure(e.to_string()))?;
@@ -175,6 +215,23 @@ pub fn summary_text(out: &AnalysisOutput) -> String {
         if let Some((_, e)) = &d.collapse {
             s.push_str(&format!("  delta = {:.3} +- {:.3}\n", e.value, e.err));
         }
+        for b in out
+            .bimodality
+            .iter()
+            .filter(|b| b.kind == d.kind && b.n_nodes == d.n_nodes)
+        {
+            s.push_str(&format!(
+                "  M_max/M_tot at {} ({} runs): {:.0} % at {:.2}, {:.0} % at {:.2}; LR {:.1}, p = {:.3}\n",
+                b.load,
+                b.realizations,
+                100.0 * b.lower.weight,
+                b.lower.mean,
+                100.0 * b.upper.weight,
+                b.upper.mean,
+                b.likelihood_ratio,
+                b.p_value
+            ));
+        }
         for c in &d.checks {
             s.push_str(&format!(
                 "  [{}] {}: {}\n",
@@ -184,5 +241,45 @@ pub fn summary_text(out: &AnalysisOutput) -> String {
             ));
         }
     }
+    for a in &out.across_sizes {
+        s.push_str(&format!("{} over N = {:?}\n", a.kind, a.sizes));
+        if a.order_collapse.as_ref().is_some_and(|c| c.on_grid_edge) {
+            s.push_str(
+                "  the M_max collapse's optimum is on its grid's edge: not fixed by the data\n",
+            );
+        }
+        if a.mass_collapse.as_ref().is_some_and(|c| c.on_grid_edge) {
+            s.push_str(
+                "  the F(s) collapse's optimum is on its grid's edge: not fixed by the data\n",
+            );
+        }
+        let show = |name: &str, e: &Option<crate::analysis::Estimate>| {
+            e.as_ref()
+                .map(|e| format!("  {name} = {:.3} +- {:.3}\n", e.value, e.err))
+                .unwrap_or_default()
+        };
+        s.push_str(&show("x_c (collapse)", &a.x_c));
+        s.push_str(&show("nu", &a.nu));
+        s.push_str(&show("beta/nu", &a.beta_over_nu));
+        s.push_str(&show("gamma/nu", &a.gamma_over_nu));
+        s.push_str(&show("tau (F collapse)", &a.tau));
+        s.push_str(&show("D", &a.d));
+        for l in &a.local_slopes {
+            if let Some((t, e)) = l.plateau_tau {
+                s.push_str(&format!(
+                    "  N = {} at {}: local-slope tau {:.3} +- {:.3}, drift {:.3} per decade\n",
+                    l.n_nodes,
+                    l.load,
+                    t,
+                    e,
+                    l.drift_per_decade.unwrap_or(f64::NAN)
+                ));
+            }
+        }
+    }
     s
 }
+
+#[cfg(test)]
+#[path = "analyze_sizes_tests.rs"]
+mod sizes_tests;

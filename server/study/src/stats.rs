@@ -69,6 +69,15 @@ impl SplitMix {
     pub fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
+    /// Uniform in (0, 1], from the top 53 bits.
+    pub fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
+    }
+    /// A standard normal draw (Box-Muller; one of the pair is dropped, for simplicity).
+    pub fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
     /// One bootstrap resample of n realizations: how many times each is drawn (n draws with
     /// replacement), as the weights the fits take.
     pub fn resample_weights(&mut self, n: usize) -> Vec<f64> {

@@ -13,7 +13,8 @@ use crate::loads::analysed_like_impact;
 use crate::stats::{std_dev, SplitMix};
 use std::collections::BTreeMap;
 
-fn estimate(value: f64, resampled: &[f64]) -> Estimate {
+/// A value with the standard deviation of its finite resampled values as its error.
+pub fn estimate(value: f64, resampled: &[f64]) -> Estimate {
     Estimate {
         value,
         err: std_dev(resampled),

@@ -10,18 +10,24 @@
 //! - [`bootstrap`]: the whole analysis of a dataset with its bootstrap errors.
 //! - [`result`], [`checks`]: what it finds, and the paper's qualitative facts as checks.
 //! - [`figures`]: the paper's figures from the results.
+//! - [`finite_size`], [`across_sizes`]: scaling over the sizes N of one kind; [`bimodality`]: one population of
+//!   M_max/M_tot at a load, or two; [`size_figures`]: their figures.
 //!
 //! The submodules import each other by path, never through this file, which only re-exports.
 
+pub mod across_sizes;
+pub mod bimodality;
 pub mod bootstrap;
 pub mod checks;
 pub mod critical;
 pub mod dataset;
 pub mod figures;
+pub mod finite_size;
 pub mod mass_distribution;
 pub mod options;
 pub mod result;
 pub mod scaling;
+pub mod size_figures;
 pub mod transition;
 pub mod windows;
 

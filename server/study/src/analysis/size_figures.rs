@@ -1,0 +1,185 @@
+//! Figures of the finite-size analysis: the collapse of M_max/M_tot, the peak of Mbar against
+//! L, the collapse of F(s), the local slopes of F(s) for every N, and the histograms of
+//! M_max/M_tot where a load has enough realizations.
+
+use crate::analysis::across_sizes::AcrossSizes;
+use crate::analysis::bimodality::Bimodality;
+use crate::analysis::dataset::Dataset;
+use crate::svg::{render, Panel, Series, Style};
+
+/// The four panels of the finite-size scaling of one kind (`datasets`: its sizes).
+pub fn scaling_figure(a: &AcrossSizes, datasets: &[&Dataset]) -> String {
+    let mut panels: Vec<Panel> = [order_panel(a, datasets), peak_panel(a), mass_panel(a)]
+        .into_iter()
+        .flatten()
+        .collect();
+    panels.push(slope_panel(a));
+    render(&panels, 2)
+}
+
+/// M_max/M_tot of every size against the scaled load.
+fn order_panel(a: &AcrossSizes, datasets: &[&Dataset]) -> Option<Panel> {
+    let c = a.order_collapse.as_ref()?;
+    let mut p = Panel {
+        title: format!(
+            "{}: x_c = {:.4}, nu = {:.2}, beta/nu = {:.2}",
+            a.kind, c.x_c, c.nu, c.beta_over_nu
+        ),
+        xlabel: "(x - x_c) L^(1/nu)".into(),
+        ylabel: "L^(beta/nu) M_max/M_tot".into(),
+        ..Panel::default()
+    };
+    for (k, ds) in datasets.iter().enumerate() {
+        let l = (ds.n_nodes as f64).sqrt();
+        let curves = ds.curves(&vec![1.0; ds.seeds.len()]);
+        let f = l.powf(c.beta_over_nu);
+        let keep: Vec<usize> = (0..curves.loads.len())
+            .filter(|&i| curves.loads[i] >= c.load_range.0 && curves.loads[i] <= c.load_range.1)
+            .collect();
+        let points = keep
+            .iter()
+            .map(|&i| {
+                (
+                    (curves.loads[i] - c.x_c) * l.powf(1.0 / c.nu),
+                    f * curves.m_max[i].0,
+                )
+            })
+            .collect();
+        let err = keep.iter().map(|&i| f * curves.m_max[i].1).collect();
+        p.series.push(
+            Series::new(format!("N = {}", ds.n_nodes), points, Style::LineMarkers, k).with_err(err),
+        );
+    }
+    Some(p)
+}
+
+/// The peak of Mbar against L, with the fitted power.
+fn peak_panel(a: &AcrossSizes) -> Option<Panel> {
+    if a.peaks.is_empty() {
+        return None;
+    }
+    let mut p = Panel {
+        title: match &a.gamma_over_nu {
+            Some(g) => format!("peak of Mbar: gamma/nu = {:.2} +- {:.2}", g.value, g.err),
+            None => "peak of Mbar".into(),
+        },
+        xlabel: "L = sqrt(N)".into(),
+        ylabel: "max over loads of Mbar (node masses)".into(),
+        logx: true,
+        logy: true,
+        series: Vec::new(),
+    };
+    let pts = a
+        .peaks
+        .iter()
+        .map(|q| ((q.n_nodes as f64).sqrt(), q.mbar_nodes))
+        .collect();
+    let err = a.peaks.iter().map(|q| q.err).collect();
+    p.series
+        .push(Series::new("peak +- s.e.", pts, Style::Markers, 0).with_err(err));
+    if let (Some(g), Some(first)) = (&a.gamma_over_nu, a.peaks.first()) {
+        let l0 = (first.n_nodes as f64).sqrt();
+        let line = a
+            .peaks
+            .iter()
+            .map(|q| {
+                let l = (q.n_nodes as f64).sqrt();
+                (l, first.mbar_nodes * (l / l0).powf(g.value))
+            })
+            .collect();
+        p.series
+            .push(Series::new("L^(gamma/nu)", line, Style::Dashed, 1));
+    }
+    Some(p)
+}
+
+/// F(s) of every size at its E_c, collapsed.
+fn mass_panel(a: &AcrossSizes) -> Option<Panel> {
+    let m = a.mass_collapse.as_ref()?;
+    let mut p = Panel {
+        title: format!("F(s) at E_c(N): tau = {:.2}, D = {:.2}", m.tau, m.d),
+        xlabel: "s / N^D (s in node masses)".into(),
+        ylabel: "s^tau F(s)".into(),
+        logx: true,
+        logy: true,
+        series: Vec::new(),
+    };
+    for (k, d) in a.distributions.iter().enumerate() {
+        let scale = (d.n_nodes as f64).powf(m.d);
+        let pts = d
+            .points
+            .iter()
+            .map(|q| (q.0 / scale, q.1 * q.0.powf(m.tau)))
+            .collect();
+        p.series.push(Series::new(
+            format!("N = {} at {}", d.n_nodes, d.load),
+            pts,
+            Style::LineMarkers,
+            k,
+        ));
+    }
+    Some(p)
+}
+
+/// The local slopes of F(s) of every size.
+fn slope_panel(a: &AcrossSizes) -> Panel {
+    let mut p = Panel {
+        title: format!("{}: local slope of F(s) next to x_c", a.kind),
+        xlabel: "s (node masses)".into(),
+        ylabel: "d ln F / d ln s".into(),
+        logx: true,
+        logy: false,
+        series: Vec::new(),
+    };
+    for (k, l) in a.local_slopes.iter().enumerate() {
+        let pts = l.points.iter().map(|q| (q.0, q.1)).collect();
+        let err = l.points.iter().map(|q| q.2).collect();
+        p.series.push(
+            Series::new(format!("N = {}", l.n_nodes), pts, Style::LineMarkers, k).with_err(err),
+        );
+    }
+    p
+}
+
+/// One panel per tested load: the histogram of M_max/M_tot, and the test's verdict.
+pub fn histogram_figure(tests: &[Bimodality]) -> Option<String> {
+    if tests.is_empty() {
+        return None;
+    }
+    let panels: Vec<Panel> = tests
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            let bins = b.histogram.len() as f64;
+            // A step outline: each bin's count across its width.
+            let mut pts = Vec::new();
+            for (i, &c) in b.histogram.iter().enumerate() {
+                pts.push((i as f64 / bins, c as f64));
+                pts.push(((i + 1) as f64 / bins, c as f64));
+            }
+            Panel {
+                title: format!(
+                    "{} N = {}, load {}: {} runs, LR {:.1}, p = {:.3}",
+                    b.kind, b.n_nodes, b.load, b.realizations, b.likelihood_ratio, b.p_value
+                ),
+                xlabel: "M_max/M_tot".into(),
+                ylabel: "realizations".into(),
+                logx: false,
+                logy: false,
+                series: vec![Series::new(
+                    format!(
+                        "{:.0} % at {:.2}, {:.0} % at {:.2}",
+                        100.0 * b.lower.weight,
+                        b.lower.mean,
+                        100.0 * b.upper.weight,
+                        b.upper.mean
+                    ),
+                    pts,
+                    Style::Line,
+                    k,
+                )],
+            }
+        })
+        .collect();
+    Some(render(&panels, 2))
+}
