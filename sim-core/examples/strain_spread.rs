@@ -22,6 +22,7 @@ fn main() {
         pressure_split: split,
         vent: false,
         leak_speed: 0.0,
+        escape_fraction: None,
     };
     cfg.damping = 1.0;
     cfg.rotational_damping = 1.0;

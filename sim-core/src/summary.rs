@@ -67,6 +67,9 @@ pub struct AppliedLoad {
     /// less once a leaking one found torn triangles (0 for impact and plate).
     #[serde(default)]
     pub final_pressure_ratio: f64,
+    /// When the gas escaped (R/c), with `escape_fraction`: the pressure is zero from then on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub escape_time: Option<f64>,
 }
 
 /// The version of the model's numbers: raised by every build that changes what a run gives

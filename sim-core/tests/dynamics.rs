@@ -77,6 +77,7 @@ fn static_pressure_gives_the_membrane_strain_uniformly() {
         pressure_split: Default::default(),
         vent: false,
         leak_speed: 0.0,
+        escape_fraction: None,
     };
     cfg.damping = 1.0;
     let mut sim = Simulation::new(&cfg).unwrap();

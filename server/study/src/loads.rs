@@ -23,7 +23,8 @@ impl LoadKind {
     }
 
     /// The loading of a run of this kind at `load` (natural units unless `raw`); a pressure
-    /// loading keeps the `pressure_split`, `vent` and `leak_speed` of a pressure `base`, a
+    /// loading keeps the `pressure_split`, `vent`, `leak_speed` and `escape_fraction` of a
+    /// pressure `base`, a
     /// plate loading the gap, stiffness and friction of a plate `base`.
     pub fn loading(self, base: &Loading, raw: bool, load: f64) -> Loading {
         match (self, raw) {

@@ -82,6 +82,7 @@ fn a_pressure_sweep_keeps_the_base_split_vent_and_leak() {
             pressure_split: sim_core::PressureSplit::Barycentric,
             vent: true,
             leak_speed: 0.5,
+            escape_fraction: Some(0.1),
         },
         ..RunConfig::default()
     };
@@ -94,6 +95,7 @@ fn a_pressure_sweep_keeps_the_base_split_vent_and_leak() {
             pressure_split: sim_core::PressureSplit::Barycentric,
             vent: true,
             leak_speed: 0.5,
+            escape_fraction: Some(0.1),
         }
     );
     assert_eq!((c.seed, c.record), (3, false));

@@ -44,6 +44,12 @@ pub enum Loading {
         #[serde(default, skip_serializing_if = "is_zero")]
         #[schemars(extend("default" = 0.0, "minimum" = 0, "maximum" = MAX_LEAK_SPEED, "x-unit" = "c"))]
         leak_speed: f64,
+        /// Fraction f of the shell's area (extension): once the torn triangles' rest area
+        /// exceeds f times the whole area, the gas has escaped and the pressure drops to zero
+        /// for the rest of the run; left out: the gas acts for the whole run.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(extend("exclusiveMinimum" = 0, "maximum" = 1, "x-unit" = "1"))]
+        escape_fraction: Option<f64>,
     },
     /// The whole shell moves at v0 toward a rigid plane below it (the eggs' experiment).
     Plate {
@@ -111,6 +117,7 @@ impl Loading {
             pressure_split: PressureSplit::default(),
             vent: false,
             leak_speed: 0.0,
+            escape_fraction: None,
         }
     }
 

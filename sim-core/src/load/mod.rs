@@ -43,18 +43,21 @@ impl AnyLoad {
                 pressure_split,
                 vent,
                 leak_speed,
+                escape_fraction,
                 ..
-            } => AnyLoad::Pressure(
-                Pressure::new(
-                    cfg.pressure(),
-                    TriangleTable::new(mesh, pressure_split, breaking_strain),
-                    vent,
+            } => {
+                let table = TriangleTable::new(mesh, pressure_split, breaking_strain);
+                let escape_area = escape_fraction
+                    .map_or(f64::INFINITY, |f| f * table.closed_area.iter().sum::<f64>());
+                AnyLoad::Pressure(
+                    Pressure::new(cfg.pressure(), table, vent)
+                        .leaking(
+                            leak_speed * cfg.natural_units().wave_speed,
+                            enclosed_volume(mesh),
+                        )
+                        .escaping_at(escape_area),
                 )
-                .leaking(
-                    leak_speed * cfg.natural_units().wave_speed,
-                    enclosed_volume(mesh),
-                ),
-            ),
+            }
             Loading::Plate {
                 gap,
                 contact_stiffness,
@@ -118,6 +121,11 @@ impl AnyLoad {
             AnyLoad::Pressure(l) => l.elapse(dt),
             AnyLoad::Plate(l) => l.elapse(dt),
         }
+    }
+
+    /// Whether an escaping gas has left the shell.
+    pub fn gas_escaped(&self) -> bool {
+        matches!(self, AnyLoad::Pressure(p) if p.escaped)
     }
 
     /// The pressure now, for a pressure loading.

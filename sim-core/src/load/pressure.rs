@@ -22,6 +22,11 @@
 //! area and to the pressure, in a vessel of fixed volume). Between two steps A_open is fixed,
 //! so each step multiplies P by exp(-u c A_open dt / V0) exactly. With u = 0 (the default) the
 //! gas is sealed and P0 acts for the whole run, as in the paper.
+//!
+//! Escaping gas (`escape_fraction` f): the gas acts only while the shell still holds it. Once
+//! A_open exceeds f times the shell's rest area, the pressure drops to zero for good: a vessel
+//! torn open that far has lost its gas within about the time a pressure wave takes to cross it,
+//! short against the fragments' flight. The time of the drop is reported (`escape_time`).
 
 use super::traits::Load;
 use crate::config::PressureSplit;
@@ -40,6 +45,10 @@ pub struct Pressure {
     pub leak_rate: f64,
     /// A_open (m^2): the initial area of the triangles with a broken edge.
     pub open_area: f64,
+    /// The open area (m^2) past which the gas has escaped (infinite: never).
+    pub escape_area: f64,
+    /// Whether the gas has escaped (the pressure is zero from then on).
+    pub escaped: bool,
 }
 
 impl Pressure {
@@ -51,7 +60,15 @@ impl Pressure {
             vent,
             leak_rate: 0.0,
             open_area: 0.0,
+            escape_area: f64::INFINITY,
+            escaped: false,
         }
+    }
+
+    /// The gas escapes once the open area exceeds `area` (m^2).
+    pub fn escaping_at(mut self, area: f64) -> Pressure {
+        self.escape_area = area;
+        self
     }
 
     /// The gas leaks at `speed` (m/s) out of the `volume` (m^3) the shell encloses at rest.
@@ -121,6 +138,10 @@ impl Load for Pressure {
                     self.triangles.tear(c, t);
                 }
             }
+        }
+        if self.open_area > self.escape_area {
+            self.escaped = true;
+            self.pressure = 0.0;
         }
     }
 

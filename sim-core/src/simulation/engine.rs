@@ -89,6 +89,8 @@ pub struct Simulation {
     pub(super) next_sample: f64,
     /// The last check of the fragments' internal motion for the relaxed stop: (time, J).
     pub(super) relax_check: Option<(f64, f64)>,
+    /// When an escaping gas left the shell (s), if it has.
+    pub(super) escape_time: Option<f64>,
     /// With `fragment_damping` > 0: the drag, and the fragment labels it last used with the
     /// number of broken bonds they were made for (usize::MAX: not labelled yet).
     pub(super) fragment_damping: Option<(FragmentDamping, Vec<u32>, usize)>,

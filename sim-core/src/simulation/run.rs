@@ -220,6 +220,7 @@ impl Simulation {
                 pressure: p0,
                 pressure_ratio: p0 / units.p_star,
                 final_pressure_ratio: self.load.pressure().unwrap_or(0.0) / units.p_star,
+                escape_time: self.escape_time.map(|t| t / units.transit_time),
             },
             natural_units: units,
             counters: self.counters,

@@ -135,6 +135,7 @@ impl Simulation {
             sample_interval,
             next_sample: 0.0,
             relax_check: None,
+            escape_time: None,
             fragment_damping,
             counters: StageCounters::default(),
             warnings,

@@ -226,6 +226,9 @@ impl Simulation {
             self.bonds.neutralize(bond);
         }
         self.load.bond_broken(b, &self.model.mesh);
+        if self.escape_time.is_none() && self.load.gas_escaped() {
+            self.escape_time = Some(t_n);
+        }
         d.log.push(BrokenBond {
             bond,
             step: self.step,

@@ -83,6 +83,7 @@ impl Setting {
                         pressure_split: Default::default(),
                         vent: v,
                         leak_speed: 0.0,
+                        escape_fraction: None,
                     }
                 }
             },
