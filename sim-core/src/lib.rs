@@ -24,6 +24,8 @@ pub mod observables;
 pub mod simulation;
 pub mod sleep;
 pub mod summary;
+pub mod wave_measure;
+pub mod wave_speeds;
 
 pub use config::{
     BondModel, CrossSection, Integrator, Loading, PressureSplit, RunConfig, ThresholdDistribution,

@@ -154,6 +154,31 @@ impl Simulation {
         }
     }
 
+    /// Sets every node's start velocity to `v(x_i)` of its rest position, spins at zero: a hook
+    /// for measuring the network's waves ([`crate::wave_measure`]). Only before the
+    /// first step.
+    pub fn set_velocities(&mut self, v: impl Fn(V3) -> V3) {
+        assert!(!self.started, "set_velocities before the first step");
+        for (vi, x) in self.state.v.iter_mut().zip(&self.state.x) {
+            *vi = v(*x);
+        }
+        if let Some(r) = &mut self.state.rot {
+            r.w.fill(glam::DVec3::ZERO);
+        }
+    }
+
+    /// Breaks `bonds` before the first step, a notch cut into the shell at rest (no energy
+    /// released): they enter the log at step 0, time 0, in the order given. Only before the
+    /// first step; bonds out of range are ignored.
+    pub fn cut(&mut self, bonds: &[u32]) {
+        assert!(!self.started, "cut before the first step");
+        let n = self.damage.intact.len();
+        for &b in bonds.iter().filter(|&&b| (b as usize) < n) {
+            self.break_bond(b, 0.0);
+        }
+        self.fragments.dirty = true;
+    }
+
     /// Switches skipped work back on, to measure what skipping it is worth (bench hook).
     pub fn set_skips(&mut self, skips: Skips) {
         self.skips = skips;

@@ -39,17 +39,21 @@ impl Simulation {
     pub fn new(cfg: &RunConfig) -> Result<Simulation, SetupError> {
         cfg.validate().map_err(SetupError::Config)?;
         let t0 = Instant::now();
-        let mesh = Mesh::generate(
+        let mut sim = Simulation::with_mesh(Arc::new(Simulation::mesh_of(cfg)?), cfg)?;
+        sim.counters.setup_s = t0.elapsed().as_secs_f64();
+        Ok(sim)
+    }
+
+    /// The mesh of a configuration: its nodes, radius, placement and seed.
+    pub fn mesh_of(cfg: &RunConfig) -> Result<Mesh, SetupError> {
+        Mesh::generate(
             cfg.nodes,
             cfg.radius,
             cfg.placement,
             cfg.min_separation,
             cfg.seed,
         )
-        .map_err(SetupError::Mesh)?;
-        let mut sim = Simulation::with_mesh(Arc::new(mesh), cfg)?;
-        sim.counters.setup_s = t0.elapsed().as_secs_f64();
-        Ok(sim)
+        .map_err(SetupError::Mesh)
     }
 
     /// Builds the model on a given mesh (its positions are the stress-free state).

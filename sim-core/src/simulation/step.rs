@@ -212,7 +212,7 @@ impl Simulation {
         }
     }
 
-    fn break_bond(&mut self, bond: u32, t_n: f64) {
+    pub(super) fn break_bond(&mut self, bond: u32, t_n: f64) {
         let b = bond as usize;
         let d = &mut self.damage;
         if !d.intact[b] {
