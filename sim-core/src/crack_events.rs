@@ -8,6 +8,7 @@
 //! order, a bond that joins two pieces is one whose break separated them, and the two pieces
 //! are the two sides right after that break.
 
+use crate::crack_speeds::{midpoint, tip_speeds};
 use crate::cracks::BrokenBond;
 use crate::geometry::Mesh;
 use serde::{Deserialize, Serialize};
@@ -43,6 +44,10 @@ pub struct CrackEvent {
     /// The crack's length after the event: the rest lengths of the dual Voronoi edges of its
     /// broken bonds, summed (m).
     pub length: f64,
+    /// The speed of the tip this break advanced (m/s; [`crate::crack_speeds`]): `None` for a
+    /// nucleation, a separation and a break without a measurable tip.
+    #[serde(default)]
+    pub tip_speed: Option<f64>,
 }
 
 /// How many of each kind.
@@ -95,6 +100,7 @@ impl Sets {
 /// `mass`, in the order they happened (a break's separation right after its crack event).
 pub fn crack_events(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<CrackEvent> {
     let separations = separations(mesh, mass, log);
+    let speeds = tip_speeds(mesh, log);
     let mut first_on_triangle = vec![u32::MAX; mesh.triangles.len()];
     let mut cracks = Sets((0..log.len() as u32).collect());
     // The length of each crack, at its root.
@@ -126,7 +132,7 @@ pub fn crack_events(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<CrackE
             }
         };
         length[crack as usize] += mesh.dual_lengths[b.bond as usize];
-        let event = |kind| CrackEvent {
+        let event = |kind, tip_speed| CrackEvent {
             kind,
             bond: b.bond,
             time: b.time,
@@ -134,10 +140,11 @@ pub fn crack_events(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<CrackE
             crack,
             position: midpoint(mesh, b.bond),
             length: length[crack as usize],
+            tip_speed,
         };
-        out.push(event(kind));
+        out.push(event(kind, speeds[k as usize]));
         if let Some(s) = separations[k as usize] {
-            out.push(event(s));
+            out.push(event(s, None));
         }
     }
     out
@@ -178,15 +185,6 @@ fn separations(mesh: &Mesh, mass: &[f64], log: &[BrokenBond]) -> Vec<Option<Even
         }
     }
     out
-}
-
-/// Bond `b`'s midpoint, projected onto the sphere of the mesh's radius.
-fn midpoint(mesh: &Mesh, b: u32) -> [f64; 3] {
-    let [i, j] = mesh.bonds[b as usize];
-    let (p, q) = (mesh.positions[i as usize], mesh.positions[j as usize]);
-    let m = [0, 1, 2].map(|c| 0.5 * (p[c] + q[c]));
-    let r = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
-    m.map(|c| c * mesh.radius / r)
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@
 //!   spreads its breaks over time; diffuse damage breaks everything at once).
 
 use crate::geometry::Mesh;
+use crate::speed_stats::TipSpeedStats;
 use serde::{Deserialize, Serialize};
 
 /// A bond that broke, in the order of breaking.
@@ -38,6 +39,10 @@ pub struct CrackStats {
     /// Time from the first break until half and until 90 % of all breaks had happened (R/c).
     pub time_to_half: Option<f64>,
     pub time_to_90: Option<f64>,
+    /// The crack tips' speeds, pooled over the breaks (`None` without a measured tip; filled
+    /// in by the run's summary, from its crack events).
+    #[serde(default)]
+    pub tip_speed: Option<TipSpeedStats>,
 }
 
 /// Reused buffers of the cluster labelling (a union-find over the broken bonds).
@@ -149,6 +154,7 @@ impl CrackStats {
             first_break: broken.first().map(|b| b.time / transit_time),
             time_to_half: t(0.5),
             time_to_90: t(0.9),
+            tip_speed: None,
         }
     }
 }

@@ -11,6 +11,7 @@
 pub mod bond;
 pub mod config;
 pub mod crack_events;
+pub mod crack_speeds;
 pub mod cracks;
 pub mod dynamics;
 pub mod events;
@@ -23,6 +24,7 @@ pub mod motion;
 pub mod observables;
 pub mod simulation;
 pub mod sleep;
+pub mod speed_stats;
 pub mod summary;
 pub mod wave_measure;
 pub mod wave_speeds;

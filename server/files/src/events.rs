@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 use sim_core::crack_events::{CrackEvent, EventCounts, EventKind};
+use sim_core::speed_stats::quantile;
+use sim_core::wave_speeds::{measured, WaveSpeeds};
 use sim_core::Simulation;
 
 /// The file's content. Times in s, lengths in m, masses in kg (the config's units: natural
@@ -17,6 +19,10 @@ pub struct EventsFile {
     pub transit_time: f64,
     /// c = sqrt(E / rho) (m/s).
     pub wave_speed: f64,
+    /// The network's own P, S and Rayleigh speeds in units of c, where its model was measured
+    /// (`sim_core::wave_speeds`).
+    #[serde(default)]
+    pub wave_speeds: Option<WaveSpeeds>,
     pub counts: EventCounts,
     /// Every event, in the order it happened (a break's separation right after its crack
     /// event).
@@ -39,15 +45,28 @@ pub struct CrackHistory {
     /// (last time - first time), in units of c (R per R/c); `None` for a crack of one break
     /// or one instant.
     pub growth_rate_over_c: Option<f64>,
+    /// The median and the largest speed of its tips over its breaks (`tip_speed` of its
+    /// events), in units of c; `None` without a measured tip.
+    #[serde(default)]
+    pub tip_speed_median_over_c: Option<f64>,
+    #[serde(default)]
+    pub tip_speed_max_over_c: Option<f64>,
 }
 
-/// The events file of `events` on a shell of `radius` with transit time R/c `transit_time`.
-pub fn events_file(events: Vec<CrackEvent>, radius: f64, transit_time: f64) -> EventsFile {
+/// The events file of `events` on a shell of `radius` with transit time R/c `transit_time` and
+/// the network's wave speeds `wave_speeds`.
+pub fn events_file(
+    events: Vec<CrackEvent>,
+    radius: f64,
+    transit_time: f64,
+    wave_speeds: Option<WaveSpeeds>,
+) -> EventsFile {
     let wave_speed = radius / transit_time;
     EventsFile {
         radius,
         transit_time,
         wave_speed,
+        wave_speeds,
         counts: EventCounts::of(&events),
         cracks: histories(&events, wave_speed),
         events,
@@ -58,6 +77,8 @@ pub fn events_file(events: Vec<CrackEvent>, radius: f64, transit_time: f64) -> E
 /// they are and are skipped).
 fn histories(events: &[CrackEvent], wave_speed: f64) -> Vec<CrackHistory> {
     let mut cracks: Vec<CrackHistory> = Vec::new();
+    // Per crack slot, its events' tip speeds (units of c).
+    let mut speeds: Vec<Vec<f64>> = Vec::new();
     // Slot of a crack id in `cracks` (ids are break indices, so at most one per event).
     let mut slot = std::collections::HashMap::new();
     for e in events {
@@ -77,13 +98,22 @@ fn histories(events: &[CrackEvent], wave_speed: f64) -> Vec<CrackHistory> {
                 length: Vec::new(),
                 merged_into: None,
                 growth_rate_over_c: None,
+                tip_speed_median_over_c: None,
+                tip_speed_max_over_c: None,
             });
+            speeds.push(Vec::new());
             cracks.len() - 1
         });
         cracks[k].time.push(e.time);
         cracks[k].length.push(e.length);
+        speeds[k].extend(e.tip_speed.map(|v| v / wave_speed));
     }
-    for c in &mut cracks {
+    for (c, s) in cracks.iter_mut().zip(&mut speeds) {
+        s.sort_by(f64::total_cmp);
+        if let Some(&max) = s.last() {
+            c.tip_speed_median_over_c = Some(quantile(s, 0.5));
+            c.tip_speed_max_over_c = Some(max);
+        }
         let (n, t, l) = (c.time.len(), &c.time, &c.length);
         if n >= 2 && t[n - 1] > t[0] {
             c.growth_rate_over_c = Some((l[n - 1] - l[0]) / (t[n - 1] - t[0]) / wave_speed);
@@ -95,7 +125,8 @@ fn histories(events: &[CrackEvent], wave_speed: f64) -> Vec<CrackHistory> {
 
 /// events.json text of a simulation's breaks so far (`transit_time`: its R/c, in s).
 pub fn run_events(sim: &Simulation, transit_time: f64) -> Vec<u8> {
-    let file = events_file(sim.crack_events(), sim.mesh().radius, transit_time);
+    let waves = measured(&sim.cfg);
+    let file = events_file(sim.crack_events(), sim.mesh().radius, transit_time, waves);
     serde_json::to_vec(&file).expect("events serialise")
 }
 
@@ -112,6 +143,7 @@ mod tests {
             crack,
             position: [0.0, 0.0, 1.0],
             length,
+            tip_speed: (kind == EventKind::Growth).then_some(0.2 * length),
         }
     }
 
@@ -135,7 +167,7 @@ mod tests {
                 0.6,
             ),
         ];
-        let f = events_file(events, 1.0, 0.5);
+        let f = events_file(events, 1.0, 0.5, None);
         assert_eq!(f.wave_speed, 2.0);
         assert_eq!(f.counts.nucleations, 2);
         assert_eq!(f.counts.separations, 1);
@@ -151,6 +183,10 @@ mod tests {
         assert_eq!(b.merged_into, Some(0));
         assert!((a.growth_rate_over_c.unwrap() - 0.5 / 4.0 / 2.0).abs() < 1e-15);
         assert!((b.growth_rate_over_c.unwrap() - 0.1 / 2.0 / 2.0).abs() < 1e-15);
+        // Tip speeds (here 0.2 length m/s on growths) in units of c = 2 m/s.
+        assert_eq!(a.tip_speed_max_over_c, Some(0.2 * 0.3 / 2.0));
+        assert_eq!(a.tip_speed_median_over_c, Some(0.2 * 0.3 / 2.0));
+        assert_eq!(b.tip_speed_max_over_c, Some(0.2 * 0.2 / 2.0));
         let text = serde_json::to_string(&f).unwrap();
         let back: EventsFile = serde_json::from_str(&text).unwrap();
         assert_eq!(back, f);
@@ -158,8 +194,14 @@ mod tests {
 
     #[test]
     fn a_crack_of_one_break_has_no_rate() {
-        let f = events_file(vec![event(EventKind::Nucleation, 1.0, 3, 0.1)], 1.0, 1.0);
+        let f = events_file(
+            vec![event(EventKind::Nucleation, 1.0, 3, 0.1)],
+            1.0,
+            1.0,
+            None,
+        );
         assert_eq!(f.cracks[0].growth_rate_over_c, None);
+        assert_eq!(f.cracks[0].tip_speed_max_over_c, None);
         assert_eq!(f.cracks[0].length, [0.1]);
     }
 }

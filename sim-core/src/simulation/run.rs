@@ -8,6 +8,7 @@ use crate::cracks::CrackStats;
 use crate::events::{Frame, FrameNeed, Sink, Topology};
 use crate::fragments::fragment_masses;
 use crate::observables::FragmentStats;
+use crate::speed_stats::TipSpeedStats;
 use crate::summary::{AppliedLoad, EnergyLedger, RunSummary, StopReason, MODEL_VERSION};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -174,6 +175,18 @@ impl Simulation {
         let p0 = self.cfg.pressure();
         let residual = self.ledger.residual;
         let internal_kinetic = self.internal_kinetic_energy();
+        let events = self.crack_events();
+        let mut cracks = CrackStats::new(
+            &self.model.mesh,
+            &self.damage.log,
+            &self.fragments.labels,
+            units.transit_time,
+        );
+        cracks.tip_speed = TipSpeedStats::of(
+            events.iter().filter_map(|e| e.tip_speed),
+            units.wave_speed,
+            crate::wave_speeds::measured(&self.cfg),
+        );
         RunSummary {
             model_version: MODEL_VERSION,
             config: self.cfg.clone(),
@@ -195,13 +208,8 @@ impl Simulation {
             mbar: stats.mbar,
             fragment_masses: masses,
             internal_kinetic,
-            cracks: CrackStats::new(
-                &self.model.mesh,
-                &self.damage.log,
-                &self.fragments.labels,
-                units.transit_time,
-            ),
-            events: EventCounts::of(&self.crack_events()),
+            cracks,
+            events: EventCounts::of(&events),
             energy: EnergyLedger {
                 kinetic: s.kinetic,
                 rotational: s.rotational,
