@@ -107,6 +107,10 @@ pub struct RunSummary {
     pub fragment_masses: Vec<f64>,
     /// The fragments' internal kinetic energy at the end: beyond each one's rigid motion (J).
     pub internal_kinetic: f64,
+    /// With `fragment_damping_after_contact`: when the fragment drag started (R/c; absent
+    /// if it never did).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fragment_damping_started: Option<f64>,
     /// Crack diagnostics of the final state.
     pub cracks: CrackStats,
     /// How many breaks nucleated, grew and merged cracks, and how many cut a piece off (the

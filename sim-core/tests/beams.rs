@@ -3,10 +3,10 @@
 
 mod common;
 
-use common::on_threads;
+use common::{assert_refused, on_threads};
 use glam::{DMat3, DQuat, DVec3};
 use sim_core::bond::{BeamEntry, BeamForces, BondTable, ChunkOutput, Network};
-use sim_core::config::{BondModel, Loading, RunConfig, ThresholdDistribution};
+use sim_core::config::{BendingRule, BondModel, Loading, RunConfig, ThresholdDistribution};
 use sim_core::dynamics::{Evaluation, ForceField, State, CHUNK};
 use sim_core::geometry::Mesh;
 use sim_core::integrator::{Integrator, VelocityVerlet};
@@ -20,6 +20,22 @@ use std::sync::Arc;
 /// bond is z), total length `len`, width `w` (along y) and thickness `h` (along z). Node 0
 /// has a huge mass and inertia: it is clamped.
 fn chain(n_el: usize, len: f64, w: f64, h: f64) -> (Model, BondTable<BeamEntry>, RunConfig) {
+    let cfg = RunConfig {
+        breaking_strain: 0.5,
+        bending_threshold: Some(1.0),
+        ..RunConfig::default()
+    };
+    chain_with(n_el, len, w, h, cfg)
+}
+
+/// [`chain`] with the material of `cfg` (its bond model and thickness are the chain's).
+fn chain_with(
+    n_el: usize,
+    len: f64,
+    w: f64,
+    h: f64,
+    cfg: RunConfig,
+) -> (Model, BondTable<BeamEntry>, RunConfig) {
     let l = len / n_el as f64;
     let positions: Vec<[f64; 3]> = (0..=n_el).map(|k| [k as f64 * l, 0.0, 1.0]).collect();
     let mut cell_areas = vec![w * l; n_el + 1];
@@ -39,9 +55,7 @@ fn chain(n_el: usize, len: f64, w: f64, h: f64) -> (Model, BondTable<BeamEntry>,
     let cfg = RunConfig {
         bond_model: BondModel::Beam,
         thickness: h,
-        breaking_strain: 0.5,
-        bending_threshold: Some(1.0),
-        ..RunConfig::default()
+        ..cfg
     };
     let model = Model::new(Arc::new(mesh), &cfg);
     let bonds = table(&model);
@@ -69,6 +83,28 @@ fn loads(
     q: &[DQuat],
 ) -> Vec<(DVec3, DVec3)> {
     let n = x.len();
+    let (st, _) = evaluate(model, bonds, x, q);
+    let inertia = &model.beams.as_ref().unwrap().inertia;
+    let rot = st.rot.as_ref().unwrap();
+    (0..n)
+        .map(|i| {
+            (
+                DVec3::from_array(st.v_work[i]) * model.mass[i],
+                rot.w_work[i] * inertia[i],
+            )
+        })
+        .collect()
+}
+
+/// One force evaluation of the beams at the given positions and orientations, from rest with
+/// a unit kick: the state after it (velocities F / m and tau / I) and the chunks' outputs.
+fn evaluate(
+    model: &Model,
+    bonds: &BondTable<BeamEntry>,
+    x: Vec<[f64; 3]>,
+    q: &[DQuat],
+) -> (State, Vec<ChunkOutput>) {
+    let n = x.len();
     let mut st = State::new(x, vec![[0.0; 3]; n], true);
     let rot = st.rot.as_mut().unwrap();
     rot.q.copy_from_slice(q);
@@ -89,16 +125,88 @@ fn loads(
     };
     // With v = 0 and one unit kick, the new velocities are F / m and tau / I.
     forces.evaluate(&mut st, Evaluation::unit_kick());
-    let inertia = &model.beams.as_ref().unwrap().inertia;
-    let rot = st.rot.as_ref().unwrap();
-    (0..n)
-        .map(|i| {
-            (
-                DVec3::from_array(st.v_work[i]) * model.mass[i],
-                rot.w_work[i] * inertia[i],
-            )
-        })
-        .collect()
+    (st, outs)
+}
+
+/// `bending_threshold_rule: "surface_strain"`: a single beam, unstretched, with one end turned
+/// against the chord, holds just below theta_th = eps_c l / h (of the sine of the angle, as the
+/// rule measures it) and breaks just above, where the fixed default 2 eps_c would have broken
+/// it long before.
+#[test]
+fn the_surface_strain_rule_breaks_a_bent_beam_at_eps_c_l_over_h() {
+    let (len, w, h, eps_c) = (0.1, 0.05, 0.01, 0.02);
+    let cfg = RunConfig {
+        breaking_strain: eps_c,
+        bending_threshold_rule: BendingRule::SurfaceStrain,
+        ..RunConfig::default()
+    };
+    let (model, bonds, _) = chain_with(1, len, w, h, cfg);
+    let theta = eps_c * len / h;
+    assert_eq!(model.bending_threshold, vec![theta]);
+    assert!(theta > 2.0 * eps_c);
+    let x = model.mesh.positions.clone();
+    let broken = |sine: f64| {
+        let q = [
+            DQuat::IDENTITY,
+            DQuat::from_axis_angle(DVec3::Y, sine.asin()),
+        ];
+        let (_, outs) = evaluate(&model, &bonds, x.clone(), &q);
+        outs.iter().map(|o| o.broken.len()).sum::<usize>()
+    };
+    assert_eq!(broken(2.0 * eps_c), 0);
+    assert_eq!(broken(theta * (1.0 - 1e-9)), 0);
+    assert_eq!(broken(theta * (1.0 + 1e-9)), 1);
+}
+
+/// The surface-strain rule needs beams and no fixed angle beside it.
+#[test]
+fn the_bending_rule_refuses_what_makes_no_sense() {
+    let rule = |rest: &str| format!(r#"{{"bending_threshold_rule":"surface_strain",{rest}}}"#);
+    let beam = r#""bond_model":"beam""#;
+    assert_refused(
+        &rule(&format!(r#"{beam},"bending_threshold":0.04"#)),
+        "bending_threshold",
+        "null",
+    );
+    assert_refused(
+        &rule(r#""bond_model":"spring""#),
+        "bending_threshold_rule",
+        "\"beam\"",
+    );
+    assert_refused(
+        r#"{"bond_model":"beam","bending_threshold_rule":"per_node"}"#,
+        "bending_threshold_rule",
+        "surface_strain",
+    );
+    assert!(RunConfig::from_json(&rule(beam)).is_ok());
+}
+
+/// On a shell, the rule gives every bond eps_th l / h from its own draw and length (with a
+/// spread of the thresholds), and the default rule one angle times the strength factor.
+#[test]
+fn the_bending_rules_set_each_bonds_threshold() {
+    let base = RunConfig {
+        nodes: 300,
+        bond_model: BondModel::Beam,
+        breaking_strain_spread: 0.2,
+        ..RunConfig::default()
+    };
+    let mesh = Arc::new(Mesh::generate(300, 1.0, base.placement, 0.5, 1).unwrap());
+    let per_bond = Model::new(
+        mesh.clone(),
+        &RunConfig {
+            bending_threshold_rule: BendingRule::SurfaceStrain,
+            ..base.clone()
+        },
+    );
+    for b in 0..mesh.bonds.len() {
+        let expected = per_bond.breaking_strain[b] * per_bond.rest_length[b] / base.thickness;
+        assert_eq!(per_bond.bending_threshold[b], expected);
+    }
+    let fixed = Model::new(mesh, &base);
+    for (theta, eps) in fixed.bending_threshold.iter().zip(&fixed.breaking_strain) {
+        assert!((theta - 2.0 * eps).abs() <= 1e-15, "{theta} {eps}");
+    }
 }
 
 /// A cantilever with a tip load P: the exact Timoshenko solution, deflection

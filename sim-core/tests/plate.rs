@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::on_threads;
+use common::{assert_refused, on_threads};
 use sim_core::config::{BondModel, CrossSection, Loading, RunConfig};
 use sim_core::{RunControl, Simulation};
 
@@ -187,8 +187,72 @@ fn bad_plate_fields_name_the_field_and_the_range() {
         ),
     ];
     for (loading, field, range) in cases {
-        let e = RunConfig::from_json(&format!(r#"{{"loading":{loading}}}"#)).unwrap_err();
-        assert_eq!(e.field, field, "{loading}: {e}");
-        assert!(e.message.contains(range), "{loading}: {e}");
+        assert_refused(&format!(r#"{{"loading":{loading}}}"#), field, range);
     }
+    // The wait after the contact needs a plate, and a time in range.
+    let wait = |w: &str, kind: &str| {
+        format!(
+            r#"{{"fragment_damping_after_contact":{w},"loading":{{"kind":"{kind}","energy_ratio":1}}}}"#
+        )
+    };
+    let field = "fragment_damping_after_contact";
+    assert_refused(&wait("1", "impact"), field, "\"plate\"");
+    assert_refused(&wait("-1", "plate"), field, "[0, 100000]");
+    assert!(RunConfig::from_json(&wait("0", "plate")).is_ok());
+    assert!(RunConfig::from_json(&wait("null", "impact")).is_ok());
+}
+
+/// `fragment_damping_after_contact`: the drag waits until the plate's force has stayed under
+/// 1 % of its peak for the wait (after a contact), so the run is the undamped one, bit for bit,
+/// through the whole crush and up to that step; the drag acts after it.
+#[test]
+fn after_contact_the_drag_waits_for_the_contact_to_end() {
+    let wait = 0.5;
+    let cfg = RunConfig {
+        dt_fraction: 0.4,
+        max_time: 120.0,
+        fragment_damping_after_contact: Some(wait),
+        ..beam_throw(500, 1.0)
+    };
+    let mut free = Simulation::new(&cfg).unwrap();
+    let mut damped = Simulation::new(&RunConfig {
+        fragment_damping: 1.0,
+        ..cfg.clone()
+    })
+    .unwrap();
+    let (height, unit) = (plate_height(&free), cfg.natural_units().transit_time);
+    // The plate's force in units of its stiffness: sum of delta^(3/2).
+    let force = |sim: &Simulation| -> f64 {
+        let depth = sim.positions().iter().map(|p| (height - p[2]).max(0.0));
+        depth.map(|d| d * d.sqrt()).sum()
+    };
+    let (mut peak, mut last_contact) = (0.0f64, None);
+    let started = loop {
+        assert!(free.time() < cfg.max_time * unit, "the drag never started");
+        let t = free.time();
+        free.advance(false);
+        damped.advance(false);
+        assert_eq!(free.positions(), damped.positions(), "at {} R/c", t / unit);
+        let f = force(&free);
+        peak = peak.max(f);
+        if f > 0.0 && f >= 0.01 * peak {
+            last_contact = Some(t);
+        }
+        if let Some(s) = damped.fragment_damping_started() {
+            break s;
+        }
+    };
+    let last_contact = last_contact.expect("the shell reached the plate");
+    assert!(
+        last_contact > 1.0 * unit,
+        "contact ended at {}",
+        last_contact / unit
+    );
+    assert!(started - last_contact >= wait * unit);
+    assert!(started - last_contact < wait * unit + 2.0 * free.dt());
+    for _ in 0..20 {
+        free.advance(false);
+        damped.advance(false);
+    }
+    assert_ne!(free.positions(), damped.positions());
 }

@@ -44,3 +44,17 @@ pub enum ThresholdDistribution {
     /// eps_c)^m).
     Weibull,
 }
+
+/// Where each beam's bending threshold theta_th comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum BendingRule {
+    /// One angle for every bond, `bending_threshold` (null: 2 eps_c), scaled by the bond's
+    /// strength factor.
+    #[default]
+    Angle,
+    /// theta_th = eps_th l / h per bond (eps_th the bond's breaking strain, l its rest
+    /// length, h the thickness): a bond's end breaks in bending when the continuum's surface
+    /// strain (h / 2) kappa reaches eps_th, so the rule is the same at every N.
+    SurfaceStrain,
+}

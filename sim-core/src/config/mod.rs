@@ -21,7 +21,7 @@ pub use doc::config_doc;
 pub(crate) use errors::err;
 pub use errors::{format_number, ConfigError};
 pub use loading::{Loading, PressureSplit};
-pub use material::{BondModel, CrossSection, ThresholdDistribution};
+pub use material::{BendingRule, BondModel, CrossSection, ThresholdDistribution};
 pub use overrides::apply_override;
 pub use run::{Integrator, RunConfig, MAX_NODES};
 pub use schema::{declared_schema, field_order, kind_of_loading_field, schema, Range};

@@ -2,7 +2,7 @@
 //! name and type (serde), its library default ([`Default`]), its range and unit (schemars).
 
 use super::loading::Loading;
-use super::material::{BondModel, CrossSection, ThresholdDistribution};
+use super::material::{BendingRule, BondModel, CrossSection, ThresholdDistribution};
 use crate::geometry::Placement;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -83,6 +83,9 @@ pub struct RunConfig {
     /// max(|theta_i|, |theta_j|) / theta_th >= 1; null: 2 eps_c.
     #[schemars(extend("exclusiveMinimum" = 0, "maximum" = 1, "x-unit" = "rad"))]
     pub bending_threshold: Option<f64>,
+    /// Beams: where theta_th comes from: `bending_threshold` for every bond, or each bond's
+    /// eps_th l / h (then `bending_threshold` must be null).
+    pub bending_threshold_rule: BendingRule,
     /// How the bonds' thresholds scatter: uniformly by `breaking_strain_spread`, or Weibull
     /// with `weibull_shape`.
     pub threshold_distribution: ThresholdDistribution,
@@ -109,6 +112,11 @@ pub struct RunConfig {
     /// and leaves the break-up exactly as without it.
     #[schemars(extend("minimum" = 0, "maximum" = 1e5, "x-unit" = "R/c"))]
     pub fragment_damping_start: f64,
+    /// Plate throws: the fragment damping also waits until no node has touched the plate for
+    /// this long after a contact, so that it cannot shape the crush (it stays on after);
+    /// null: `fragment_damping_start` alone.
+    #[schemars(extend("minimum" = 0, "maximum" = 1e5, "x-unit" = "R/c"))]
+    pub fragment_damping_after_contact: Option<f64>,
     /// Time step; above 1 warns (may diverge).
     #[schemars(extend("exclusiveMinimum" = 0, "maximum" = 2, "x-unit" = "of the stable step 2 / omega_max"))]
     pub dt_fraction: f64,
@@ -159,6 +167,7 @@ impl Default for RunConfig {
             poisson_ratio: 0.3,
             cross_section: CrossSection::DualEdge,
             bending_threshold: None,
+            bending_threshold_rule: BendingRule::Angle,
             threshold_distribution: ThresholdDistribution::Uniform,
             weibull_shape: 6.0,
             softening: 0.0,
@@ -166,6 +175,7 @@ impl Default for RunConfig {
             rotational_damping: 0.0,
             fragment_damping: 0.0,
             fragment_damping_start: 0.0,
+            fragment_damping_after_contact: None,
             dt_fraction: 0.1,
             integrator: Integrator::VelocityVerlet,
             max_time: 40.0,

@@ -2,7 +2,8 @@
 //! declared range and the rules that tie fields together.
 
 use super::errors::{err, format_number, ConfigError};
-use super::material::BondModel;
+use super::loading::Loading;
+use super::material::{BendingRule, BondModel};
 use super::run::{Integrator, RunConfig};
 use super::schema;
 
@@ -59,6 +60,29 @@ impl RunConfig {
                 "fragment_damping",
                 "needs integrator \"velocity_verlet\" (it acts between kick-drift steps)".into(),
             ));
+        }
+        if self.fragment_damping_after_contact.is_some()
+            && !matches!(self.loading, Loading::Plate { .. })
+        {
+            return Err(err(
+                "fragment_damping_after_contact",
+                "needs loading kind \"plate\" (no other load has a contact to wait for); null: off"
+                    .into(),
+            ));
+        }
+        if self.bending_threshold_rule == BendingRule::SurfaceStrain {
+            if self.bond_model != BondModel::Beam {
+                return Err(err(
+                    "bending_threshold_rule",
+                    "\"surface_strain\" needs bond_model \"beam\" (a spring does not bend)".into(),
+                ));
+            }
+            if self.bending_threshold.is_some() {
+                return Err(err(
+                    "bending_threshold",
+                    "must be null with bending_threshold_rule \"surface_strain\" (theta_th = eps_th l / h per bond)".into(),
+                ));
+            }
         }
         if self.bond_model == BondModel::Beam && self.integrator == Integrator::Gear {
             return Err(err(

@@ -55,14 +55,23 @@ impl Plate {
         }
     }
 
+    /// The plate's normal force k delta^(3/2) on a node at height `z` (0 above the plane).
+    #[inline(always)]
+    pub fn normal_force(&self, z: f64) -> f64 {
+        let delta = self.height - z;
+        if delta <= 0.0 {
+            return 0.0;
+        }
+        self.stiffness * delta * delta.sqrt()
+    }
+
     /// The plate's force on a node at `x` moving at `v`.
     #[inline(always)]
     pub fn contact_force(&self, x: V3, v: V3) -> V3 {
-        let delta = self.height - x[2];
-        if delta <= 0.0 {
+        let f_n = self.normal_force(x[2]);
+        if f_n == 0.0 {
             return [0.0; 3];
         }
-        let f_n = self.stiffness * delta * delta.sqrt();
         if self.friction == 0.0 {
             return [0.0, 0.0, f_n];
         }

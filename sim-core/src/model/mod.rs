@@ -61,9 +61,9 @@ impl Model {
             .map(|(l, w)| cfg.young * cfg.thickness * w / l)
             .collect();
         let strength = thresholds::strength_factors(cfg, mesh.bonds.len());
-        let breaking_strain = strength.iter().map(|s| cfg.breaking_strain * s).collect();
-        let theta_c = cfg.bending_threshold.unwrap_or(2.0 * cfg.breaking_strain);
-        let bending_threshold = strength.iter().map(|s| theta_c * s).collect();
+        let breaking_strain: Vec<f64> = strength.iter().map(|s| cfg.breaking_strain * s).collect();
+        let bending_threshold =
+            thresholds::bending_thresholds(cfg, &strength, &breaking_strain, &rest_length);
         let damping = mesh
             .bonds
             .iter()

@@ -5,10 +5,13 @@
 //! - Weibull: s_b = (-ln(1 - U))^(1/m), m = `weibull_shape`, so P(eps_th < e) =
 //!   1 - exp(-(e / eps_c)^m) (scale eps_c, mean eps_c Gamma(1 + 1/m)).
 //!
+//! A beam's bending threshold is s_b theta_c with one angle theta_c (`bending_threshold_rule`
+//! "angle"), or eps_th l / h from its own breaking strain and rest length ("surface_strain").
+//!
 //! The draws come from their own random stream, so they do not disturb the placement of the
 //! points.
 
-use crate::config::{RunConfig, ThresholdDistribution};
+use crate::config::{BendingRule, RunConfig, ThresholdDistribution};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -32,6 +35,27 @@ pub fn strength_factors(cfg: &RunConfig, n_bonds: usize) -> Vec<f64> {
                 })
                 .collect()
         }
+    }
+}
+
+/// Each bond's bending threshold theta_th (rad) from its strength factor, breaking strain
+/// eps_th and rest length l.
+pub fn bending_thresholds(
+    cfg: &RunConfig,
+    strength: &[f64],
+    breaking_strain: &[f64],
+    rest_length: &[f64],
+) -> Vec<f64> {
+    match cfg.bending_threshold_rule {
+        BendingRule::Angle => {
+            let theta_c = cfg.bending_threshold.unwrap_or(2.0 * cfg.breaking_strain);
+            strength.iter().map(|s| theta_c * s).collect()
+        }
+        BendingRule::SurfaceStrain => breaking_strain
+            .iter()
+            .zip(rest_length)
+            .map(|(eps, l)| eps * l / cfg.thickness)
+            .collect(),
     }
 }
 

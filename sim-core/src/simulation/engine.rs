@@ -2,6 +2,7 @@
 //! state, damage, fragments, ledger) and what callers may read of it. Its stages live in
 //! [`super::setup`], [`super::step`] and [`super::run`].
 
+use super::damping_start::DampingStart;
 use super::ledger::Ledger;
 use super::options::Skips;
 use super::series::SeriesRow;
@@ -92,6 +93,8 @@ pub struct Simulation {
     /// With `fragment_damping` > 0: the drag, and the fragment labels it last used with the
     /// number of broken bonds they were made for (usize::MAX: not labelled yet).
     pub(super) fragment_damping: Option<(FragmentDamping, Vec<u32>, usize)>,
+    /// When that drag starts.
+    pub(super) damping_start: DampingStart,
     pub counters: StageCounters,
     pub(super) warnings: Vec<String>,
 }
@@ -129,6 +132,10 @@ impl Simulation {
     }
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+    /// When the fragment drag started (s), if it has.
+    pub fn fragment_damping_started(&self) -> Option<f64> {
+        self.damping_start.started
     }
     /// Scalars of the last diagnostic step.
     pub fn last_scalars(&self) -> Scalars {

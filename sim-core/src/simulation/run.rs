@@ -195,6 +195,11 @@ impl Simulation {
             mbar: stats.mbar,
             fragment_masses: masses,
             internal_kinetic,
+            fragment_damping_started: self
+                .cfg
+                .fragment_damping_after_contact
+                .and(self.damping_start.started)
+                .map(|t| t / units.transit_time),
             cracks: CrackStats::new(
                 &self.model.mesh,
                 &self.damage.log,

@@ -1,5 +1,6 @@
 //! Setup: mesh, model, bond table, load, integrator and the start state of a run.
 
+use super::damping_start::DampingStart;
 use super::engine::{Damage, Fragments, Simulation};
 use super::ledger::Ledger;
 use super::options::Skips;
@@ -93,6 +94,13 @@ impl Simulation {
             let rate = cfg.fragment_damping / units.transit_time;
             (FragmentDamping::new(rate), vec![0; n], usize::MAX)
         });
+        let wait = cfg
+            .fragment_damping_after_contact
+            .map(|w| w * units.transit_time);
+        let damping_start = DampingStart::new(
+            cfg.fragment_damping_start * units.transit_time,
+            load.plate().copied().zip(wait),
+        );
         Ok(Simulation {
             cfg: cfg.clone(),
             units,
@@ -136,6 +144,7 @@ impl Simulation {
             next_sample: 0.0,
             relax_check: None,
             fragment_damping,
+            damping_start,
             counters: StageCounters::default(),
             warnings,
             model,

@@ -131,14 +131,15 @@ impl Simulation {
     /// fragment's rigid motion, after the step (the energy it takes is booked as dissipated,
     /// and so is in the next diagnostic step's balance).
     fn damp_fragments(&mut self) {
-        // (`time` is t_n of the step just taken: the drag starts with the first step at or
-        // after the start.)
-        if self.time() < self.cfg.fragment_damping_start * self.units.transit_time {
-            return;
-        }
+        let t = self.time();
         let Some((drag, labels, labelled_at)) = self.fragment_damping.as_mut() else {
             return;
         };
+        // (`time` is t_n of the step just taken: the drag starts with the first step at or
+        // after the start.)
+        if !self.damping_start.acts(t, &self.state.x) {
+            return;
+        }
         let t0 = Instant::now();
         let broken = self.damage.log.len();
         if broken != *labelled_at {

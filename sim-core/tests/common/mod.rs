@@ -9,3 +9,10 @@ pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .unwrap()
         .install(f)
 }
+
+/// `json` is refused with an error naming `field` whose message mentions `what`.
+pub fn assert_refused(json: &str, field: &str, what: &str) {
+    let e = sim_core::RunConfig::from_json(json).unwrap_err();
+    assert_eq!(e.field, field, "{json}: {e}");
+    assert!(e.message.contains(what), "{json}: {e}");
+}
