@@ -3,10 +3,9 @@
 //! so that the drag cannot shape a crush that is still going on.
 //!
 //! The contact counts as ended while the plate's total normal force is under
-//! [`CONTACT_END_FRACTION`] of its peak so far. Not "no node below the plate": single nodes and
-//! small pieces of the crushed cap keep bouncing off the plate long after the crush (in a throw
-//! at N = 10^4, E0/E* = 0.1, some node touched it until 178 R/c while the crush was over by
-//! about 50). Once started the drag stays on.
+//! [`CONTACT_END_FRACTION`] of its peak so far. Not "no node below the plate": some node keeps
+//! touching it long after the force has faded (in a throw at N = 10^4, E0/E* = 0.1, until
+//! 178 R/c, where the force rule started the drag before 153). Once started the drag stays on.
 
 use crate::geometry::voronoi::V3;
 use crate::load::Plate;
