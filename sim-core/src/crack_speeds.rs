@@ -23,7 +23,7 @@ pub const MAX_WALK: usize = 64;
 /// doc).
 pub fn tip_speeds(mesh: &Mesh, log: &[BrokenBond]) -> Vec<Option<f64>> {
     let position: Vec<[f64; 3]> = log.iter().map(|b| midpoint(mesh, b.bond)).collect();
-    let window = WINDOW_BONDS * mean_bond_length(mesh);
+    let window = WINDOW_BONDS * mesh.mean_bond_length();
     let mut last_on_triangle = vec![u32::MAX; mesh.triangles.len()];
     let mut predecessor = vec![u32::MAX; log.len()];
     for (k, b) in log.iter().enumerate() {
@@ -67,12 +67,6 @@ pub fn midpoint(mesh: &Mesh, b: u32) -> [f64; 3] {
     m.map(|c| c * mesh.radius / r)
 }
 
-/// The mean rest chord of the mesh's bonds.
-fn mean_bond_length(mesh: &Mesh) -> f64 {
-    let sum: f64 = mesh.rest_lengths().iter().sum();
-    sum / mesh.bonds.len().max(1) as f64
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,7 +96,7 @@ mod tests {
         let log = broken(&bonds);
         let pos: Vec<[f64; 3]> = bonds.iter().map(|&b| midpoint(&mesh, b)).collect();
         let speeds = tip_speeds(&mesh, &log);
-        let window = WINDOW_BONDS * mean_bond_length(&mesh);
+        let window = WINDOW_BONDS * mesh.mean_bond_length();
         // The path runs half a circle (length pi) in bonds.len() breaks.
         let pace = std::f64::consts::PI / bonds.len() as f64;
         let measured: Vec<f64> = speeds.iter().flatten().copied().collect();

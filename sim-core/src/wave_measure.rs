@@ -115,7 +115,7 @@ pub fn pulse_speed(
 ) -> Result<f64, SetupError> {
     let mut sim = Simulation::with_mesh(mesh.clone(), cfg)?;
     let (r, c) = (cfg.radius, cfg.natural_units().wave_speed);
-    let l = mesh.rest_lengths().iter().sum::<f64>() / mesh.bonds.len().max(1) as f64;
+    let l = mesh.mean_bond_length();
     let sigma = PULSE_BONDS * l;
     // Four bands from where the two halves no longer overlap (3 sigma) to `FARTHEST`.
     let first = (3.0 * sigma / r).max(0.2);

@@ -125,6 +125,11 @@ impl Mesh {
             .collect()
     }
 
+    /// The mean rest length of the bonds (the lattice's length scale).
+    pub fn mean_bond_length(&self) -> f64 {
+        self.rest_lengths().iter().sum::<f64>() / self.bonds.len().max(1) as f64
+    }
+
     /// Rest area of each triangle.
     pub fn triangle_areas(&self) -> Vec<f64> {
         self.triangles

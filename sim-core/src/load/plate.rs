@@ -51,7 +51,7 @@ impl Plate {
             .fold(f64::INFINITY, f64::min);
         PlateBuilder {
             height: lowest - gap * mesh.radius,
-            unit_stiffness: young_thickness / mean_bond_length(mesh).sqrt(),
+            unit_stiffness: young_thickness / mesh.mean_bond_length().sqrt(),
         }
     }
 
@@ -107,20 +107,6 @@ impl PlateBuilder {
             slip_speed: slip,
         }
     }
-}
-
-/// Mean length of the mesh's bonds (m).
-fn mean_bond_length(mesh: &Mesh) -> f64 {
-    let x = &mesh.positions;
-    let sum: f64 = mesh
-        .bonds
-        .iter()
-        .map(|&[i, j]| {
-            let (a, b) = (x[i as usize], x[j as usize]);
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-        })
-        .sum();
-    sum / mesh.bonds.len().max(1) as f64
 }
 
 impl Load for Plate {
