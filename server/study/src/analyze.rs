@@ -110,19 +110,10 @@ pub fn run_analysis(
         .filter_map(|kind| across_sizes(&all_pairs, kind, &opts))
         .collect();
     for a in &scaling {
-        let sizes: Vec<&Dataset> = {
-            let mut v: Vec<&Dataset> = all_pairs
-                .iter()
-                .filter(|p| p.0.kind == a.kind)
-                .map(|p| p.0)
-                .collect();
-            v.sort_by_key(|d| d.n_nodes);
-            v
-        };
         let name = format!("finite_size_scaling_{}.svg", a.kind);
         write(
             &figures_dir.join(&name),
-            scaling_figure(a, &sizes).as_bytes(),
+            scaling_figure(a, &all_pairs).as_bytes(),
         )?;
         figs.push(format!("figures/{name}"));
     }

@@ -1,8 +1,9 @@
 //! The finite-size analysis of one kind over its sizes N, with bootstrap errors over each
 //! size's realizations, and the two-population test at the loads with enough realizations.
 
-use crate::analysis::bimodality::{bimodality, Bimodality, MIN_REALIZATIONS};
+use crate::analysis::bimodality::{bimodality, Bimodality};
 use crate::analysis::bootstrap::estimate;
+use crate::analysis::dataset::Curves;
 use crate::analysis::dataset::Dataset;
 use crate::analysis::finite_size::{
     fit_mass_collapse, fit_order_collapse, gamma_over_nu, local_slopes, peak_heights, plateau,
@@ -52,18 +53,23 @@ pub struct LocalSlopes {
     pub drift_per_decade: Option<f64>,
 }
 
-fn curve(ds: &Dataset, weights: &[f64], mbar: bool) -> SizeCurve {
-    let c = ds.curves(weights);
-    let points = if mbar { c.mbar } else { c.m_max };
+/// M_max/M_tot (or Mbar/M_tot, `mbar`) of a size's averages `c`.
+fn curve(n_nodes: usize, c: &Curves, mbar: bool) -> SizeCurve {
+    let points = if mbar { &c.mbar } else { &c.m_max };
     SizeCurve {
-        n_nodes: ds.n_nodes,
-        x: c.loads,
+        n_nodes,
+        x: c.loads.clone(),
         y: points.iter().map(|p| p.0).collect(),
         err: points.iter().map(|p| p.1).collect(),
     }
 }
 
-/// The load index of `ds` next to its own critical point (or to the largest drop).
+/// The averages of each size under its bootstrap weights.
+fn resampled_curves(sel: &[&(&Dataset, &DatasetResult)], w: &[Vec<f64>]) -> Vec<Curves> {
+    sel.iter().zip(w).map(|(p, w)| p.0.curves(w)).collect()
+}
+
+/// The load index of `ds` next to its own critical point (`None` without one).
 fn load_next_to_critical(ds: &Dataset, r: &DatasetResult) -> Option<usize> {
     let x_c = r.critical.as_ref().map(|c| c.x_c)?;
     (0..ds.loads.len()).min_by(|&a, &b| {
@@ -85,7 +91,6 @@ pub fn across_sizes(
     if sel.len() < 2 {
         return None;
     }
-    let ones = |ds: &Dataset| vec![1.0; ds.seeds.len()];
     let x_cs: Vec<f64> = sel
         .iter()
         .filter_map(|p| p.1.critical.as_ref().map(|c| c.x_c))
@@ -93,23 +98,24 @@ pub fn across_sizes(
     let centre = x_cs.iter().sum::<f64>() / x_cs.len().max(1) as f64;
     let half = opts.window_above.1 * centre;
     let range = (centre - half, centre + half);
-    let order = |w: &[Vec<f64>]| {
-        let curves: Vec<SizeCurve> = sel
+    // The averages over all realizations are each dataset's own curves.
+    let base_curves: Vec<&Curves> = sel.iter().map(|p| &p.1.curves).collect();
+    let sizes: Vec<usize> = sel.iter().map(|p| p.0.n_nodes).collect();
+    let of = |curves: &[&Curves], mbar: bool| -> Vec<SizeCurve> {
+        sizes
             .iter()
-            .zip(w)
-            .map(|(p, w)| curve(p.0, w, false))
-            .collect();
+            .zip(curves)
+            .map(|(&n, c)| curve(n, c, mbar))
+            .collect()
+    };
+    let order = |curves: &[&Curves]| {
         (!x_cs.is_empty())
-            .then(|| fit_order_collapse(&curves, range))
+            .then(|| fit_order_collapse(&of(curves, false), range))
             .flatten()
     };
-    let base: Vec<Vec<f64>> = sel.iter().map(|p| ones(p.0)).collect();
-    let order_collapse = order(&base);
-    let peaks = peak_heights(
-        &sel.iter()
-            .map(|p| curve(p.0, &ones(p.0), true))
-            .collect::<Vec<_>>(),
-    );
+    let order_collapse = order(&base_curves);
+    let peaks = peak_heights(&of(&base_curves, true));
+    let base: Vec<Vec<f64>> = sel.iter().map(|p| vec![1.0; p.0.seeds.len()]).collect();
     let mass_loads: Vec<Option<usize>> = sel
         .iter()
         .map(|p| load_next_to_critical(p.0, p.1))
@@ -139,18 +145,15 @@ pub fn across_sizes(
             .iter()
             .map(|p| rng.resample_weights(p.0.seeds.len()))
             .collect();
+        let resampled = resampled_curves(&sel, &w);
+        let curves: Vec<&Curves> = resampled.iter().collect();
         if order_collapse.is_some() {
-            let c = order(&w);
+            let c = order(&curves);
             xs.push(c.as_ref().map_or(f64::NAN, |c| c.x_c));
             nus.push(c.as_ref().map_or(f64::NAN, |c| c.nu));
             bs.push(c.as_ref().map_or(f64::NAN, |c| c.beta_over_nu));
         }
-        let curves: Vec<SizeCurve> = sel
-            .iter()
-            .zip(&w)
-            .map(|(p, w)| curve(p.0, w, true))
-            .collect();
-        gammas.push(gamma_over_nu(&peak_heights(&curves)).map_or(f64::NAN, |g| g.0));
+        gammas.push(gamma_over_nu(&peak_heights(&of(&curves, true))).map_or(f64::NAN, |g| g.0));
         if mass_collapse.is_some() {
             let m = fit_mass_collapse(&distributions_of(&w));
             taus.push(m.as_ref().map_or(f64::NAN, |m| m.tau));
@@ -160,7 +163,7 @@ pub fn across_sizes(
     let local = distributions.iter().map(|d| slopes_of(d, opts)).collect();
     Some(AcrossSizes {
         kind: kind.to_string(),
-        sizes: sel.iter().map(|p| p.0.n_nodes).collect(),
+        sizes,
         x_c: order_collapse.as_ref().map(|c| estimate(c.x_c, &xs)),
         nu: order_collapse.as_ref().map(|c| estimate(c.nu, &nus)),
         beta_over_nu: order_collapse
@@ -190,13 +193,13 @@ fn slopes_of(d: &SizeDistribution, opts: &Options) -> LocalSlopes {
     }
 }
 
-/// The two-population test at every load of `ds` with at least [`MIN_REALIZATIONS`] runs.
+/// The two-population test at every load of `ds` with at least
+/// [`crate::analysis::bimodality::MIN_REALIZATIONS`] runs.
 pub fn bimodality_tests(ds: &Dataset, opts: &Options) -> Vec<Bimodality> {
     let table = ds.m_max_table();
     (0..ds.loads.len())
         .filter_map(|li| {
             let x: Vec<f64> = table[li].iter().flatten().copied().collect();
-            (x.len() >= MIN_REALIZATIONS).then_some(())?;
             bimodality(
                 (&ds.kind, ds.n_nodes, ds.loads[li]),
                 &x,

@@ -57,13 +57,19 @@ fn one_normal(x: &[f64]) -> (f64, f64, f64) {
     (mean, variance, ll)
 }
 
+/// ln of each component's weighted density at `v` under the mixture (p, m1, v1, m2, v2).
+fn log_components(v: f64, [p, m1, v1, m2, v2]: [f64; 5]) -> (f64, f64) {
+    (
+        p.ln() + log_normal_density(v, m1, v1),
+        (1.0 - p).ln() + log_normal_density(v, m2, v2),
+    )
+}
+
 /// Log-likelihood of a two-normal mixture with parameters (p, m1, v1, m2, v2).
 fn mixture_log_likelihood(x: &[f64], q: [f64; 5]) -> f64 {
-    let [p, m1, v1, m2, v2] = q;
     x.iter()
         .map(|&v| {
-            let a = p.ln() + log_normal_density(v, m1, v1);
-            let b = (1.0 - p).ln() + log_normal_density(v, m2, v2);
+            let (a, b) = log_components(v, q);
             let top = a.max(b);
             top + ((a - top).exp() + (b - top).exp()).ln()
         })
@@ -96,12 +102,10 @@ fn two_normals(x: &[f64], iterations: usize) -> ([f64; 5], f64) {
 
 /// One expectation-maximisation step of the two-normal mixture.
 fn em_step(x: &[f64], q: [f64; 5]) -> [f64; 5] {
-    let [p, m1, v1, m2, v2] = q;
     let r: Vec<f64> = x
         .iter()
         .map(|&v| {
-            let a = p.ln() + log_normal_density(v, m1, v1);
-            let b = (1.0 - p).ln() + log_normal_density(v, m2, v2);
+            let (a, b) = log_components(v, q);
             1.0 / (1.0 + (b - a).exp())
         })
         .collect();

@@ -5,11 +5,13 @@
 use crate::analysis::across_sizes::AcrossSizes;
 use crate::analysis::bimodality::Bimodality;
 use crate::analysis::dataset::Dataset;
+use crate::analysis::result::DatasetResult;
 use crate::svg::{render, Panel, Series, Style};
 
-/// The four panels of the finite-size scaling of one kind (`datasets`: its sizes).
-pub fn scaling_figure(a: &AcrossSizes, datasets: &[&Dataset]) -> String {
-    let mut panels: Vec<Panel> = [order_panel(a, datasets), peak_panel(a), mass_panel(a)]
+/// The four panels of the finite-size scaling of one kind (`pairs`: the analysed datasets,
+/// among them its sizes).
+pub fn scaling_figure(a: &AcrossSizes, pairs: &[(&Dataset, &DatasetResult)]) -> String {
+    let mut panels: Vec<Panel> = [order_panel(a, pairs), peak_panel(a), mass_panel(a)]
         .into_iter()
         .flatten()
         .collect();
@@ -18,7 +20,7 @@ pub fn scaling_figure(a: &AcrossSizes, datasets: &[&Dataset]) -> String {
 }
 
 /// M_max/M_tot of every size against the scaled load.
-fn order_panel(a: &AcrossSizes, datasets: &[&Dataset]) -> Option<Panel> {
+fn order_panel(a: &AcrossSizes, pairs: &[(&Dataset, &DatasetResult)]) -> Option<Panel> {
     let c = a.order_collapse.as_ref()?;
     let mut p = Panel {
         title: format!(
@@ -29,9 +31,15 @@ fn order_panel(a: &AcrossSizes, datasets: &[&Dataset]) -> Option<Panel> {
         ylabel: "L^(beta/nu) M_max/M_tot".into(),
         ..Panel::default()
     };
-    for (k, ds) in datasets.iter().enumerate() {
-        let l = (ds.n_nodes as f64).sqrt();
-        let curves = ds.curves(&vec![1.0; ds.seeds.len()]);
+    let results = a.sizes.iter().filter_map(|&n| {
+        pairs
+            .iter()
+            .find(|p| p.0.kind == a.kind && p.0.n_nodes == n)
+            .map(|p| p.1)
+    });
+    for (k, r) in results.enumerate() {
+        let l = (r.n_nodes as f64).sqrt();
+        let curves = &r.curves;
         let f = l.powf(c.beta_over_nu);
         let keep: Vec<usize> = (0..curves.loads.len())
             .filter(|&i| curves.loads[i] >= c.load_range.0 && curves.loads[i] <= c.load_range.1)
@@ -47,7 +55,7 @@ fn order_panel(a: &AcrossSizes, datasets: &[&Dataset]) -> Option<Panel> {
             .collect();
         let err = keep.iter().map(|&i| f * curves.m_max[i].1).collect();
         p.series.push(
-            Series::new(format!("N = {}", ds.n_nodes), points, Style::LineMarkers, k).with_err(err),
+            Series::new(format!("N = {}", r.n_nodes), points, Style::LineMarkers, k).with_err(err),
         );
     }
     Some(p)
