@@ -84,21 +84,12 @@ impl SweepRecord {
     /// The record of a sweep of `kind` whose runs are `config` with the seed and the load
     /// replaced.
     pub fn new(kind: LoadKind, raw: bool, config: &RunConfig) -> SweepRecord {
-        let mut base = serde_json::to_value(config).expect("a RunConfig serializes");
-        if let Some(map) = base.as_object_mut() {
-            map.remove("seed");
-            if let Some(loading) = map.get_mut("loading").and_then(Value::as_object_mut) {
-                for field in kind.swept_fields() {
-                    loading.remove(*field);
-                }
-            }
-        }
         SweepRecord {
             program: program_version(),
             model_version: Some(MODEL_VERSION),
             kind: kind.name().to_string(),
             raw,
-            base,
+            base: shared_settings(kind, config),
         }
     }
 
@@ -131,14 +122,15 @@ impl SweepRecord {
                     .ok_or("`model_version` must be a whole number")?,
             ),
         };
+        let kind = text_of("kind")?;
         Ok(SweepRecord {
             program: text_of("program")?,
             model_version,
-            kind: text_of("kind")?,
             raw: field("raw")?
                 .as_bool()
                 .ok_or("`raw` must be true or false")?,
-            base: field("base")?.clone(),
+            base: with_defaults(&kind, field("base")?),
+            kind,
         })
     }
 
@@ -193,6 +185,37 @@ impl SweepRecord {
                 })
             })
             .collect()
+    }
+}
+
+/// The settings of `config` that every run of a sweep of `kind` shares: the config as JSON
+/// without the seed and the swept load fields.
+fn shared_settings(kind: LoadKind, config: &RunConfig) -> Value {
+    let mut base = serde_json::to_value(config).expect("a RunConfig serializes");
+    if let Some(map) = base.as_object_mut() {
+        map.remove("seed");
+        if let Some(loading) = map.get_mut("loading").and_then(Value::as_object_mut) {
+            for field in kind.swept_fields() {
+                loading.remove(*field);
+            }
+        }
+    }
+    base
+}
+
+/// A stored record's settings with the fields its program did not have yet filled in with
+/// their defaults, as this build writes them. A field added to the config defaults to the
+/// behaviour from before it (the model version says when numbers change), so a sweep written
+/// before the field existed resumes and merges as the same settings. A record this build
+/// cannot read as a config (an unknown kind, a field it no longer has) is kept as written
+/// and so differs by name.
+fn with_defaults(kind: &str, base: &Value) -> Value {
+    let Ok(kind) = kind.parse::<LoadKind>() else {
+        return base.clone();
+    };
+    match serde_json::from_value::<RunConfig>(base.clone()) {
+        Ok(config) => shared_settings(kind, &config),
+        Err(_) => base.clone(),
     }
 }
 
@@ -292,6 +315,33 @@ mod tests {
         assert!(SweepRecord::parse(&bad)
             .unwrap_err()
             .contains("model_version"));
+    }
+
+    #[test]
+    fn a_record_from_before_a_field_existed_has_that_fields_default() {
+        let now = record(LoadKind::Impact, RunConfig::default());
+        let mut older: Value = serde_json::from_str(&now.to_json()).unwrap();
+        let base = older["base"].as_object_mut().unwrap();
+        assert!(base.remove("bending_threshold_rule").is_some());
+        let text = older.to_string();
+        assert_eq!(
+            SweepRecord::parse(&text).unwrap().differences(&now, &[]),
+            vec![]
+        );
+        // A value that is not the default still differs.
+        let changed = text.replace("\"damping\":0.0,", "\"damping\":0.07,");
+        assert_ne!(changed, text);
+        let d = SweepRecord::parse(&changed).unwrap().differences(&now, &[]);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert_eq!(d[0].field, "damping");
+        // A field this build does not know is kept and named.
+        let unknown = text.replace("\"damping\":", "\"retired_setting\":1,\"damping\":");
+        let d = SweepRecord::parse(&unknown).unwrap().differences(&now, &[]);
+        assert!(
+            d.iter()
+                .any(|d| d.field == "retired_setting" && d.second == "(absent)"),
+            "{d:?}"
+        );
     }
 
     #[test]
