@@ -4,6 +4,7 @@
 
 use crate::analysis::across_sizes::{across_sizes, bimodality_tests, AcrossSizes};
 use crate::analysis::bimodality::Bimodality;
+use crate::analysis::pseudo_critical::{PseudoCritical, POINT_KINDS};
 use crate::analysis::size_figures::{histogram_figure, scaling_figure};
 use crate::analysis::windows::{window_table, WindowRow};
 use crate::analysis::{self, figures, Dataset, DatasetResult, Options};
@@ -255,6 +256,7 @@ pub fn summary_text(out: &AnalysisOutput) -> String {
         s.push_str(&show("gamma/nu", &a.gamma_over_nu));
         s.push_str(&show("tau (F collapse)", &a.tau));
         s.push_str(&show("D", &a.d));
+        s.push_str(&pseudo_critical_text(&a.pseudo_critical));
         for l in &a.local_slopes {
             if let Some((t, e)) = l.plateau_tau {
                 s.push_str(&format!(
@@ -267,6 +269,46 @@ pub fn summary_text(out: &AnalysisOutput) -> String {
                 ));
             }
         }
+    }
+    s
+}
+
+/// The pseudo-critical points per size and the fits of their drift, for the summary.
+fn pseudo_critical_text(pc: &PseudoCritical) -> String {
+    let show = |e: Option<&crate::analysis::Estimate>| {
+        e.map_or("none".into(), |e| format!("{:.4} +- {:.4}", e.value, e.err))
+    };
+    let mut s = String::new();
+    for p in &pc.points {
+        s.push_str(&format!("  N = {}:", p.n_nodes));
+        for kind in POINT_KINDS {
+            s.push_str(&format!(" {} {},", kind.name(), show(p.point(kind))));
+        }
+        s.push_str(&format!(" width {}\n", show(p.width.as_ref())));
+    }
+    for f in &pc.shift_fits {
+        s.push_str(&format!(
+            "  {} = x_inf + a L^(-1/nu): x_inf {}, a {}, 1/nu {}, chi2 {:.2} on {} dof{}\n",
+            f.point.name(),
+            show(Some(&f.x_inf)),
+            show(Some(&f.amplitude)),
+            show(Some(&f.inverse_nu)),
+            f.chi2,
+            f.dof,
+            if f.on_grid_edge {
+                " (1/nu on the scan's edge: not fixed by the data)"
+            } else {
+                ""
+            }
+        ));
+    }
+    if let Some(w) = &pc.width_fit {
+        s.push_str(&format!(
+            "  width = b L^(-1/nu): 1/nu {}, chi2 {:.2} on {} dof\n",
+            show(Some(&w.inverse_nu)),
+            w.chi2,
+            w.dof
+        ));
     }
     s
 }

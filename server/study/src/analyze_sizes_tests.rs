@@ -64,6 +64,17 @@ fn two_sizes_give_the_finite_size_analysis_and_its_figures() {
     // The peaks' 2 % noise over a factor 2 in L, and the load grid's sampling of the peak.
     assert!((g.value - GAMMA_OVER_NU).abs() < 0.1, "{g:?}");
     assert!(g.err > 0.0 && g.err < 0.1, "{g:?}");
+    // Each size's own transition point; with two sizes no drift fit.
+    let pc = &a.pseudo_critical;
+    assert_eq!(pc.points.len(), 2, "{pc:?}");
+    for p in &pc.points {
+        let x_half = p.x_half.as_ref().unwrap();
+        assert!(
+            (x_half.value - X_C).abs() < 0.005 && x_half.err > 0.0,
+            "{p:?}"
+        );
+    }
+    assert!(pc.shift_fits.is_empty() && pc.width_fit.is_none(), "{pc:?}");
     assert_eq!(out.bimodality.len(), 1, "{:?}", out.bimodality);
     let b = &out.bimodality[0];
     assert_eq!((b.n_nodes, b.realizations), (10_000, 60));
@@ -76,7 +87,12 @@ fn two_sizes_give_the_finite_size_analysis_and_its_figures() {
         assert!(svg.contains("N = 40000") || svg.contains("LR"), "{figure}");
         assert!(out.figures.contains(&format!("figures/{figure}")));
     }
+    let scaling =
+        std::fs::read_to_string(dir.join("analysis/figures/finite_size_scaling_impact.svg"))
+            .unwrap();
+    assert!(scaling.contains("pseudo-critical loads") && scaling.contains("x_half"));
     let json = std::fs::read_to_string(dir.join("analysis/analysis.json")).unwrap();
     assert!(json.contains("\"across_sizes\"") && json.contains("\"bimodality\""));
+    assert!(json.contains("\"pseudo_critical\"") && json.contains("\"x_half\""));
     let _ = std::fs::remove_dir_all(&dir);
 }

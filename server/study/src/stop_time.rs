@@ -44,13 +44,7 @@ pub fn fragments_over_time(
                 stop_reason: "relaxed".into(),
                 damping: f64::NAN,
                 cpu_s: f64::NAN,
-                cracks: CrackColumns {
-                    broken_fraction: f64::NAN,
-                    boundary_fraction: f64::NAN,
-                    clusters: f64::NAN,
-                    time_to_half: f64::NAN,
-                    time_to_90: f64::NAN,
-                },
+                cracks: CrackColumns::MISSING,
                 masses: fragment_masses(&labels, &mass)
                     .into_iter()
                     .map(|(_, m)| m)

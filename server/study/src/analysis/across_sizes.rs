@@ -11,6 +11,7 @@ use crate::analysis::finite_size::{
     SizeDistribution,
 };
 use crate::analysis::options::Options;
+use crate::analysis::pseudo_critical::{pseudo_critical, PseudoCritical};
 use crate::analysis::result::{DatasetResult, Estimate};
 use crate::stats::SplitMix;
 use serde::Serialize;
@@ -41,6 +42,9 @@ pub struct AcrossSizes {
     pub tau: Option<Estimate>,
     pub d: Option<Estimate>,
     pub local_slopes: Vec<LocalSlopes>,
+    /// Each size's own transition point (x_half, x_peak, x_var) and width, and their drift
+    /// x_p(L) = x_inf + a L^(-1/nu) and w(L) = b L^(-1/nu) with three or more sizes.
+    pub pseudo_critical: PseudoCritical,
 }
 
 /// d ln F / d ln s of one size, its plateau (tau) and its drift per decade of s.
@@ -161,6 +165,7 @@ pub fn across_sizes(
         }
     }
     let local = distributions.iter().map(|d| slopes_of(d, opts)).collect();
+    let size_curves: Vec<(&Dataset, &Curves)> = sel.iter().map(|p| (p.0, &p.1.curves)).collect();
     Some(AcrossSizes {
         kind: kind.to_string(),
         sizes,
@@ -177,6 +182,7 @@ pub fn across_sizes(
         mass_collapse,
         distributions,
         local_slopes: local,
+        pseudo_critical: pseudo_critical(&size_curves, opts.bootstrap, opts.seed),
     })
 }
 

@@ -177,14 +177,19 @@ pub struct PeakHeight {
     pub err: f64,
 }
 
+/// The index of the highest finite value (the last of equal ones); `None` if none is finite.
+pub fn peak_index(y: &[f64]) -> Option<usize> {
+    (0..y.len())
+        .filter(|&k| y[k].is_finite())
+        .max_by(|&a, &b| y[a].total_cmp(&y[b]))
+}
+
 /// Each curve's highest point (the curves of Mbar/M_tot), in node masses.
 pub fn peak_heights(curves: &[SizeCurve]) -> Vec<PeakHeight> {
     curves
         .iter()
         .filter_map(|c| {
-            let k = (0..c.y.len())
-                .filter(|&k| c.y[k].is_finite())
-                .max_by(|&a, &b| c.y[a].total_cmp(&c.y[b]))?;
+            let k = peak_index(&c.y)?;
             let n = c.n_nodes as f64;
             Some(PeakHeight {
                 n_nodes: c.n_nodes,

@@ -11,7 +11,8 @@
 //! - [`result`], [`checks`]: what it finds, and the paper's qualitative facts as checks.
 //! - [`figures`]: the paper's figures from the results.
 //! - [`finite_size`], [`across_sizes`]: scaling over the sizes N of one kind; [`bimodality`]: one population of
-//!   M_max/M_tot at a load, or two; [`size_figures`]: their figures.
+//!   M_max/M_tot at a load, or two; [`pseudo_critical`]: each size's own transition point and
+//!   its drift with N; [`size_figures`]: their figures.
 //!
 //! The submodules import each other by path, never through this file, which only re-exports.
 
@@ -25,6 +26,7 @@ pub mod figures;
 pub mod finite_size;
 pub mod mass_distribution;
 pub mod options;
+pub mod pseudo_critical;
 pub mod result;
 pub mod scaling;
 pub mod size_figures;

@@ -60,13 +60,7 @@ fn synthetic(seeds: u64) -> Dataset {
                 stop_reason: "relaxed".into(),
                 damping: 0.1,
                 cpu_s: 1.0,
-                cracks: CrackColumns {
-                    broken_fraction: 0.0,
-                    boundary_fraction: 0.0,
-                    clusters: 0.0,
-                    time_to_half: 0.0,
-                    time_to_90: 0.0,
-                },
+                cracks: CrackColumns::MISSING,
                 masses,
                 line: String::new(),
             });

@@ -1,21 +1,26 @@
 //! Figures of the finite-size analysis: the collapse of M_max/M_tot, the peak of Mbar against
-//! L, the collapse of F(s), the local slopes of F(s) for every N, and the histograms of
-//! M_max/M_tot where a load has enough realizations.
+//! L, the collapse of F(s), the local slopes of F(s) for every N, the pseudo-critical loads and
+//! the transition's width against L, and the histograms of M_max/M_tot where a load has enough
+//! realizations.
 
 use crate::analysis::across_sizes::AcrossSizes;
 use crate::analysis::bimodality::Bimodality;
 use crate::analysis::dataset::Dataset;
+use crate::analysis::pseudo_critical::{SizePseudoCritical, POINT_KINDS};
 use crate::analysis::result::DatasetResult;
+use crate::analysis::result::Estimate;
 use crate::svg::{render, Panel, Series, Style};
 
-/// The four panels of the finite-size scaling of one kind (`pairs`: the analysed datasets,
-/// among them its sizes).
+/// The panels of the finite-size scaling of one kind (`pairs`: the analysed datasets, among
+/// them its sizes).
 pub fn scaling_figure(a: &AcrossSizes, pairs: &[(&Dataset, &DatasetResult)]) -> String {
     let mut panels: Vec<Panel> = [order_panel(a, pairs), peak_panel(a), mass_panel(a)]
         .into_iter()
         .flatten()
         .collect();
     panels.push(slope_panel(a));
+    panels.extend(shift_panel(a));
+    panels.extend(width_panel(a));
     render(&panels, 2)
 }
 
@@ -147,6 +152,106 @@ fn slope_panel(a: &AcrossSizes) -> Panel {
         );
     }
     p
+}
+
+/// L from the smallest to twice the largest size, evenly in ln L: where a fitted drift is drawn
+/// (beyond the data, to show where it heads).
+fn fit_range(points: &[SizePseudoCritical]) -> Vec<f64> {
+    let (lo, hi) = match (points.first(), points.last()) {
+        (Some(a), Some(b)) => (a.linear_size.ln(), (2.0 * b.linear_size).ln()),
+        _ => return Vec::new(),
+    };
+    (0..=30)
+        .map(|k| (lo + (hi - lo) * k as f64 / 30.0).exp())
+        .collect()
+}
+
+/// The points of one quantity against L, with their errors.
+fn against_l(
+    points: &[SizePseudoCritical],
+    get: impl Fn(&SizePseudoCritical) -> Option<&Estimate>,
+) -> (Vec<(f64, f64)>, Vec<f64>) {
+    points
+        .iter()
+        .filter_map(|p| get(p).map(|e| ((p.linear_size, e.value), e.err)))
+        .unzip()
+}
+
+/// Each size's pseudo-critical loads against L, with x_inf + a L^(-1/nu) where fitted (the
+/// legend is narrow: x_inf labels the points, 1/nu the fitted curve).
+fn shift_panel(a: &AcrossSizes) -> Option<Panel> {
+    let pc = &a.pseudo_critical;
+    let mut p = Panel {
+        title: format!("{}: pseudo-critical loads, x_inf + a L^(-1/nu)", a.kind),
+        xlabel: "L = sqrt(N)".into(),
+        ylabel: "x_p(L)".into(),
+        ..Panel::default()
+    };
+    for (k, kind) in POINT_KINDS.into_iter().enumerate() {
+        let name = kind.name();
+        let (pts, err) = against_l(&pc.points, |s| s.point(kind));
+        if pts.is_empty() {
+            continue;
+        }
+        let fit = pc.shift_fits.iter().find(|f| f.point == kind);
+        let label = match fit {
+            Some(f) if !f.on_grid_edge => {
+                format!("{name} x_inf {:.2}+-{:.2}", f.x_inf.value, f.x_inf.err)
+            }
+            _ => name.to_string(),
+        };
+        p.series
+            .push(Series::new(label, pts, Style::Markers, k).with_err(err));
+        if let Some(f) = fit {
+            let curve = fit_range(&pc.points)
+                .into_iter()
+                .map(|l| {
+                    (
+                        l,
+                        f.x_inf.value + f.amplitude.value * l.powf(-f.inverse_nu.value),
+                    )
+                })
+                .collect();
+            let label = match f.on_grid_edge {
+                true => "1/nu at scan edge".to_string(),
+                false => format!("1/nu {:.2} +- {:.2}", f.inverse_nu.value, f.inverse_nu.err),
+            };
+            p.series.push(Series::new(label, curve, Style::Dashed, k));
+        }
+    }
+    (!p.series.is_empty()).then_some(p)
+}
+
+/// Each size's transition width against L, with b L^(-1/nu) where fitted.
+fn width_panel(a: &AcrossSizes) -> Option<Panel> {
+    let pc = &a.pseudo_critical;
+    let (pts, err) = against_l(&pc.points, |s| s.width.as_ref());
+    if pts.is_empty() {
+        return None;
+    }
+    let mut p = Panel {
+        title: match &pc.width_fit {
+            Some(w) => format!(
+                "width 0.75 -> 0.25: 1/nu = {:.2} +- {:.2}",
+                w.inverse_nu.value, w.inverse_nu.err
+            ),
+            None => "width of the fall of M_max/M_tot from 0.75 to 0.25".into(),
+        },
+        xlabel: "L = sqrt(N)".into(),
+        ylabel: "w(L) (load)".into(),
+        logx: true,
+        logy: true,
+        series: vec![Series::new("w +- s.e.", pts, Style::Markers, 0).with_err(err)],
+    };
+    if let Some(w) = &pc.width_fit {
+        let line = fit_range(&pc.points)
+            .into_iter()
+            .map(|l| (l, w.amplitude.value * l.powf(-w.inverse_nu.value)))
+            .collect();
+        p.series
+            .push(Series::new("b L^(-1/nu)", line, Style::Dashed, 1));
+    }
+    Some(p)
 }
 
 /// One panel per tested load: the histogram of M_max/M_tot, and the test's verdict.

@@ -363,6 +363,17 @@ pub struct CrackColumns {
     pub time_to_90: f64,
 }
 
+impl CrackColumns {
+    /// A run without crack diagnostics (one not read from a sweep file of this build).
+    pub const MISSING: CrackColumns = CrackColumns {
+        broken_fraction: f64::NAN,
+        boundary_fraction: f64::NAN,
+        clusters: f64::NAN,
+        time_to_half: f64::NAN,
+        time_to_90: f64::NAN,
+    };
+}
+
 /// The runs read from sweep CSVs.
 pub struct SweepRuns {
     /// Sorted by kind, N, load, seed.
