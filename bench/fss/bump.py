@@ -90,18 +90,22 @@ def edge(curve):
     return None
 
 
-def bootstrap(sample, measure, rounds=200, seed=1):
-    """The 16th and 84th percentiles of `measure` over resampled realizations."""
+def bootstrap(sample, measures, rounds=200, seed=1):
+    """The 16th and 84th percentiles of each of `measures` over resampled realizations (one
+    compensated curve per resample, shared by the measures)."""
     rng = random.Random(seed)
-    values = []
+    values = [[] for _ in measures]
     for _ in range(rounds):
-        v = measure(compensated([rng.choice(sample) for _ in sample]))
-        if v is not None:
-            values.append(v)
-    values.sort()
-    if not values:
-        return None, None
-    return values[int(0.16 * len(values))], values[int(0.84 * len(values)) - 1]
+        curve = compensated([rng.choice(sample) for _ in sample])
+        for vs, measure in zip(values, measures):
+            v = measure(curve)
+            if v is not None:
+                vs.append(v)
+    out = []
+    for vs in values:
+        vs.sort()
+        out.append((vs[int(0.16 * len(vs))], vs[int(0.84 * len(vs)) - 1]) if vs else (None, None))
+    return out
 
 
 def svg(path, groups):
@@ -195,8 +199,7 @@ def main():
         curve = compensated(sample)
         n_b = n * float(h) / 4.0
         e, p = edge(curve), peak(curve)
-        lo, hi = bootstrap(sample, edge)
-        p_lo, p_hi = bootstrap(sample, peak)
+        (lo, hi), (p_lo, p_hi) = bootstrap(sample, [edge, peak])
         mean_m = sum(x[1] for x in sample) / len(sample)
         groups.append(
             dict(label=label, load=load, realizations=len(sample), curve=curve, edge=e, n_b=n_b)
